@@ -1,0 +1,1 @@
+//! Test-only crate; the cross-check lives in `tests/`.

@@ -1,0 +1,153 @@
+//! Angle conventions: wrapping, the paper's snapping, and choosing a joint's +-2 pi winding.
+
+use std::f64::consts::{PI, TAU};
+
+use crate::model::JointLimits;
+
+/// Wraps an angle into `(-pi, pi]`. Angles already there are returned unchanged (bit for bit).
+pub fn wrap_to_pi(angle: f64) -> f64 {
+    if angle > -PI && angle <= PI {
+        return angle;
+    }
+    let wrapped = (angle + PI).rem_euclid(TAU) - PI;
+    if wrapped <= -PI { wrapped + TAU } else { wrapped }
+}
+
+/// How joint angles are represented and compared with the previous configuration.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[serde(rename_all = "kebab-case", tag = "kind")]
+pub enum AnglePolicy {
+    /// The paper's convention (section 2.4): every angle wrapped into `[-pi, pi]`; an angle within
+    /// `snap_tolerance` of 0 becomes 0 and one within it of `+-pi` becomes `+pi`. Joint motion is the
+    /// plain difference of these wrapped angles (eq 47).
+    Paper {
+        /// Snap tolerance (rad).
+        snap_tolerance: f64,
+    },
+    /// Each joint takes the `+-2 pi` winding of its angle nearest the previous value that lies inside
+    /// the joint limits, so motion is measured the way the joint really turns.
+    Continuous,
+}
+
+impl AnglePolicy {
+    /// The paper's policy with its snap tolerance, 1e-12 rad (the paper says only "small"; this is
+    /// its validity threshold, so snapping moves the TCP by at most about a picometre).
+    pub const PAPER: AnglePolicy = AnglePolicy::Paper {
+        snap_tolerance: 1e-12,
+    };
+
+    /// The canonical representative in `(-pi, pi]` (snapped, for the paper's policy).
+    pub fn canonical(&self, angle: f64) -> f64 {
+        let wrapped = wrap_to_pi(angle);
+        match *self {
+            AnglePolicy::Paper { snap_tolerance } => {
+                if wrapped.abs() <= snap_tolerance {
+                    0.0
+                } else if PI - wrapped.abs() <= snap_tolerance {
+                    PI
+                } else {
+                    wrapped
+                }
+            }
+            AnglePolicy::Continuous => wrapped,
+        }
+    }
+
+    /// The value joint `joint` takes for angle `angle` given its previous value, or `None` when no
+    /// admissible value lies inside the joint's position limits.
+    pub fn place(&self, joint: usize, angle: f64, previous: f64, limits: &JointLimits) -> Option<f64> {
+        let canonical = self.canonical(angle);
+        match self {
+            AnglePolicy::Paper { .. } => limits.contains(joint, canonical).then_some(canonical),
+            AnglePolicy::Continuous => {
+                nearest_winding(canonical, previous, limits.lower[joint], limits.upper[joint])
+            }
+        }
+    }
+
+    /// Places every joint of `q` (see [`AnglePolicy::place`]).
+    pub fn place_all(&self, q: &[f64; 6], previous: &[f64; 6], limits: &JointLimits) -> Option<[f64; 6]> {
+        let mut placed = [0.0; 6];
+        for j in 0..6 {
+            placed[j] = self.place(j, q[j], previous[j], limits)?;
+        }
+        Some(placed)
+    }
+}
+
+/// The value `angle + 2 pi k` inside `[lower, upper]` nearest `previous` (the lower one on a tie).
+pub fn nearest_winding(angle: f64, previous: f64, lower: f64, upper: f64) -> Option<f64> {
+    // Windings are few (a joint turns at most a couple of times), so walk the admissible ones.
+    let k_low = ((lower - angle) / TAU).ceil() as i64;
+    let k_high = ((upper - angle) / TAU).floor() as i64;
+    let mut best: Option<(f64, f64)> = None;
+    for k in k_low..=k_high {
+        let candidate = angle + TAU * k as f64;
+        if candidate < lower || candidate > upper {
+            continue;
+        }
+        let distance = (candidate - previous).abs();
+        if best.is_none_or(|(_, d)| distance < d) {
+            best = Some((candidate, distance));
+        }
+    }
+    best.map(|(value, _)| value)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    #[test]
+    fn wrap_keeps_values_in_range_unchanged_and_maps_minus_pi_to_pi() {
+        assert_eq!(wrap_to_pi(1.0), 1.0);
+        assert_eq!(wrap_to_pi(PI), PI);
+        assert_eq!(wrap_to_pi(-PI), PI);
+        assert!((wrap_to_pi(3.0 * PI) - PI).abs() < 1e-15);
+        assert!((wrap_to_pi(-0.5 - TAU) + 0.5).abs() < 1e-15);
+    }
+
+    #[test]
+    fn paper_policy_snaps_near_zero_and_near_pi() {
+        let p = AnglePolicy::PAPER;
+        assert_eq!(p.canonical(5e-13), 0.0);
+        assert_eq!(p.canonical(-PI + 1e-13), PI);
+        assert_eq!(p.canonical(1e-6), 1e-6);
+    }
+
+    #[test]
+    fn continuous_policy_refuses_an_angle_with_no_winding_inside_the_limits() {
+        let limits = JointLimits {
+            lower: [-1.0; 6],
+            upper: [1.0; 6],
+            max_velocity: [1.0; 6],
+        };
+        assert_eq!(AnglePolicy::Continuous.place(0, 2.0, 0.0, &limits), None);
+        assert_eq!(AnglePolicy::Continuous.place(0, 0.5, 0.0, &limits), Some(0.5));
+    }
+
+    proptest! {
+        #[test]
+        fn wrap_result_is_in_range_and_congruent(a in -100.0f64..100.0) {
+            let w = wrap_to_pi(a);
+            prop_assert!(w > -PI && w <= PI);
+            let turns = (a - w) / TAU;
+            prop_assert!((turns - turns.round()).abs() < 1e-12);
+        }
+
+        #[test]
+        fn nearest_winding_is_inside_limits_and_no_other_winding_is_closer(
+            a in -PI..PI, prev in -12.0f64..12.0
+        ) {
+            let v = nearest_winding(a, prev, -TAU, TAU).expect("a full turn always fits in +-2pi");
+            prop_assert!((-TAU..=TAU).contains(&v));
+            for k in -3i32..=3 {
+                let other = a + TAU * f64::from(k);
+                if (-TAU..=TAU).contains(&other) {
+                    prop_assert!((v - prev).abs() <= (other - prev).abs() + 1e-12);
+                }
+            }
+        }
+    }
+}

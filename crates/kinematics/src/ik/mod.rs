@@ -1,0 +1,317 @@
+//! Inverse kinematics: all eight analytic candidates in eight fixed slots.
+//!
+//! Slot `4 i1 + 2 i5 + i3` holds q1 branch `i1`, q5 branch `i5` and q3 branch `i3` (0 = `+`,
+//! 1 = `-`), the spec's order. A slot index therefore always names the same branch, whatever the
+//! target; its [`SlotStatus`] says whether the candidate is usable.
+
+pub(crate) mod steps;
+
+use nalgebra::Isometry3;
+
+pub use steps::Sign;
+use steps::{ElbowOutcome, arm_angles, elbow_terms, shoulder_angles, wrist_angles, wrist_terms};
+
+use crate::error::Result;
+use crate::fk::{FlangeFrame, Joints};
+use crate::model::RobotModel;
+use crate::pose::validate_isometry;
+use crate::settings::SolverSettings;
+
+/// Number of IK slots.
+pub const SLOT_COUNT: usize = 8;
+
+/// Two slots whose angles agree within this (rad, per joint, modulo 2 pi) are duplicates.
+pub const DUPLICATE_TOLERANCE: f64 = 1e-9;
+
+/// The branch a slot holds: one sign per `+-` choice of the analytic solution.
+///
+/// Names follow the usual UR vocabulary, defined here by the branch signs:
+/// shoulder *left* / *right* = the `+` / `-` root of q1 (eq 14); wrist *up* / *down* = `s5 > 0` /
+/// `s5 < 0` (eq 16); elbow *up* / *down* = `s3 > 0` / `s3 < 0` (eq 24).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize)]
+pub struct Branch {
+    /// q1 root.
+    pub shoulder: Sign,
+    /// q5 sign.
+    pub wrist: Sign,
+    /// q3 sign.
+    pub elbow: Sign,
+}
+
+impl Branch {
+    /// The branch held by `slot` (0..8).
+    pub fn of_slot(slot: usize) -> Branch {
+        let sign = |bit: usize| if bit == 0 { Sign::Plus } else { Sign::Minus };
+        Branch {
+            shoulder: sign((slot >> 2) & 1),
+            wrist: sign((slot >> 1) & 1),
+            elbow: sign(slot & 1),
+        }
+    }
+
+    /// The slot holding this branch.
+    pub fn slot(&self) -> usize {
+        4 * self.shoulder.index() + 2 * self.wrist.index() + self.elbow.index()
+    }
+
+    /// A readable label, e.g. `"shoulder left, wrist up, elbow down"`.
+    pub fn label(&self) -> String {
+        let pick = |s: Sign, plus: &'static str, minus: &'static str| match s {
+            Sign::Plus => plus,
+            Sign::Minus => minus,
+        };
+        format!(
+            "shoulder {}, wrist {}, elbow {}",
+            pick(self.shoulder, "left", "right"),
+            pick(self.wrist, "up", "down"),
+            pick(self.elbow, "up", "down")
+        )
+    }
+
+    /// The signs as `"q1+ q5- q3+"`.
+    pub fn signs(&self) -> String {
+        format!(
+            "q1{} q5{} q3{}",
+            self.shoulder.symbol(),
+            self.wrist.symbol(),
+            self.elbow.symbol()
+        )
+    }
+}
+
+/// Whether a slot's candidate is a usable solution, and if not, why not.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SlotStatus {
+    /// A regular solution inside the joint limits.
+    Valid,
+    /// `|s5|` at or below the threshold: axes 4 and 6 parallel, q6 undetermined.
+    WristSingular,
+    /// `|s3|` at or below the threshold: arm stretched or folded.
+    ElbowSingular,
+    /// The shoulder term at or below the threshold: the wrist centre line crosses axis 1.
+    ShoulderSingular,
+    /// `c3^2 > 1` for this (q1, q5): the wrist point is beyond the arm's reach.
+    OutOfReach,
+    /// q1 has no real solution: no slot can reach the pose.
+    Unreachable,
+    /// A regular solution, but some joint has no admissible angle inside its position limits.
+    OutsideLimits,
+}
+
+impl SlotStatus {
+    /// Kebab-case name, as printed and serialised.
+    pub fn name(self) -> &'static str {
+        match self {
+            SlotStatus::Valid => "valid",
+            SlotStatus::WristSingular => "wrist-singular",
+            SlotStatus::ElbowSingular => "elbow-singular",
+            SlotStatus::ShoulderSingular => "shoulder-singular",
+            SlotStatus::OutOfReach => "out-of-reach",
+            SlotStatus::Unreachable => "unreachable",
+            SlotStatus::OutsideLimits => "outside-limits",
+        }
+    }
+}
+
+/// One of the eight IK candidates.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Slot {
+    /// The branch this slot always holds.
+    pub branch: Branch,
+    /// Whether the candidate is usable.
+    pub status: SlotStatus,
+    /// All six angles in the policy's canonical form (`(-pi, pi]`), where they are determined:
+    /// `None` for unreachable, out-of-reach and wrist-singular candidates.
+    pub joints: Option<Joints>,
+    /// The shoulder term `d5 s234 + a2 c2 + a3 c23` (m) where `joints` is known.
+    pub shoulder_term: Option<f64>,
+    /// The lowest-numbered slot this one coincides with, if any (common at singular targets).
+    pub duplicate_of: Option<usize>,
+    /// Angles computed so far, `None` past the step that rejected the candidate.
+    pub(crate) partial: [Option<f64>; 6],
+}
+
+impl Slot {
+    fn empty(index: usize, status: SlotStatus) -> Slot {
+        Slot {
+            branch: Branch::of_slot(index),
+            status,
+            joints: None,
+            shoulder_term: None,
+            duplicate_of: None,
+            partial: [None; 6],
+        }
+    }
+
+    /// Whether the candidate is a usable solution.
+    pub fn is_valid(&self) -> bool {
+        self.status == SlotStatus::Valid
+    }
+}
+
+/// The eight slots for one target pose.
+#[derive(Debug, Clone, PartialEq)]
+pub struct IkSolutions {
+    /// Slot `i` holds [`Branch::of_slot`]`(i)`.
+    pub slots: [Slot; SLOT_COUNT],
+}
+
+impl IkSolutions {
+    /// Whether q1 has a real solution (otherwise every slot is [`SlotStatus::Unreachable`]).
+    pub fn reachable(&self) -> bool {
+        self.slots[0].status != SlotStatus::Unreachable
+    }
+
+    /// The valid slots with their joints, in slot order.
+    pub fn valid(&self) -> impl Iterator<Item = (usize, Joints)> + '_ {
+        self.slots
+            .iter()
+            .enumerate()
+            .filter(|(_, s)| s.is_valid())
+            .filter_map(|(i, s)| s.joints.map(|q| (i, q)))
+    }
+
+    /// How many slots are valid.
+    pub fn valid_count(&self) -> usize {
+        self.valid().count()
+    }
+
+    /// How many angle values the eight-slot solution computed, counted like Algorithm 2's
+    /// [`crate::Alg2Outcome::angles_computed`]: two per step and branch reached (38 at most).
+    pub fn angles_computed(&self) -> usize {
+        if !self.reachable() {
+            return 0;
+        }
+        let mut count = 2; // q1 +-
+        for shoulder in [0, 4] {
+            count += 2; // q5 +-
+            for pair in [shoulder, shoulder + 2] {
+                match self.slots[pair].status {
+                    SlotStatus::WristSingular => {}
+                    SlotStatus::OutOfReach => count += 2, // q6, q234
+                    _ => count += 2 + 2 + 2 * 2,          // q6, q234; q3 +-; (q2, q4) per q3
+                }
+            }
+        }
+        count
+    }
+}
+
+/// Solves for the flange pose in the robot base frame (no base or tool transform applied).
+///
+/// Pure and allocation-free; `target` must hold finite numbers and a rotation matrix.
+pub fn solve_flange(model: &RobotModel, target: &FlangeFrame, settings: &SolverSettings) -> IkSolutions {
+    let dh = model.dh();
+    let th = &settings.thresholds;
+    let policy = &settings.angles;
+    let mut slots: [Slot; SLOT_COUNT] =
+        std::array::from_fn(|i| Slot::empty(i, SlotStatus::Unreachable));
+
+    let Some(q1_roots) = shoulder_angles(dh, target, th) else {
+        return IkSolutions { slots };
+    };
+    for shoulder in Sign::BOTH {
+        let q1 = q1_roots[shoulder.index()];
+        let wrist = wrist_terms(target, q1);
+        for wrist_sign in Sign::BOTH {
+            let q5 = wrist.q5(wrist_sign);
+            let pair = Branch {
+                shoulder,
+                wrist: wrist_sign,
+                elbow: Sign::Plus,
+            }
+            .slot();
+            if wrist.is_singular(th) {
+                for slot in &mut slots[pair..pair + 2] {
+                    slot.status = SlotStatus::WristSingular;
+                    slot.partial = [Some(q1), None, None, None, Some(q5), None];
+                }
+                continue;
+            }
+            let (q6, q234) = wrist_angles(target, &wrist, wrist_sign);
+            let elbow = elbow_terms(dh, target, &wrist, wrist_sign, q234, th);
+            if elbow.outcome == ElbowOutcome::OutOfReach {
+                for slot in &mut slots[pair..pair + 2] {
+                    slot.status = SlotStatus::OutOfReach;
+                    slot.partial = [Some(q1), None, None, None, Some(q5), Some(q6)];
+                }
+                continue;
+            }
+            for elbow_sign in Sign::BOTH {
+                let slot = &mut slots[pair + elbow_sign.index()];
+                let (q2, q3, q4, shoulder_term) = arm_angles(dh, &elbow, elbow_sign, q234);
+                let q = [q1, q2, q3, q4, q5, q6].map(|a| policy.canonical(a));
+                slot.status = if elbow.outcome == ElbowOutcome::Singular {
+                    SlotStatus::ElbowSingular
+                } else if shoulder_term.abs() <= th.shoulder_m {
+                    SlotStatus::ShoulderSingular
+                } else if policy.place_all(&q, &q, model.limits()).is_none() {
+                    SlotStatus::OutsideLimits
+                } else {
+                    SlotStatus::Valid
+                };
+                slot.joints = Some(q);
+                slot.shoulder_term = Some(shoulder_term);
+                slot.partial = q.map(Some);
+            }
+        }
+    }
+    for slot in &mut slots {
+        slot.partial = slot.partial.map(|a| a.map(|a| policy.canonical(a)));
+    }
+    mark_duplicates(&mut slots);
+    IkSolutions { slots }
+}
+
+fn same_angle(a: f64, b: f64) -> bool {
+    crate::angles::wrap_to_pi(a - b).abs() <= DUPLICATE_TOLERANCE
+}
+
+fn mark_duplicates(slots: &mut [Slot; SLOT_COUNT]) {
+    for i in 1..SLOT_COUNT {
+        if slots[i].status == SlotStatus::Unreachable {
+            continue;
+        }
+        let found = (0..i).find(|&j| {
+            slots[j].duplicate_of.is_none()
+                && slots[j].partial.iter().zip(&slots[i].partial).all(|(a, b)| match (a, b) {
+                    (Some(a), Some(b)) => same_angle(*a, *b),
+                    (None, None) => true,
+                    _ => false,
+                })
+        });
+        slots[i].duplicate_of = found;
+    }
+}
+
+impl RobotModel {
+    /// All eight IK slots for a TCP pose given in the world frame.
+    ///
+    /// The base and tool transforms are removed exactly first. Fails only on a malformed pose
+    /// (non-finite numbers, a non-unit quaternion) or invalid settings; an unreachable or singular
+    /// target is reported through the slot statuses.
+    ///
+    /// ```
+    /// use urkin_kinematics::{RobotModel, SolverSettings, SlotStatus};
+    /// let robot = RobotModel::preset("ur5e").unwrap();
+    /// let q = [0.3, -1.2, 1.4, -0.9, 1.1, 0.2];
+    /// let pose = robot.forward(&q).unwrap();
+    /// let solutions = robot.inverse(&pose, &SolverSettings::DEFAULT).unwrap();
+    /// assert_eq!(solutions.valid_count(), 8);
+    /// let found = solutions.valid().any(|(_, s)| s.iter().zip(q).all(|(a, b)| (a - b).abs() < 1e-9));
+    /// assert!(found);
+    /// ```
+    pub fn inverse(&self, tcp_in_world: &Isometry3<f64>, settings: &SolverSettings) -> Result<IkSolutions> {
+        settings.validate()?;
+        let target = self.flange_target(tcp_in_world)?;
+        Ok(solve_flange(self, &target, settings))
+    }
+
+    /// The flange pose in the base frame for a TCP pose in the world frame, after validation.
+    pub fn flange_target(&self, tcp_in_world: &Isometry3<f64>) -> Result<FlangeFrame> {
+        validate_isometry(tcp_in_world, "pose")?;
+        let flange = self.base().inverse() * tcp_in_world * self.tool().inverse();
+        Ok(FlangeFrame::from_isometry(&flange))
+    }
+}

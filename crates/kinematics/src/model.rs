@@ -1,0 +1,244 @@
+//! The robot model: DH geometry, joint limits, joint names, base and tool frames.
+//!
+//! A [`RobotModel`] is immutable once built and validated; share it by reference (across threads,
+//! too). Everything that changes per call lives in the caller's stack.
+
+use std::f64::consts::TAU;
+
+use nalgebra::Isometry3;
+
+use crate::error::{KinematicsError, Result, ensure_finite};
+use crate::pose::validate_isometry;
+
+/// Standard (distal) Denavit-Hartenberg lengths of a UR/TM-type arm, in metres.
+///
+/// The twist angles are fixed by the geometry (alpha = pi/2, 0, 0, pi/2, -pi/2, 0) and every other
+/// DH length is zero; only these six numbers vary between models (spec section 1).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct DhParameters {
+    /// Base to shoulder height (m).
+    pub d1: f64,
+    /// Upper arm length (m). Negative in Universal Robots' own tables.
+    pub a2: f64,
+    /// Forearm length (m). Negative in Universal Robots' own tables.
+    pub a3: f64,
+    /// Shoulder offset along joint 4 (m).
+    pub d4: f64,
+    /// Wrist 1 to wrist 2 offset (m).
+    pub d5: f64,
+    /// Wrist 2 to flange offset (m).
+    pub d6: f64,
+}
+
+/// Which way `q = 0` points the arm, told by the sign of `a2` and `a3`.
+///
+/// The paper's table has positive lengths, Universal Robots' negative ones; the same joint vector
+/// then gives different poses. Models carry this so the two are never mixed silently.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ZeroConvention {
+    /// `a2, a3 > 0`: the paper's (Villalobos et al.) table.
+    PositiveLengths,
+    /// `a2, a3 < 0`: Universal Robots' published DH tables; joint angles match the teach pendant.
+    UniversalRobots,
+    /// `a2` and `a3` of opposite signs (a custom model).
+    Mixed,
+}
+
+impl DhParameters {
+    /// Smallest |a2|, |a3| (m) the analytic solution accepts; the elbow equation divides by `a2 a3`.
+    pub const MIN_LINK_LENGTH: f64 = 1e-6;
+
+    /// Checks that every length is finite and that the arm links are not degenerate.
+    pub fn validate(&self) -> Result<()> {
+        for (name, value) in self.named() {
+            ensure_finite(|| format!("DH parameter {name}"), value)?;
+        }
+        for (name, value) in [("a2", self.a2), ("a3", self.a3)] {
+            if value.abs() < Self::MIN_LINK_LENGTH {
+                return Err(KinematicsError::DegenerateGeometry(format!(
+                    "{name} = {value} m; |{name}| must be at least {} m for the analytic elbow solution",
+                    Self::MIN_LINK_LENGTH
+                )));
+            }
+        }
+        Ok(())
+    }
+
+    /// The six lengths with their names, in table order.
+    pub fn named(&self) -> [(&'static str, f64); 6] {
+        [
+            ("d1", self.d1),
+            ("a2", self.a2),
+            ("a3", self.a3),
+            ("d4", self.d4),
+            ("d5", self.d5),
+            ("d6", self.d6),
+        ]
+    }
+
+    /// The largest value the shoulder term `c2 a2 + c23 a3 + s234 d5` can take, `|a2| + |a3| + |d5|`.
+    ///
+    /// This is the length every dimensionless singularity margin and the scaled Jacobian use.
+    pub fn characteristic_length(&self) -> f64 {
+        self.a2.abs() + self.a3.abs() + self.d5.abs()
+    }
+
+    /// The zero-pose convention told by the signs of `a2` and `a3`.
+    pub fn zero_convention(&self) -> ZeroConvention {
+        match (self.a2 > 0.0, self.a3 > 0.0) {
+            (true, true) => ZeroConvention::PositiveLengths,
+            (false, false) => ZeroConvention::UniversalRobots,
+            _ => ZeroConvention::Mixed,
+        }
+    }
+}
+
+/// Joint position limits (rad) and velocity limits (rad/s), joints 1 to 6.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct JointLimits {
+    /// Lowest allowed angle of each joint (rad).
+    pub lower: [f64; 6],
+    /// Highest allowed angle of each joint (rad).
+    pub upper: [f64; 6],
+    /// Largest allowed speed of each joint (rad/s).
+    pub max_velocity: [f64; 6],
+}
+
+impl JointLimits {
+    /// `+-2 pi` on every joint (Universal Robots' range) with the given speeds in degrees per second.
+    pub fn full_turns_with_speeds_deg(speeds_deg: [f64; 6]) -> Self {
+        Self {
+            lower: [-TAU; 6],
+            upper: [TAU; 6],
+            max_velocity: speeds_deg.map(f64::to_radians),
+        }
+    }
+
+    /// Checks finiteness, `lower < upper` and positive speeds.
+    pub fn validate(&self) -> Result<()> {
+        for j in 0..6 {
+            let (lo, hi, v) = (self.lower[j], self.upper[j], self.max_velocity[j]);
+            ensure_finite(|| format!("lower limit of joint {}", j + 1), lo)?;
+            ensure_finite(|| format!("upper limit of joint {}", j + 1), hi)?;
+            ensure_finite(|| format!("velocity limit of joint {}", j + 1), v)?;
+            if lo >= hi {
+                return Err(KinematicsError::InvalidLimits(format!(
+                    "joint {}: lower limit {lo} rad is not below upper limit {hi} rad",
+                    j + 1
+                )));
+            }
+            if v <= 0.0 {
+                return Err(KinematicsError::InvalidLimits(format!(
+                    "joint {}: velocity limit {v} rad/s must be positive",
+                    j + 1
+                )));
+            }
+        }
+        Ok(())
+    }
+
+    /// Whether `angle` lies within joint `joint`'s position limits (0-based index).
+    pub fn contains(&self, joint: usize, angle: f64) -> bool {
+        angle >= self.lower[joint] && angle <= self.upper[joint]
+    }
+}
+
+/// Universal Robots' joint names, base to flange.
+pub const UR_JOINT_NAMES: [&str; 6] = [
+    "shoulder_pan_joint",
+    "shoulder_lift_joint",
+    "elbow_joint",
+    "wrist_1_joint",
+    "wrist_2_joint",
+    "wrist_3_joint",
+];
+
+/// An immutable, validated UR/TM-type robot model.
+///
+/// ```
+/// use urkin_kinematics::RobotModel;
+/// let ur5e = RobotModel::preset("ur5e").unwrap();
+/// assert_eq!(ur5e.dh().a2, -0.425);
+/// assert_eq!(ur5e.joint_names()[0], "shoulder_pan_joint");
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct RobotModel {
+    name: String,
+    dh: DhParameters,
+    limits: JointLimits,
+    joint_names: [String; 6],
+    base: Isometry3<f64>,
+    tool: Isometry3<f64>,
+}
+
+impl RobotModel {
+    /// Builds a model with identity base and tool frames and UR's joint names.
+    pub fn new(name: impl Into<String>, dh: DhParameters, limits: JointLimits) -> Result<Self> {
+        dh.validate()?;
+        limits.validate()?;
+        Ok(Self {
+            name: name.into(),
+            dh,
+            limits,
+            joint_names: UR_JOINT_NAMES.map(String::from),
+            base: Isometry3::identity(),
+            tool: Isometry3::identity(),
+        })
+    }
+
+    /// Replaces the joint names.
+    pub fn with_joint_names(mut self, names: [String; 6]) -> Self {
+        self.joint_names = names;
+        self
+    }
+
+    /// Sets the world-to-base transform (the robot base expressed in the world frame).
+    pub fn with_base(mut self, world_to_base: Isometry3<f64>) -> Result<Self> {
+        validate_isometry(&world_to_base, "base transform")?;
+        self.base = world_to_base;
+        Ok(self)
+    }
+
+    /// Sets the flange-to-TCP transform (the tool centre point expressed in the flange frame).
+    pub fn with_tool(mut self, flange_to_tcp: Isometry3<f64>) -> Result<Self> {
+        validate_isometry(&flange_to_tcp, "tool transform")?;
+        self.tool = flange_to_tcp;
+        Ok(self)
+    }
+
+    /// The model's name (the preset name for presets).
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// DH lengths in metres.
+    pub fn dh(&self) -> &DhParameters {
+        &self.dh
+    }
+
+    /// Joint position and velocity limits.
+    pub fn limits(&self) -> &JointLimits {
+        &self.limits
+    }
+
+    /// Joint names, base to flange.
+    pub fn joint_names(&self) -> &[String; 6] {
+        &self.joint_names
+    }
+
+    /// World-to-base transform.
+    pub fn base(&self) -> &Isometry3<f64> {
+        &self.base
+    }
+
+    /// Flange-to-TCP transform.
+    pub fn tool(&self) -> &Isometry3<f64> {
+        &self.tool
+    }
+
+    /// Looks up a named preset; see [`crate::presets`].
+    pub fn preset(name: &str) -> Result<Self> {
+        crate::presets::preset(name)
+    }
+}

@@ -1,0 +1,146 @@
+//! Building validated poses from the forms users have: homogeneous matrices, UR's
+//! `p[x, y, z, rx, ry, rz]` and quaternions.
+
+use nalgebra::{
+    Isometry3, Matrix3, Matrix4, Quaternion, Rotation3, Translation3, UnitQuaternion, Vector3,
+};
+
+use crate::error::{KinematicsError, Result, ensure_finite};
+
+/// How far a rotation matrix may be from orthonormal (max |R^T R - I|) and a quaternion from unit.
+pub const ORTHONORMAL_TOLERANCE: f64 = 1e-9;
+
+/// Checks that a pose has finite numbers and a unit quaternion.
+///
+/// `Isometry3` can be built unchecked; the solvers call this so such a pose is an error, not NaN.
+pub fn validate_isometry(pose: &Isometry3<f64>, what: &str) -> Result<()> {
+    let t = &pose.translation.vector;
+    for (axis, v) in ["x", "y", "z"].iter().zip(t.iter()) {
+        ensure_finite(|| format!("{what} translation {axis}"), *v)?;
+    }
+    let q = pose.rotation.quaternion();
+    for (name, v) in ["w", "x", "y", "z"].iter().zip([q.w, q.i, q.j, q.k]) {
+        ensure_finite(|| format!("{what} quaternion {name}"), v)?;
+    }
+    let norm = q.norm();
+    if (norm - 1.0).abs() > ORTHONORMAL_TOLERANCE {
+        return Err(KinematicsError::NotUnitQuaternion {
+            norm,
+            tolerance: ORTHONORMAL_TOLERANCE,
+        });
+    }
+    Ok(())
+}
+
+/// Checks that `r` is a proper rotation: finite, orthonormal within [`ORTHONORMAL_TOLERANCE`],
+/// determinant +1.
+pub fn validate_rotation_matrix(r: &Matrix3<f64>) -> Result<()> {
+    for i in 0..3 {
+        for j in 0..3 {
+            ensure_finite(|| format!("rotation element ({}, {})", i + 1, j + 1), r[(i, j)])?;
+        }
+    }
+    let deviation = (r.transpose() * r - Matrix3::identity()).abs().max();
+    if deviation > ORTHONORMAL_TOLERANCE {
+        return Err(KinematicsError::NotOrthonormal {
+            reason: format!("max |R^T R - I| = {deviation:e}"),
+            tolerance: ORTHONORMAL_TOLERANCE,
+        });
+    }
+    let det = r.determinant();
+    if det < 0.0 {
+        return Err(KinematicsError::NotOrthonormal {
+            reason: format!("determinant is {det} (a reflection, not a rotation)"),
+            tolerance: ORTHONORMAL_TOLERANCE,
+        });
+    }
+    Ok(())
+}
+
+/// A pose from a 4x4 homogeneous matrix, refusing anything that is not a rigid transform.
+///
+/// ```
+/// use nalgebra::Matrix4;
+/// use urkin_kinematics::pose::pose_from_matrix;
+/// let shear = Matrix4::new(1.0, 0.1, 0.0, 0.0,
+///                          0.0, 1.0, 0.0, 0.0,
+///                          0.0, 0.0, 1.0, 0.0,
+///                          0.0, 0.0, 0.0, 1.0);
+/// assert!(pose_from_matrix(&shear).is_err());
+/// assert!(pose_from_matrix(&Matrix4::identity()).is_ok());
+/// ```
+pub fn pose_from_matrix(m: &Matrix4<f64>) -> Result<Isometry3<f64>> {
+    for i in 0..4 {
+        for j in 0..4 {
+            ensure_finite(|| format!("pose element ({}, {})", i + 1, j + 1), m[(i, j)])?;
+        }
+    }
+    let row = [m[(3, 0)], m[(3, 1)], m[(3, 2)], m[(3, 3)]];
+    if row != [0.0, 0.0, 0.0, 1.0] {
+        return Err(KinematicsError::NotHomogeneous { row });
+    }
+    let r: Matrix3<f64> = m.fixed_view::<3, 3>(0, 0).into_owned();
+    validate_rotation_matrix(&r)?;
+    Ok(Isometry3::from_parts(
+        Translation3::new(m[(0, 3)], m[(1, 3)], m[(2, 3)]),
+        UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(r)),
+    ))
+}
+
+/// A pose from a row-major list of 16 numbers (the CLI's `--matrix`).
+pub fn pose_from_row_major(values: &[f64; 16]) -> Result<Isometry3<f64>> {
+    pose_from_matrix(&Matrix4::from_row_slice(values))
+}
+
+/// A pose from UR's `p[x, y, z, rx, ry, rz]`: metres and a rotation vector (axis times angle, rad).
+pub fn pose_from_rotation_vector(p: &[f64; 6]) -> Result<Isometry3<f64>> {
+    for (name, v) in ["x", "y", "z", "rx", "ry", "rz"].iter().zip(p.iter()) {
+        ensure_finite(|| format!("pose {name}"), *v)?;
+    }
+    Ok(Isometry3::from_parts(
+        Translation3::new(p[0], p[1], p[2]),
+        UnitQuaternion::from_scaled_axis(Vector3::new(p[3], p[4], p[5])),
+    ))
+}
+
+/// A pose from a position (m) and a quaternion `[w, x, y, z]`, which must be of unit length
+/// within [`ORTHONORMAL_TOLERANCE`] (it is then normalised exactly).
+pub fn pose_from_quaternion(position: &[f64; 3], wxyz: &[f64; 4]) -> Result<Isometry3<f64>> {
+    for (name, v) in ["x", "y", "z"].iter().zip(position.iter()) {
+        ensure_finite(|| format!("position {name}"), *v)?;
+    }
+    for (name, v) in ["w", "x", "y", "z"].iter().zip(wxyz.iter()) {
+        ensure_finite(|| format!("quaternion {name}"), *v)?;
+    }
+    let q = Quaternion::new(wxyz[0], wxyz[1], wxyz[2], wxyz[3]);
+    let norm = q.norm();
+    if (norm - 1.0).abs() > ORTHONORMAL_TOLERANCE {
+        return Err(KinematicsError::NotUnitQuaternion {
+            norm,
+            tolerance: ORTHONORMAL_TOLERANCE,
+        });
+    }
+    Ok(Isometry3::from_parts(
+        Translation3::new(position[0], position[1], position[2]),
+        UnitQuaternion::from_quaternion(q),
+    ))
+}
+
+/// UR's `p[x, y, z, rx, ry, rz]` of a pose; the rotation angle lies in `[0, pi]`.
+pub fn rotation_vector_pose(pose: &Isometry3<f64>) -> [f64; 6] {
+    let t = pose.translation.vector;
+    let r = pose.rotation.scaled_axis();
+    [t.x, t.y, t.z, r.x, r.y, r.z]
+}
+
+/// Distance between two poses: translation (m) and rotation angle (rad).
+///
+/// The angle is `2 atan2(|v|, |w|)` of the relative quaternion, which stays accurate for tiny
+/// angles (an `acos` of `w` would lose half the digits there).
+pub fn pose_distance(a: &Isometry3<f64>, b: &Isometry3<f64>) -> (f64, f64) {
+    let dt = (a.translation.vector - b.translation.vector).norm();
+    let relative = a.rotation.inverse() * b.rotation;
+    let q = relative.quaternion();
+    let dr = 2.0 * q.imag().norm().atan2(q.w.abs());
+    (dt, dr)
+}

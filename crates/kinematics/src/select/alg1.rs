@@ -1,0 +1,86 @@
+//! Algorithm 1 (spec section 6): among all valid slots, the one with the least joint motion.
+
+use crate::error::Result;
+use crate::fk::Joints;
+use crate::ik::IkSolutions;
+use crate::model::RobotModel;
+use crate::select::{Selected, validate_previous};
+use crate::settings::SolverSettings;
+
+/// A selection criterion: smaller is better. Steps 1-5 of Algorithm 1 do not depend on it.
+pub trait JointCost {
+    /// The cost of moving from `previous` to `candidate` (both as placed by the angle policy).
+    fn cost(&self, previous: &Joints, candidate: &Joints) -> f64;
+}
+
+/// `sqrt(sum_i w_i (q_prev,i - q_i)^2)`; with unit weights this is eq 47.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct WeightedDistance {
+    /// Non-negative weight per joint.
+    pub weights: [f64; 6],
+}
+
+impl WeightedDistance {
+    /// Unit weights: the paper's criterion.
+    pub const UNIT: WeightedDistance = WeightedDistance { weights: [1.0; 6] };
+}
+
+impl Default for WeightedDistance {
+    fn default() -> Self {
+        Self::UNIT
+    }
+}
+
+impl JointCost for WeightedDistance {
+    fn cost(&self, previous: &Joints, candidate: &Joints) -> f64 {
+        (0..6)
+            .map(|i| self.weights[i] * (previous[i] - candidate[i]).powi(2))
+            .sum::<f64>()
+            .sqrt()
+    }
+}
+
+impl<F: Fn(&Joints, &Joints) -> f64> JointCost for F {
+    fn cost(&self, previous: &Joints, candidate: &Joints) -> f64 {
+        self(previous, candidate)
+    }
+}
+
+/// Step 6: the valid slot of least cost from `previous`; ties go to the lower slot.
+///
+/// Each valid slot is first placed by the angle policy relative to `previous`; a slot with a
+/// joint that cannot be placed inside its limits is skipped.
+pub fn algorithm1(
+    model: &RobotModel,
+    solutions: &IkSolutions,
+    previous: &Joints,
+    settings: &SolverSettings,
+    cost: &dyn JointCost,
+) -> Option<Selected> {
+    let mut best: Option<(Selected, f64)> = None;
+    for (slot, q) in solutions.valid() {
+        let Some(joints) = settings.angles.place_all(&q, previous, model.limits()) else {
+            continue;
+        };
+        let c = cost.cost(previous, &joints);
+        if best.as_ref().is_none_or(|(_, b)| c < *b) {
+            best = Some((Selected { slot, joints }, c));
+        }
+    }
+    best.map(|(s, _)| s)
+}
+
+impl RobotModel {
+    /// Solves all eight slots and applies Algorithm 1 with the paper's unit-weight criterion.
+    pub fn select_algorithm1(
+        &self,
+        tcp_in_world: &nalgebra::Isometry3<f64>,
+        previous: &Joints,
+        settings: &SolverSettings,
+    ) -> Result<(IkSolutions, Option<Selected>)> {
+        validate_previous(previous)?;
+        let solutions = self.inverse(tcp_in_world, settings)?;
+        let selected = algorithm1(self, &solutions, previous, settings, &WeightedDistance::UNIT);
+        Ok((solutions, selected))
+    }
+}

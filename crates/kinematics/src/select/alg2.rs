@@ -1,0 +1,306 @@
+//! Algorithm 2 (spec section 7): a finite state machine that computes one solution.
+//!
+//! Each state computes one or two angles and keeps the candidate nearer the previous value of that
+//! joint (`+` on a tie). A failed check switches the deepest choice not yet switched and goes back;
+//! choices below a switched one start afresh. The machine therefore tries at most all eight
+//! branches, in an order led by the previous configuration, and finds a solution exactly when one
+//! of the eight slots is valid.
+
+use nalgebra::Isometry3;
+
+use crate::error::Result;
+use crate::fk::{FlangeFrame, Joints};
+use crate::ik::steps::{
+    ElbowOutcome, ElbowTerms, Sign, WristTerms, arm_angles, elbow_terms, shoulder_angles,
+    wrist_angles, wrist_terms,
+};
+use crate::ik::Branch;
+use crate::model::RobotModel;
+use crate::select::{Selected, validate_previous};
+use crate::settings::SolverSettings;
+
+/// The states of the machine, named by the joints they compute.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize)]
+pub enum FsmState {
+    /// Both q1, keep the nearer.
+    State1,
+    /// Both q5, keep the nearer; wrist check.
+    State5,
+    /// q6 and q234 for the chosen q5.
+    State6,
+    /// Both q3, keep the nearer; reach and elbow check.
+    State3,
+    /// q2 and q4; shoulder and joint-limit check.
+    State24,
+}
+
+impl FsmState {
+    /// The paper's state number: 1, 5, 6, 3 or 24.
+    pub fn number(self) -> u8 {
+        match self {
+            FsmState::State1 => 1,
+            FsmState::State5 => 5,
+            FsmState::State6 => 6,
+            FsmState::State3 => 3,
+            FsmState::State24 => 24,
+        }
+    }
+}
+
+/// What Algorithm 2 returns.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Alg2Outcome {
+    /// The solution, or `None` when no branch is valid.
+    pub selected: Option<Selected>,
+    /// Every state visited, in order.
+    pub trace: Vec<FsmState>,
+    /// How many angle values the visited states computed (two per state visit, none for q3
+    /// when it is out of reach).
+    pub angles_computed: usize,
+}
+
+/// One branch choice: which sign is taken and whether it has already been switched.
+#[derive(Debug, Clone, Copy)]
+struct Choice {
+    sign: Sign,
+    switched: bool,
+}
+
+impl Choice {
+    fn fresh(sign: Sign) -> Choice {
+        Choice {
+            sign,
+            switched: false,
+        }
+    }
+
+    /// Switches to the other branch, unless that was done already.
+    fn switch(&mut self) -> bool {
+        if self.switched {
+            return false;
+        }
+        self.sign = self.sign.flipped();
+        self.switched = true;
+        true
+    }
+}
+
+enum Step {
+    Go(FsmState),
+    End(Option<Selected>),
+}
+
+struct Machine<'a> {
+    model: &'a RobotModel,
+    target: &'a FlangeFrame,
+    settings: &'a SolverSettings,
+    previous: &'a Joints,
+    q1_roots: [f64; 2],
+    q1: Option<Choice>,
+    wrist: Option<WristTerms>,
+    q5: Choice,
+    q6: f64,
+    q234: f64,
+    elbow: Option<ElbowTerms>,
+    q3: Choice,
+    trace: Vec<FsmState>,
+    angles_computed: usize,
+}
+
+impl Machine<'_> {
+    /// The candidate nearer the previous value of `joint`, as the angle policy measures it.
+    fn nearer(&self, joint: usize, candidates: [f64; 2]) -> Sign {
+        let distance = |angle: f64| {
+            self.settings
+                .angles
+                .place(joint, angle, self.previous[joint], self.model.limits())
+                .map_or(f64::INFINITY, |v| (v - self.previous[joint]).abs())
+        };
+        if distance(candidates[0]) <= distance(candidates[1]) {
+            Sign::Plus
+        } else {
+            Sign::Minus
+        }
+    }
+
+    /// Backtracking after a failed check: switch the deepest choice that may still be switched.
+    fn backtrack(&mut self, include_q3: bool) -> Step {
+        if include_q3 && self.q3.switch() {
+            return Step::Go(FsmState::State24);
+        }
+        if self.q5.switch() {
+            return Step::Go(FsmState::State6);
+        }
+        self.switch_q1()
+    }
+
+    fn switch_q1(&mut self) -> Step {
+        if self.q1.as_mut().is_some_and(Choice::switch) {
+            Step::Go(FsmState::State1)
+        } else {
+            Step::End(None)
+        }
+    }
+
+    fn state1(&mut self) -> Step {
+        let Some(roots) = shoulder_angles(self.model.dh(), self.target, &self.settings.thresholds)
+        else {
+            return Step::End(None);
+        };
+        self.angles_computed += 2;
+        self.q1_roots = roots;
+        if self.q1.is_none() {
+            self.q1 = Some(Choice::fresh(self.nearer(0, roots)));
+        }
+        Step::Go(FsmState::State5)
+    }
+
+    fn q1_value(&self) -> f64 {
+        let choice = self.q1.expect("State 1 runs before any other state");
+        self.q1_roots[choice.sign.index()]
+    }
+
+    fn state5(&mut self) -> Step {
+        let wrist = wrist_terms(self.target, self.q1_value());
+        self.angles_computed += 2;
+        self.wrist = Some(wrist);
+        if wrist.is_singular(&self.settings.thresholds) {
+            // Both q5 candidates differ only in sign: switching q5 cannot help.
+            return self.switch_q1();
+        }
+        let candidates = [wrist.q5(Sign::Plus), wrist.q5(Sign::Minus)];
+        self.q5 = Choice::fresh(self.nearer(4, candidates));
+        Step::Go(FsmState::State6)
+    }
+
+    fn wrist(&self) -> WristTerms {
+        self.wrist.expect("State 5 runs before States 6, 3 and 24")
+    }
+
+    fn state6(&mut self) -> Step {
+        let (q6, q234) = wrist_angles(self.target, &self.wrist(), self.q5.sign);
+        self.angles_computed += 2;
+        self.q6 = q6;
+        self.q234 = q234;
+        Step::Go(FsmState::State3)
+    }
+
+    fn state3(&mut self) -> Step {
+        let elbow = elbow_terms(
+            self.model.dh(),
+            self.target,
+            &self.wrist(),
+            self.q5.sign,
+            self.q234,
+            &self.settings.thresholds,
+        );
+        self.elbow = Some(elbow);
+        if elbow.outcome == ElbowOutcome::OutOfReach {
+            return self.backtrack(false);
+        }
+        self.angles_computed += 2;
+        if elbow.outcome == ElbowOutcome::Singular {
+            // Both q3 candidates differ only in sign: switching q3 cannot help.
+            return self.backtrack(false);
+        }
+        self.q3 = Choice::fresh(self.nearer(2, [elbow.q3(Sign::Plus), elbow.q3(Sign::Minus)]));
+        Step::Go(FsmState::State24)
+    }
+
+    fn state24(&mut self) -> Step {
+        let elbow = self.elbow.expect("State 3 runs before State 24");
+        let (q2, q3, q4, shoulder_term) = arm_angles(self.model.dh(), &elbow, self.q3.sign, self.q234);
+        self.angles_computed += 2;
+        let q1 = self.q1_value();
+        let q5 = self.wrist().q5(self.q5.sign);
+        let policy = &self.settings.angles;
+        let q = [q1, q2, q3, q4, q5, self.q6].map(|a| policy.canonical(a));
+        let placed = policy.place_all(&q, self.previous, self.model.limits());
+        match placed {
+            Some(joints) if shoulder_term.abs() > self.settings.thresholds.shoulder_m => {
+                let branch = Branch {
+                    shoulder: self.q1.expect("State 1 ran").sign,
+                    wrist: self.q5.sign,
+                    elbow: self.q3.sign,
+                };
+                Step::End(Some(Selected {
+                    slot: branch.slot(),
+                    joints,
+                }))
+            }
+            _ => self.backtrack(true),
+        }
+    }
+}
+
+/// Runs Algorithm 2 on a flange pose in the robot base frame.
+pub fn algorithm2(
+    model: &RobotModel,
+    target: &FlangeFrame,
+    previous: &Joints,
+    settings: &SolverSettings,
+) -> Alg2Outcome {
+    let mut machine = Machine {
+        model,
+        target,
+        settings,
+        previous,
+        q1_roots: [0.0; 2],
+        q1: None,
+        wrist: None,
+        q5: Choice::fresh(Sign::Plus),
+        q6: 0.0,
+        q234: 0.0,
+        elbow: None,
+        q3: Choice::fresh(Sign::Plus),
+        trace: Vec::with_capacity(8),
+        angles_computed: 0,
+    };
+    let mut state = FsmState::State1;
+    let selected = loop {
+        machine.trace.push(state);
+        let step = match state {
+            FsmState::State1 => machine.state1(),
+            FsmState::State5 => machine.state5(),
+            FsmState::State6 => machine.state6(),
+            FsmState::State3 => machine.state3(),
+            FsmState::State24 => machine.state24(),
+        };
+        match step {
+            Step::Go(next) => state = next,
+            Step::End(selected) => break selected,
+        }
+    };
+    Alg2Outcome {
+        selected,
+        trace: machine.trace,
+        angles_computed: machine.angles_computed,
+    }
+}
+
+impl RobotModel {
+    /// Runs Algorithm 2 on a TCP pose in the world frame.
+    ///
+    /// ```
+    /// use urkin_kinematics::{RobotModel, SolverSettings};
+    /// let robot = RobotModel::preset("ur5e").unwrap();
+    /// let q = [0.3, -1.2, 1.4, -0.9, 1.1, 0.2];
+    /// let pose = robot.forward(&q).unwrap();
+    /// let outcome = robot.select_algorithm2(&pose, &q, &SolverSettings::DEFAULT).unwrap();
+    /// let found = outcome.selected.unwrap().joints;
+    /// assert!(found.iter().zip(q).all(|(a, b)| (a - b).abs() < 1e-9));
+    /// // Starting from the answer, the machine goes straight through: 1, 5, 6, 3, 24.
+    /// assert_eq!(outcome.trace.iter().map(|s| s.number()).collect::<Vec<_>>(), [1, 5, 6, 3, 24]);
+    /// ```
+    pub fn select_algorithm2(
+        &self,
+        tcp_in_world: &Isometry3<f64>,
+        previous: &Joints,
+        settings: &SolverSettings,
+    ) -> Result<Alg2Outcome> {
+        settings.validate()?;
+        validate_previous(previous)?;
+        let target = self.flange_target(tcp_in_world)?;
+        Ok(algorithm2(self, &target, previous, settings))
+    }
+}
