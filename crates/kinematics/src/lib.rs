@@ -38,6 +38,7 @@ pub mod jacobian;
 pub mod model;
 pub mod pose;
 pub mod presets;
+pub mod reference;
 pub mod select;
 pub mod settings;
 pub mod singularity;

@@ -1,0 +1,109 @@
+//! Command-line arguments.
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+
+/// Kinematics, singularity analysis and IK selection for UR/TM-type 6-DOF arms.
+///
+/// Units: metres, radians, seconds everywhere (the paper's experiment also shows det J in mm^3).
+#[derive(Debug, Parser)]
+#[command(name = "urkin", version, about, long_about = None)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// List the robot presets with their DH parameters and joint limits.
+    Robots(RobotsArgs),
+    /// Forward kinematics of a joint vector: pose, det J and singularity report.
+    Fk(FkArgs),
+    /// Inverse kinematics of a pose: all eight slots and the selected solution.
+    Ik(IkArgs),
+    /// The paper's ten-pose experiment (spec section 8) on ur5-paper with q_prev = 0.
+    Paper(PaperArgs),
+}
+
+/// Options every command has.
+#[derive(Debug, Args)]
+pub struct OutputArgs {
+    /// Print JSON instead of Markdown.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Debug, Args)]
+pub struct RobotArgs {
+    /// A preset name (see `urkin robots`) or the path of a model file (.toml, or UR's
+    /// default_kinematics.yaml).
+    #[arg(long, default_value = "ur5e")]
+    pub robot: String,
+    /// Flange-to-TCP transform as UR's p[x,y,z,rx,ry,rz] (m, rotation vector in rad); replaces
+    /// the model file's tool.
+    #[arg(long, value_name = "X,Y,Z,RX,RY,RZ", allow_hyphen_values = true)]
+    pub tool: Option<String>,
+    /// Validity thresholds and angle convention: `default` (continuous windings) or `paper`
+    /// (wrap into [-pi, pi] and snap, the paper's thresholds).
+    #[arg(long, value_enum, default_value_t = Profile::Default)]
+    pub profile: Profile,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Profile {
+    Default,
+    Paper,
+}
+
+#[derive(Debug, Args)]
+pub struct RobotsArgs {
+    #[command(flatten)]
+    pub output: OutputArgs,
+}
+
+#[derive(Debug, Args)]
+pub struct FkArgs {
+    #[command(flatten)]
+    pub robot: RobotArgs,
+    /// Joint angles q1..q6 in radians, comma separated.
+    #[arg(long, value_name = "Q1,..,Q6", allow_hyphen_values = true)]
+    pub joints: String,
+    #[command(flatten)]
+    pub output: OutputArgs,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Select {
+    /// Both algorithms' choices.
+    All,
+    /// Algorithm 1: all solutions, least joint motion.
+    Alg1,
+    /// Algorithm 2: the finite state machine.
+    Alg2,
+}
+
+#[derive(Debug, Args)]
+#[command(group(clap::ArgGroup::new("target").required(true).args(["pose", "matrix"])))]
+pub struct IkArgs {
+    #[command(flatten)]
+    pub robot: RobotArgs,
+    /// Target TCP pose as UR's p[x,y,z,rx,ry,rz]: metres and a rotation vector (rad).
+    #[arg(long, value_name = "X,Y,Z,RX,RY,RZ", allow_hyphen_values = true)]
+    pub pose: Option<String>,
+    /// Target TCP pose as a 4x4 homogeneous matrix, 16 numbers row by row.
+    #[arg(long, value_name = "M11,..,M44", allow_hyphen_values = true)]
+    pub matrix: Option<String>,
+    /// Which selection to show.
+    #[arg(long, value_enum, default_value_t = Select::All)]
+    pub select: Select,
+    /// Previous joint configuration for the selection (rad).
+    #[arg(long, value_name = "Q1,..,Q6", allow_hyphen_values = true, default_value = "0,0,0,0,0,0")]
+    pub prev: String,
+    #[command(flatten)]
+    pub output: OutputArgs,
+}
+
+#[derive(Debug, Args)]
+pub struct PaperArgs {
+    #[command(flatten)]
+    pub output: OutputArgs,
+}

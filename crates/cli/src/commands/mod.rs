@@ -1,0 +1,46 @@
+//! One module per subcommand; each returns the text to print.
+
+pub mod fk;
+pub mod ik;
+pub mod paper;
+pub mod robots;
+
+use serde::Serialize;
+use urkin_kinematics::{Branch, Joints, Margins, RobotModel, joint_distance};
+
+use crate::inputs::CliError;
+
+pub fn to_json<T: Serialize>(value: &T) -> Result<String, CliError> {
+    Ok(serde_json::to_string_pretty(value)? + "\n")
+}
+
+/// One chosen solution as printed by `ik` and `paper`.
+#[derive(Debug, Serialize)]
+pub struct ChosenView {
+    pub slot: usize,
+    pub label: String,
+    pub q: Joints,
+    /// Eq 48 from the previous configuration (rad).
+    pub diff: f64,
+    pub det_m3: f64,
+    pub margins: Margins,
+    pub nearest_family: &'static str,
+    pub nearest_margin: f64,
+}
+
+impl ChosenView {
+    pub fn new(model: &RobotModel, slot: usize, q: Joints, previous: &Joints) -> ChosenView {
+        let margins = Margins::of(model, &q);
+        let (family, margin) = margins.nearest();
+        ChosenView {
+            slot,
+            label: Branch::of_slot(slot).label(),
+            q,
+            diff: joint_distance(previous, &q),
+            det_m3: urkin_kinematics::jacobian::det_closed_form(model.dh(), &q),
+            margins,
+            nearest_family: family.name(),
+            nearest_margin: margin,
+        }
+    }
+}

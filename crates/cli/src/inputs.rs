@@ -1,0 +1,103 @@
+//! Turning command-line text into checked values: number lists, robots, settings.
+
+use std::path::Path;
+
+use nalgebra::Isometry3;
+use thiserror::Error;
+use urkin_kinematics::pose::pose_from_rotation_vector;
+use urkin_kinematics::{KinematicsError, RobotModel, SolverSettings};
+
+use crate::args::{Profile, RobotArgs};
+
+/// Everything a command can fail with; printed as one line, exit code 2.
+#[derive(Debug, Error)]
+pub enum CliError {
+    #[error("{0}")]
+    Input(String),
+    #[error(transparent)]
+    Kinematics(#[from] KinematicsError),
+    #[error(transparent)]
+    ModelFile(#[from] urkin_model_files::ModelFileError),
+    #[error("cannot serialise output: {0}")]
+    Json(#[from] serde_json::Error),
+}
+
+/// Parses exactly `N` comma-separated finite numbers for option `--{option}`.
+pub fn parse_numbers<const N: usize>(option: &str, text: &str) -> Result<[f64; N], CliError> {
+    let parts: Vec<&str> = text
+        .trim()
+        .trim_start_matches("p[")
+        .trim_start_matches('[')
+        .trim_end_matches(']')
+        .split(',')
+        .map(str::trim)
+        .collect();
+    if parts.len() != N {
+        return Err(CliError::Input(format!(
+            "--{option} needs {N} comma-separated numbers, got {} in {text:?}",
+            parts.len()
+        )));
+    }
+    let mut values = [0.0; N];
+    for (i, part) in parts.iter().enumerate() {
+        let value: f64 = part.parse().map_err(|_| {
+            CliError::Input(format!("--{option}: item {} ({part:?}) is not a number", i + 1))
+        })?;
+        if !value.is_finite() {
+            return Err(CliError::Input(format!(
+                "--{option}: item {} is {value}, which is not finite",
+                i + 1
+            )));
+        }
+        values[i] = value;
+    }
+    Ok(values)
+}
+
+/// A preset by name, else a model file by path.
+pub fn load_robot(args: &RobotArgs) -> Result<RobotModel, CliError> {
+    let name = args.robot.as_str();
+    let is_preset = urkin_kinematics::presets::preset_names().any(|p| p == name);
+    let model = if is_preset {
+        RobotModel::preset(name)?
+    } else if Path::new(name).exists() {
+        urkin_model_files::load_model(Path::new(name))?
+    } else {
+        return Err(CliError::Input(format!(
+            "--robot {name:?} is neither a preset ({}) nor an existing model file",
+            urkin_kinematics::presets::preset_names().collect::<Vec<_>>().join(", ")
+        )));
+    };
+    match &args.tool {
+        Some(text) => {
+            let tool = pose_from_rotation_vector(&parse_numbers::<6>("tool", text)?)?;
+            Ok(model.with_tool(tool)?)
+        }
+        None => Ok(model),
+    }
+}
+
+pub fn settings(profile: Profile) -> SolverSettings {
+    match profile {
+        Profile::Default => SolverSettings::DEFAULT,
+        Profile::Paper => SolverSettings::PAPER,
+    }
+}
+
+pub fn profile_name(profile: Profile) -> &'static str {
+    match profile {
+        Profile::Default => "default",
+        Profile::Paper => "paper",
+    }
+}
+
+/// A TCP pose from `--pose` (UR's p[...]) or `--matrix` (16 numbers, row-major).
+pub fn target_pose(pose: Option<&str>, matrix: Option<&str>) -> Result<Isometry3<f64>, CliError> {
+    match (pose, matrix) {
+        (Some(p), None) => Ok(pose_from_rotation_vector(&parse_numbers::<6>("pose", p)?)?),
+        (None, Some(m)) => Ok(urkin_kinematics::pose::pose_from_row_major(
+            &parse_numbers::<16>("matrix", m)?,
+        )?),
+        _ => Err(CliError::Input("give exactly one of --pose and --matrix".into())),
+    }
+}

@@ -1,0 +1,170 @@
+//! Every bad input gives its typed error, never a panic.
+
+use nalgebra::{Isometry3, Matrix4, Quaternion, Translation3, UnitQuaternion};
+use urkin_kinematics::pose::{
+    pose_from_matrix, pose_from_quaternion, pose_from_rotation_vector, pose_from_row_major,
+};
+use urkin_kinematics::{
+    AnglePolicy, DhParameters, JointLimits, KinematicsError, RobotModel, SolverSettings,
+    ValidityThresholds,
+};
+
+fn ur5e() -> RobotModel {
+    RobotModel::preset("ur5e").unwrap()
+}
+
+#[test]
+fn non_finite_joints_are_refused_by_fk_and_the_singularity_report() {
+    let robot = ur5e();
+    for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+        let q = [0.0, 0.1, bad, 0.0, 0.0, 0.0];
+        let e = robot.forward(&q).unwrap_err();
+        assert!(matches!(&e, KinematicsError::NonFinite { what, .. } if what == "joint 3"), "{e}");
+        assert!(matches!(robot.singularity_report(&q), Err(KinematicsError::NonFinite { .. })));
+    }
+}
+
+#[test]
+fn non_finite_pose_numbers_are_refused() {
+    let e = pose_from_rotation_vector(&[0.1, f64::NAN, 0.3, 0.0, 0.0, 0.0]).unwrap_err();
+    assert_eq!(e.to_string(), "pose y is not finite (NaN)");
+    let mut m = Matrix4::identity();
+    m[(1, 2)] = f64::INFINITY;
+    assert!(matches!(pose_from_matrix(&m), Err(KinematicsError::NonFinite { .. })));
+    assert!(pose_from_quaternion(&[0.0, 0.0, f64::NAN], &[1.0, 0.0, 0.0, 0.0]).is_err());
+}
+
+#[test]
+fn an_unchecked_pose_with_nan_is_refused_by_ik() {
+    let robot = ur5e();
+    let pose = Isometry3::from_parts(
+        Translation3::new(0.3, f64::NAN, 0.2),
+        UnitQuaternion::identity(),
+    );
+    let e = robot.inverse(&pose, &SolverSettings::DEFAULT).unwrap_err();
+    assert!(matches!(e, KinematicsError::NonFinite { .. }), "{e}");
+    let not_unit = Isometry3::from_parts(
+        Translation3::new(0.3, 0.1, 0.2),
+        UnitQuaternion::new_unchecked(Quaternion::new(2.0, 0.0, 0.0, 0.0)),
+    );
+    let e = robot.inverse(&not_unit, &SolverSettings::DEFAULT).unwrap_err();
+    assert!(matches!(e, KinematicsError::NotUnitQuaternion { .. }), "{e}");
+    let e = robot
+        .select_algorithm2(&not_unit, &[0.0; 6], &SolverSettings::DEFAULT)
+        .unwrap_err();
+    assert!(matches!(e, KinematicsError::NotUnitQuaternion { .. }), "{e}");
+}
+
+#[test]
+fn non_orthonormal_rotations_are_refused_with_the_tolerance_named() {
+    let mut m = Matrix4::identity();
+    m[(0, 1)] = 2e-9; // just beyond 1e-9
+    let e = pose_from_matrix(&m).unwrap_err();
+    assert!(matches!(e, KinematicsError::NotOrthonormal { .. }), "{e}");
+    assert!(e.to_string().contains("1e-9"), "{e}");
+    m[(0, 1)] = 5e-10; // within tolerance
+    assert!(pose_from_matrix(&m).is_ok());
+    let reflection = Matrix4::from_diagonal(&nalgebra::Vector4::new(1.0, 1.0, -1.0, 1.0));
+    let e = pose_from_matrix(&reflection).unwrap_err();
+    assert!(e.to_string().contains("reflection"), "{e}");
+}
+
+#[test]
+fn a_matrix_that_is_not_homogeneous_is_refused() {
+    let mut values = [0.0; 16];
+    for i in 0..4 {
+        values[5 * i] = 1.0;
+    }
+    values[12] = 0.5;
+    let e = pose_from_row_major(&values).unwrap_err();
+    assert!(matches!(e, KinematicsError::NotHomogeneous { .. }), "{e}");
+}
+
+#[test]
+fn quaternions_off_unit_length_are_refused() {
+    let e = pose_from_quaternion(&[0.0; 3], &[1.0, 0.1, 0.0, 0.0]).unwrap_err();
+    assert!(matches!(e, KinematicsError::NotUnitQuaternion { .. }), "{e}");
+}
+
+#[test]
+fn degenerate_geometry_is_refused() {
+    let limits = JointLimits::full_turns_with_speeds_deg([180.0; 6]);
+    let good = *ur5e().dh();
+    for (field, dh) in [
+        ("a2", DhParameters { a2: 0.0, ..good }),
+        ("a3", DhParameters { a3: 0.0, ..good }),
+    ] {
+        let e = RobotModel::new("bad", dh, limits).unwrap_err();
+        assert!(matches!(e, KinematicsError::DegenerateGeometry(_)), "{e}");
+        assert!(e.to_string().contains(field), "{e}");
+    }
+    let e = RobotModel::new("bad", DhParameters { d5: f64::NAN, ..good }, limits).unwrap_err();
+    assert!(e.to_string().contains("d5"), "{e}");
+}
+
+#[test]
+fn contradictory_limits_are_refused() {
+    let dh = *ur5e().dh();
+    let mut limits = JointLimits::full_turns_with_speeds_deg([180.0; 6]);
+    limits.lower[2] = 1.0;
+    limits.upper[2] = -1.0;
+    let e = RobotModel::new("bad", dh, limits).unwrap_err();
+    assert!(e.to_string().contains("joint 3"), "{e}");
+    let mut limits = JointLimits::full_turns_with_speeds_deg([180.0; 6]);
+    limits.max_velocity[0] = 0.0;
+    assert!(matches!(RobotModel::new("bad", dh, limits), Err(KinematicsError::InvalidLimits(_))));
+}
+
+#[test]
+fn impossible_settings_are_refused() {
+    let robot = ur5e();
+    let pose = robot.forward(&[0.1; 6]).unwrap();
+    let negative = SolverSettings {
+        thresholds: ValidityThresholds {
+            wrist_sin: -1.0,
+            ..ValidityThresholds::DEFAULT
+        },
+        ..SolverSettings::DEFAULT
+    };
+    let e = robot.inverse(&pose, &negative).unwrap_err();
+    assert!(e.to_string().contains("wrist_sin"), "{e}");
+    let everything_singular = SolverSettings {
+        thresholds: ValidityThresholds {
+            elbow_sin: 1.0,
+            ..ValidityThresholds::DEFAULT
+        },
+        ..SolverSettings::DEFAULT
+    };
+    assert!(robot.inverse(&pose, &everything_singular).is_err());
+    let nan_snap = SolverSettings {
+        angles: AnglePolicy::Paper {
+            snap_tolerance: f64::NAN,
+        },
+        ..SolverSettings::PAPER
+    };
+    assert!(robot.inverse(&pose, &nan_snap).is_err());
+    assert!(SolverSettings::profile("fast").is_err());
+}
+
+#[test]
+fn a_non_finite_previous_configuration_is_refused() {
+    let robot = ur5e();
+    let pose = robot.forward(&[0.1; 6]).unwrap();
+    let e = robot
+        .select_algorithm1(&pose, &[0.0, 0.0, 0.0, f64::NAN, 0.0, 0.0], &SolverSettings::DEFAULT)
+        .unwrap_err();
+    assert!(e.to_string().contains("previous joint 4"), "{e}");
+}
+
+#[test]
+fn unknown_presets_are_refused_with_the_known_names() {
+    let e = RobotModel::preset("ur7").unwrap_err();
+    assert!(e.to_string().contains("ur5e"), "{e}");
+}
+
+#[test]
+fn bad_tool_and_base_transforms_are_refused() {
+    let nan = Isometry3::from_parts(Translation3::new(f64::NAN, 0.0, 0.0), UnitQuaternion::identity());
+    assert!(ur5e().with_tool(nan).is_err());
+    assert!(ur5e().with_base(nan).is_err());
+}

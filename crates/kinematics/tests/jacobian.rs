@@ -1,0 +1,91 @@
+//! The Jacobian against finite differences of FK, det J against eq 46, the singularity report
+//! against nalgebra's SVD and the margin identity.
+
+mod common;
+
+use std::f64::consts::PI;
+
+use common::*;
+use nalgebra::{Matrix6, UnitQuaternion, Vector3};
+use urkin_kinematics::jacobian::{det_closed_form, geometric_jacobian};
+use urkin_kinematics::{Family, RobotModel};
+
+/// Central differences of the flange pose: linear velocity and angular velocity per joint.
+fn finite_difference_jacobian(robot: &RobotModel, q: &[f64; 6]) -> Matrix6<f64> {
+    let h = 1e-6;
+    let mut j = Matrix6::zeros();
+    for i in 0..6 {
+        let mut plus = *q;
+        let mut minus = *q;
+        plus[i] += h;
+        minus[i] -= h;
+        let a = robot.forward(&plus).unwrap();
+        let b = robot.forward(&minus).unwrap();
+        let v = (a.translation.vector - b.translation.vector) / (2.0 * h);
+        let relative: UnitQuaternion<f64> = a.rotation * b.rotation.inverse();
+        let w: Vector3<f64> = relative.scaled_axis() / (2.0 * h);
+        j.fixed_view_mut::<3, 1>(0, i).copy_from(&v);
+        j.fixed_view_mut::<3, 1>(3, i).copy_from(&w);
+    }
+    j
+}
+
+#[test]
+fn geometric_jacobian_matches_finite_differences_of_fk() {
+    let mut rng = rng(7);
+    for name in ["ur5-paper", "ur5e", "ur30"] {
+        let robot = RobotModel::preset(name).unwrap();
+        for _ in 0..200 {
+            let q = random_joints(&mut rng, PI);
+            let analytic = geometric_jacobian(robot.dh(), &q);
+            let numeric = finite_difference_jacobian(&robot, &q);
+            let err = (analytic - numeric).abs().max();
+            assert!(err < 1e-8, "{name}: Jacobian differs by {err} at {q:?}");
+        }
+    }
+}
+
+#[test]
+fn singular_values_match_an_independent_svd_and_margins_multiply_to_det() {
+    let mut rng = rng(8);
+    for robot in all_presets() {
+        let dh = *robot.dh();
+        let l = dh.characteristic_length();
+        for _ in 0..300 {
+            let q = random_joints(&mut rng, PI);
+            let report = robot.singularity_report(&q).unwrap();
+            let mut scaled = geometric_jacobian(&dh, &q);
+            for r in 0..3 {
+                for c in 0..6 {
+                    scaled[(r, c)] /= l;
+                }
+            }
+            let sv = scaled.singular_values();
+            let (lo, hi) = (sv.min(), sv.max());
+            assert!((report.sigma_min - lo).abs() < 1e-12 * hi, "{} vs {lo}", report.sigma_min);
+            assert!((report.sigma_max - hi).abs() < 1e-12 * hi);
+            assert!((report.manipulability - report.det_numeric_m3.abs() / l.powi(3)).abs() < 1e-10);
+            let m = report.margins;
+            let product = (dh.a2 * dh.a3).abs() * l * m.wrist * m.elbow * m.shoulder;
+            assert!((product - report.det_closed_form_m3.abs()).abs() < 1e-12 * (1.0 + product));
+            let det = det_closed_form(&dh, &q);
+            assert_eq!(det, report.det_closed_form_m3);
+        }
+    }
+}
+
+#[test]
+fn the_nearest_family_is_the_one_made_singular() {
+    let robot = RobotModel::preset("ur10e").unwrap();
+    let wrist = robot.singularity_report(&[0.2, -1.0, 1.5, -0.5, 1e-4, 0.3]).unwrap();
+    assert_eq!(wrist.nearest, Family::Wrist);
+    let elbow = robot.singularity_report(&[0.2, -1.0, 1e-4, -0.5, 1.0, 0.3]).unwrap();
+    assert_eq!(elbow.nearest, Family::Elbow);
+    assert!(elbow.condition_number > 1e3);
+    let regular = robot.singularity_report(&[0.2, -1.0, 1.5, -0.5, 1.0, 0.3]).unwrap();
+    assert!(regular.nearest_margin > 0.05);
+    assert!(regular.condition_number < 100.0);
+    // Exactly singular: the smallest singular value vanishes to rounding.
+    let exact = robot.singularity_report(&[0.2, -1.0, 1.5, -0.5, 0.0, 0.3]).unwrap();
+    assert!(exact.sigma_min < 1e-12 && exact.det_closed_form_m3 == 0.0);
+}

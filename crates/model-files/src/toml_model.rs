@@ -1,0 +1,330 @@
+//! urkin's own TOML model format. SI units only: metres, radians, radians per second.
+//!
+//! ```toml
+//! name = "my-ur5e"          # optional; default: the fallback name (the CLI passes the file stem)
+//! preset = "ur5e"           # either this ...
+//! joint_names = ["j1", "j2", "j3", "j4", "j5", "j6"]   # optional, six non-empty distinct names
+//!
+//! [dh]                      # ... or this table (exactly one of the two); metres, all six required
+//! d1 = 0.1625
+//! a2 = -0.425
+//! a3 = -0.3922
+//! d4 = 0.1333
+//! d5 = 0.0997
+//! d6 = 0.0996
+//!
+//! [limits]                  # optional; every key optional, six values each
+//! lower = [-6.283185307179586, -6.283185307179586, -6.283185307179586,
+//!          -6.283185307179586, -6.283185307179586, -6.283185307179586]   # rad
+//! upper = [6.283185307179586, 6.283185307179586, 6.283185307179586,
+//!          6.283185307179586, 6.283185307179586, 6.283185307179586]      # rad
+//! max_velocity = [3.14, 3.14, 3.14, 3.14, 3.14, 3.14]                   # rad/s
+//!
+//! [tool]                    # optional flange -> TCP
+//! translation = [0.0, 0.0, 0.15]        # m, default [0, 0, 0]
+//! rotation_vector = [0.0, 0.0, 0.0]     # rad, axis * angle (UR style) ...
+//! # quaternion = [1.0, 0.0, 0.0, 0.0]   # ... or [w, x, y, z]; at most one of the two
+//!
+//! [base]                    # optional world -> base, same keys as [tool]
+//! translation = [0.0, 0.0, 0.0]
+//! ```
+//!
+//! (The example shows both `preset` and `[dh]` for reference only; a file with both is refused.)
+//!
+//! Every table refuses unknown keys, so a misspelt key is an error, not a silently ignored line.
+
+use nalgebra::Isometry3;
+use serde::Deserialize;
+use toml::Spanned;
+use urkin_kinematics::model::UR_JOINT_NAMES;
+use urkin_kinematics::pose::{pose_from_quaternion, pose_from_rotation_vector};
+use urkin_kinematics::{DhParameters, JointLimits, RobotModel};
+
+use crate::CONSERVATIVE_MAX_VELOCITY_DEG;
+use crate::error::{ModelFileError, ModelFormat, TextLocation};
+
+const FORMAT: ModelFormat = ModelFormat::Toml;
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TomlModel {
+    name: Option<Spanned<String>>,
+    preset: Option<Spanned<String>>,
+    joint_names: Option<Spanned<Vec<String>>>,
+    dh: Option<Spanned<TomlDh>>,
+    limits: Option<TomlLimits>,
+    tool: Option<TomlFrame>,
+    base: Option<TomlFrame>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TomlDh {
+    d1: f64,
+    a2: f64,
+    a3: f64,
+    d4: f64,
+    d5: f64,
+    d6: f64,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TomlLimits {
+    lower: Option<Spanned<Vec<f64>>>,
+    upper: Option<Spanned<Vec<f64>>>,
+    max_velocity: Option<Spanned<Vec<f64>>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TomlFrame {
+    translation: Option<Spanned<Vec<f64>>>,
+    rotation_vector: Option<Spanned<Vec<f64>>>,
+    quaternion: Option<Spanned<Vec<f64>>>,
+}
+
+fn location_of(text: &str, offset: usize) -> Option<TextLocation> {
+    Some(TextLocation::of_offset(text, offset))
+}
+
+fn toml_error_location(text: &str, error: &toml::de::Error) -> Option<TextLocation> {
+    error
+        .span()
+        .map(|span| TextLocation::of_offset(text, span.start))
+}
+
+/// Takes exactly `N` values out of an array, naming the key in the error.
+fn fixed<T: Clone, const N: usize>(
+    text: &str,
+    key: &str,
+    what: &str,
+    values: &Spanned<Vec<T>>,
+) -> Result<[T; N], ModelFileError> {
+    let items = values.get_ref();
+    <[T; N]>::try_from(items.clone()).map_err(|_| {
+        ModelFileError::schema(
+            FORMAT,
+            location_of(text, values.span().start),
+            format!("`{key}` has {} values, expected {N} ({what})", items.len()),
+        )
+    })
+}
+
+fn frame(text: &str, table: &str, frame: &TomlFrame) -> Result<Isometry3<f64>, ModelFileError> {
+    let translation = match &frame.translation {
+        Some(t) => fixed::<f64, 3>(text, &format!("{table}.translation"), "x, y, z in m", t)?,
+        None => [0.0; 3],
+    };
+    let invalid = || ModelFileError::invalid(format!("[{table}]"));
+    match (&frame.rotation_vector, &frame.quaternion) {
+        (Some(_), Some(q)) => Err(ModelFileError::schema(
+            FORMAT,
+            location_of(text, q.span().start),
+            format!(
+                "[{table}] has both `rotation_vector` and `quaternion`; give at most one of the two"
+            ),
+        )),
+        (Some(r), None) => {
+            let r = fixed::<f64, 3>(
+                text,
+                &format!("{table}.rotation_vector"),
+                "rx, ry, rz in rad",
+                r,
+            )?;
+            let [x, y, z] = translation;
+            pose_from_rotation_vector(&[x, y, z, r[0], r[1], r[2]]).map_err(invalid())
+        }
+        (None, Some(q)) => {
+            let q = fixed::<f64, 4>(text, &format!("{table}.quaternion"), "w, x, y, z", q)?;
+            pose_from_quaternion(&translation, &q).map_err(invalid())
+        }
+        (None, None) => {
+            let [x, y, z] = translation;
+            pose_from_rotation_vector(&[x, y, z, 0.0, 0.0, 0.0]).map_err(invalid())
+        }
+    }
+}
+
+fn joint_array(
+    text: &str,
+    key: &str,
+    what: &str,
+    values: &Option<Spanned<Vec<f64>>>,
+    current: [f64; 6],
+) -> Result<[f64; 6], ModelFileError> {
+    match values {
+        Some(v) => fixed::<f64, 6>(text, key, what, v),
+        None => Ok(current),
+    }
+}
+
+fn joint_names(text: &str, list: &Spanned<Vec<String>>) -> Result<[String; 6], ModelFileError> {
+    let names: [String; 6] = fixed(text, "joint_names", "one name per joint", list)?;
+    let at = location_of(text, list.span().start);
+    for (i, name) in names.iter().enumerate() {
+        if name.trim().is_empty() {
+            return Err(ModelFileError::schema(
+                FORMAT,
+                at,
+                format!("joint_names: the name of joint {} is empty", i + 1),
+            ));
+        }
+        if let Some(j) = names[..i].iter().position(|other| other == name) {
+            return Err(ModelFileError::schema(
+                FORMAT,
+                at,
+                format!(
+                    "joint_names: joints {} and {} are both named {name:?}",
+                    j + 1,
+                    i + 1
+                ),
+            ));
+        }
+    }
+    Ok(names)
+}
+
+/// Parses a model in urkin's TOML format (see the [module documentation](self) and the crate
+/// documentation for the keys).
+///
+/// - Exactly one of `preset = "<name>"` and a `[dh]` table must be present.
+/// - With a preset, the model starts from that preset's DH lengths, limits and joint names; any
+///   of `[limits]`, `joint_names`, `[tool]`, `[base]` then overrides the corresponding part.
+/// - Without a preset, limits default to `+-2 pi` rad and, for speeds, to
+///   [`CONSERVATIVE_MAX_VELOCITY_DEG`] (120, 120, 150, 180, 180, 180 deg/s, the lowest value of
+///   each joint over Universal Robots' arms), converted to rad/s.
+/// - `name` defaults to `fallback_name`, also with a preset.
+///
+/// Values are SI only: metres, radians, radians per second. Infinite or NaN numbers, degenerate
+/// DH lengths (`|a2|` or `|a3|` below 1e-6 m) and contradicting limits are refused.
+///
+/// ```
+/// let model = urkin_model_files::parse_toml_model(
+///     "preset = \"ur5e\"\n[tool]\ntranslation = [0.0, 0.0, 0.15]\n",
+///     "gripper",
+/// )?;
+/// assert_eq!(model.name(), "gripper");
+/// assert_eq!(model.dh().a2, -0.425);
+/// assert_eq!(model.tool().translation.vector.z, 0.15);
+/// # Ok::<(), urkin_model_files::ModelFileError>(())
+/// ```
+pub fn parse_toml_model(text: &str, fallback_name: &str) -> Result<RobotModel, ModelFileError> {
+    // Syntax first, so that a broken file is told apart from a file with wrong keys.
+    if let Err(error) = text.parse::<toml::Table>() {
+        return Err(ModelFileError::Syntax {
+            format: FORMAT,
+            location: toml_error_location(text, &error),
+            message: error.message().trim().to_owned(),
+        });
+    }
+    let file: TomlModel = toml::from_str(text).map_err(|error| {
+        ModelFileError::schema(
+            FORMAT,
+            toml_error_location(text, &error),
+            error.message().trim().to_owned(),
+        )
+    })?;
+
+    let name = match &file.name {
+        Some(name) if name.get_ref().trim().is_empty() => {
+            return Err(ModelFileError::schema(
+                FORMAT,
+                location_of(text, name.span().start),
+                "`name` is empty",
+            ));
+        }
+        Some(name) => name.get_ref().clone(),
+        None => fallback_name.to_owned(),
+    };
+
+    let (dh, limits, names) = match (&file.preset, &file.dh) {
+        (Some(preset), None) => {
+            let model = RobotModel::preset(preset.get_ref())
+                .map_err(ModelFileError::invalid("`preset`"))?;
+            (*model.dh(), *model.limits(), model.joint_names().clone())
+        }
+        (None, Some(dh)) => {
+            let t = dh.get_ref();
+            let dh = DhParameters {
+                d1: t.d1,
+                a2: t.a2,
+                a3: t.a3,
+                d4: t.d4,
+                d5: t.d5,
+                d6: t.d6,
+            };
+            dh.validate().map_err(ModelFileError::invalid("[dh]"))?;
+            let limits = JointLimits::full_turns_with_speeds_deg(CONSERVATIVE_MAX_VELOCITY_DEG);
+            (dh, limits, UR_JOINT_NAMES.map(String::from))
+        }
+        (Some(preset), Some(_)) => {
+            return Err(ModelFileError::schema(
+                FORMAT,
+                location_of(text, preset.span().start),
+                "both `preset` and a [dh] table are given; use exactly one of the two",
+            ));
+        }
+        (None, None) => {
+            return Err(ModelFileError::schema(
+                FORMAT,
+                None,
+                "no robot geometry: give either `preset = \"<name>\"` (e.g. \"ur5e\") or a [dh] \
+                 table with d1, a2, a3, d4, d5, d6 in metres",
+            ));
+        }
+    };
+
+    let limits = match &file.limits {
+        Some(table) => {
+            let limits = JointLimits {
+                lower: joint_array(
+                    text,
+                    "limits.lower",
+                    "one angle per joint, rad",
+                    &table.lower,
+                    limits.lower,
+                )?,
+                upper: joint_array(
+                    text,
+                    "limits.upper",
+                    "one angle per joint, rad",
+                    &table.upper,
+                    limits.upper,
+                )?,
+                max_velocity: joint_array(
+                    text,
+                    "limits.max_velocity",
+                    "one speed per joint, rad/s",
+                    &table.max_velocity,
+                    limits.max_velocity,
+                )?,
+            };
+            limits
+                .validate()
+                .map_err(ModelFileError::invalid("[limits]"))?;
+            limits
+        }
+        None => limits,
+    };
+
+    let names = match &file.joint_names {
+        Some(list) => joint_names(text, list)?,
+        None => names,
+    };
+
+    let mut model = RobotModel::new(name, dh, limits)
+        .map_err(ModelFileError::invalid("model"))?
+        .with_joint_names(names);
+    if let Some(tool) = &file.tool {
+        model = model
+            .with_tool(frame(text, "tool", tool)?)
+            .map_err(ModelFileError::invalid("[tool]"))?;
+    }
+    if let Some(base) = &file.base {
+        model = model
+            .with_base(frame(text, "base", base)?)
+            .map_err(ModelFileError::invalid("[base]"))?;
+    }
+    Ok(model)
+}

@@ -1,0 +1,377 @@
+//! urkin's TOML model format.
+
+use std::f64::consts::{FRAC_PI_2, TAU};
+
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use urkin_kinematics::model::UR_JOINT_NAMES;
+use urkin_kinematics::pose::pose_distance;
+use urkin_kinematics::{KinematicsError, RobotModel};
+use urkin_model_files::{
+    CONSERVATIVE_MAX_VELOCITY_DEG, ModelFileError, ModelFormat, parse_toml_model,
+};
+
+const UR5E_DH: &str = "\
+[dh]
+d1 = 0.1625
+a2 = -0.425
+a3 = -0.3922
+d4 = 0.1333
+d5 = 0.0997
+d6 = 0.0996
+";
+
+const JOINT_VECTORS: [[f64; 6]; 4] = [
+    [0.0; 6],
+    [0.5, -1.0, 1.2, -1.7, -1.5, 0.3],
+    [-2.1, -0.4, -1.9, 0.8, 2.6, -3.0],
+    [3.0, -2.5, 0.1, -0.2, 0.05, 1.1],
+];
+
+fn refused(text: &str) -> ModelFileError {
+    match parse_toml_model(text, "fallback") {
+        Ok(model) => panic!("accepted: {model:?}"),
+        Err(error) => error,
+    }
+}
+
+fn assert_schema(text: &str, needle: &str) {
+    let error = refused(text);
+    assert!(
+        matches!(
+            error,
+            ModelFileError::Schema {
+                format: ModelFormat::Toml,
+                ..
+            }
+        ),
+        "{text}: {error:?}"
+    );
+    assert!(error.to_string().contains(needle), "{text}: {error}");
+}
+
+fn assert_same_fk(a: &RobotModel, b: impl Fn(&[f64; 6]) -> Isometry3<f64>) {
+    for q in JOINT_VECTORS {
+        let (dt, dr) = pose_distance(&a.forward(&q).unwrap(), &b(&q));
+        assert!(dt < 1e-12 && dr < 1e-12, "q = {q:?}: {dt:e} m, {dr:e} rad");
+    }
+}
+
+#[test]
+fn preset_alone_is_the_preset_under_the_fallback_name() {
+    let model = parse_toml_model("preset = \"ur5e\"\n", "my-file").unwrap();
+    let preset = RobotModel::preset("ur5e").unwrap();
+    assert_eq!(model.name(), "my-file");
+    assert_eq!(model.dh(), preset.dh());
+    assert_eq!(model.limits(), preset.limits());
+    assert_eq!(model.joint_names(), preset.joint_names());
+    assert_eq!(model.tool(), preset.tool());
+    assert_eq!(model.base(), preset.base());
+}
+
+#[test]
+fn name_key_overrides_the_fallback() {
+    let model = parse_toml_model("name = \"cell-3\"\npreset = \"ur10e\"\n", "x").unwrap();
+    assert_eq!(model.name(), "cell-3");
+    assert_eq!(model.dh(), RobotModel::preset("ur10e").unwrap().dh());
+    assert_schema("name = \" \"\npreset = \"ur5e\"\n", "`name` is empty");
+}
+
+#[test]
+fn dh_table_gives_default_limits_and_names() {
+    let model = parse_toml_model(UR5E_DH, "custom").unwrap();
+    let preset = RobotModel::preset("ur5e").unwrap();
+    assert_eq!(model.dh(), preset.dh());
+    assert_eq!(model.limits().lower, [-TAU; 6]);
+    assert_eq!(model.limits().upper, [TAU; 6]);
+    assert_eq!(
+        model.limits().max_velocity,
+        [120.0, 120.0, 150.0, 180.0, 180.0, 180.0].map(f64::to_radians)
+    );
+    assert_eq!(
+        CONSERVATIVE_MAX_VELOCITY_DEG,
+        [120.0, 120.0, 150.0, 180.0, 180.0, 180.0]
+    );
+    assert_eq!(
+        model.joint_names().clone(),
+        UR_JOINT_NAMES.map(String::from)
+    );
+    assert_same_fk(&model, |q| preset.forward(q).unwrap());
+}
+
+#[test]
+fn integers_are_accepted_as_numbers() {
+    let text = UR5E_DH.replace("d1 = 0.1625", "d1 = 1");
+    assert_eq!(parse_toml_model(&text, "x").unwrap().dh().d1, 1.0);
+}
+
+#[test]
+fn tool_with_rotation_vector() {
+    let text = "preset = \"ur5e\"\n[tool]\ntranslation = [0.01, -0.02, 0.15]\nrotation_vector = [0.0, 0.0, 1.5707963267948966]\n";
+    let model = parse_toml_model(text, "x").unwrap();
+    let preset = RobotModel::preset("ur5e").unwrap();
+    let tool = Isometry3::from_parts(
+        Translation3::new(0.01, -0.02, 0.15),
+        UnitQuaternion::from_axis_angle(&Vector3::z_axis(), FRAC_PI_2),
+    );
+    let (dt, dr) = pose_distance(model.tool(), &tool);
+    assert!(dt < 1e-15 && dr < 1e-15);
+    assert_same_fk(&model, |q| preset.forward(q).unwrap() * tool);
+}
+
+#[test]
+fn tool_with_quaternion() {
+    let h = std::f64::consts::FRAC_1_SQRT_2;
+    let text = format!(
+        "{UR5E_DH}[tool]\ntranslation = [0.0, 0.0, 0.2]\nquaternion = [{h}, {h}, 0.0, 0.0]\n"
+    );
+    let model = parse_toml_model(&text, "x").unwrap();
+    let preset = RobotModel::preset("ur5e").unwrap();
+    let tool = Isometry3::from_parts(
+        Translation3::new(0.0, 0.0, 0.2),
+        UnitQuaternion::from_axis_angle(&Vector3::x_axis(), FRAC_PI_2),
+    );
+    assert_same_fk(&model, |q| preset.forward(q).unwrap() * tool);
+}
+
+#[test]
+fn tool_with_translation_only_and_base() {
+    let text = "preset = \"ur5e\"\n[tool]\ntranslation = [0.0, 0.0, 0.15]\n[base]\ntranslation = [1.0, 2.0, 0.5]\nrotation_vector = [0.0, 0.0, 3.141592653589793]\n";
+    let model = parse_toml_model(text, "x").unwrap();
+    let preset = RobotModel::preset("ur5e").unwrap();
+    let tool = Isometry3::translation(0.0, 0.0, 0.15);
+    let base = Isometry3::from_parts(
+        Translation3::new(1.0, 2.0, 0.5),
+        UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::PI),
+    );
+    assert_same_fk(&model, |q| base * preset.forward(q).unwrap() * tool);
+}
+
+#[test]
+fn both_rotation_forms_are_refused() {
+    assert_schema(
+        "preset = \"ur5e\"\n[tool]\nrotation_vector = [0.0, 0.0, 0.0]\nquaternion = [1.0, 0.0, 0.0, 0.0]\n",
+        "both `rotation_vector` and `quaternion`",
+    );
+}
+
+#[test]
+fn non_unit_quaternion_is_refused() {
+    let error = refused("preset = \"ur5e\"\n[tool]\nquaternion = [0.7071, 0.7071, 0.0, 0.0]\n");
+    assert!(
+        matches!(
+            &error,
+            ModelFileError::Invalid {
+                source: KinematicsError::NotUnitQuaternion { .. },
+                ..
+            }
+        ),
+        "{error:?}"
+    );
+    assert!(error.to_string().contains("[tool]"), "{error}");
+}
+
+#[test]
+fn unknown_keys_are_refused() {
+    assert_schema("preset = \"ur5e\"\nrobot = \"x\"\n", "robot");
+    assert_schema(&UR5E_DH.replace("d6", "d7"), "d7");
+    assert_schema(
+        "preset = \"ur5e\"\n[tool]\nrotation_vec = [0.0, 0.0, 0.0]\n",
+        "rotation_vec",
+    );
+    assert_schema(
+        "preset = \"ur5e\"\n[limits]\nmax_speed = [1.0, 1.0, 1.0, 1.0, 1.0, 1.0]\n",
+        "max_speed",
+    );
+    assert_schema("preset = \"ur5e\"\n[gripper]\nmass = 1.0\n", "gripper");
+}
+
+#[test]
+fn schema_errors_carry_a_line() {
+    let error = refused("preset = \"ur5e\"\n\n[tool]\ntranslaton = [0.0, 0.0, 0.1]\n");
+    match &error {
+        ModelFileError::Schema {
+            location: Some(location),
+            ..
+        } => assert_eq!(location.line, 4, "{error}"),
+        other => panic!("{other:?}"),
+    }
+    assert!(
+        error.to_string().starts_with("TOML model error at line 4"),
+        "{error}"
+    );
+}
+
+#[test]
+fn missing_dh_key_is_refused() {
+    assert_schema(&UR5E_DH.replace("d5 = 0.0997\n", ""), "d5");
+}
+
+#[test]
+fn exactly_one_of_preset_and_dh() {
+    assert_schema(
+        &format!("preset = \"ur5e\"\n{UR5E_DH}"),
+        "both `preset` and a [dh] table",
+    );
+    assert_schema("name = \"x\"\n", "no robot geometry");
+    assert_schema("", "no robot geometry");
+}
+
+#[test]
+fn unknown_preset_is_refused() {
+    let error = refused("preset = \"ur6\"\n");
+    assert!(
+        matches!(
+            error,
+            ModelFileError::Invalid {
+                source: KinematicsError::UnknownPreset { .. },
+                ..
+            }
+        ),
+        "{error:?}"
+    );
+    assert!(error.to_string().contains("ur5e"), "{error}");
+}
+
+#[test]
+fn zero_link_length_is_refused() {
+    let error = refused(&UR5E_DH.replace("a2 = -0.425", "a2 = 0"));
+    assert!(
+        matches!(
+            &error,
+            ModelFileError::Invalid {
+                source: KinematicsError::DegenerateGeometry(_),
+                ..
+            }
+        ),
+        "{error:?}"
+    );
+    let message = error.to_string();
+    assert!(
+        message.contains("[dh]") && message.contains("a2 = 0 m"),
+        "{message}"
+    );
+}
+
+#[test]
+fn infinite_and_nan_lengths_are_refused() {
+    for (value, shown) in [("inf", "inf"), ("-inf", "-inf"), ("nan", "NaN")] {
+        let error = refused(&UR5E_DH.replace("a2 = -0.425", &format!("a2 = {value}")));
+        assert!(
+            matches!(
+                &error,
+                ModelFileError::Invalid {
+                    source: KinematicsError::NonFinite { .. },
+                    ..
+                }
+            ),
+            "{error:?}"
+        );
+        let message = error.to_string();
+        assert!(
+            message.contains(&format!("DH parameter a2 is not finite ({shown})")),
+            "{message}"
+        );
+    }
+    let error = refused("preset = \"ur5e\"\n[tool]\ntranslation = [0.0, inf, 0.0]\n");
+    assert!(error.to_string().contains("not finite"), "{error}");
+}
+
+#[test]
+fn wrong_array_lengths_are_refused() {
+    assert_schema(
+        "preset = \"ur5e\"\n[limits]\nlower = [-1.0, -1.0, -1.0, -1.0, -1.0]\n",
+        "`limits.lower` has 5 values, expected 6",
+    );
+    assert_schema(
+        "preset = \"ur5e\"\n[limits]\nmax_velocity = [1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0]\n",
+        "`limits.max_velocity` has 7 values, expected 6",
+    );
+    assert_schema(
+        "preset = \"ur5e\"\n[tool]\ntranslation = [0.0, 0.15]\n",
+        "`tool.translation` has 2 values, expected 3",
+    );
+    assert_schema(
+        "preset = \"ur5e\"\n[base]\nquaternion = [1.0, 0.0, 0.0]\n",
+        "`base.quaternion` has 3 values, expected 4",
+    );
+    assert_schema(
+        "preset = \"ur5e\"\njoint_names = [\"a\", \"b\"]\n",
+        "`joint_names` has 2 values, expected 6",
+    );
+}
+
+#[test]
+fn limits_override_the_preset_key_by_key() {
+    let text = "preset = \"ur5e\"\n[limits]\nupper = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0]\n";
+    let model = parse_toml_model(text, "x").unwrap();
+    let preset = RobotModel::preset("ur5e").unwrap();
+    assert_eq!(model.limits().upper, [1.0, 2.0, 3.0, 4.0, 5.0, 6.0]);
+    assert_eq!(model.limits().lower, preset.limits().lower);
+    assert_eq!(model.limits().max_velocity, preset.limits().max_velocity);
+}
+
+#[test]
+fn contradicting_limits_are_refused() {
+    let error = refused("preset = \"ur5e\"\n[limits]\nupper = [1.0, 2.0, -7.0, 4.0, 5.0, 6.0]\n");
+    assert!(
+        matches!(
+            error,
+            ModelFileError::Invalid {
+                source: KinematicsError::InvalidLimits(_),
+                ..
+            }
+        ),
+        "{error:?}"
+    );
+    assert!(error.to_string().contains("joint 3"), "{error}");
+    let error =
+        refused("preset = \"ur5e\"\n[limits]\nmax_velocity = [1.0, 1.0, 1.0, 0.0, 1.0, 1.0]\n");
+    assert!(error.to_string().contains("joint 4"), "{error}");
+}
+
+#[test]
+fn joint_names_are_replaced_and_checked() {
+    let text =
+        "preset = \"ur5e\"\njoint_names = [\"j1\", \"j2\", \"j3\", \"j4\", \"j5\", \"j6\"]\n";
+    let model = parse_toml_model(text, "x").unwrap();
+    assert_eq!(model.joint_names()[5], "j6");
+    assert_schema(
+        "preset = \"ur5e\"\njoint_names = [\"j1\", \"j2\", \"j3\", \"j1\", \"j5\", \"j6\"]\n",
+        "joints 1 and 4 are both named \"j1\"",
+    );
+    assert_schema(
+        "preset = \"ur5e\"\njoint_names = [\"j1\", \"\", \"j3\", \"j4\", \"j5\", \"j6\"]\n",
+        "joint 2 is empty",
+    );
+}
+
+#[test]
+fn wrong_types_are_schema_errors() {
+    assert_schema(&UR5E_DH.replace("a2 = -0.425", "a2 = \"-0.425\""), "");
+    assert_schema("preset = 5\n", "");
+    assert_schema("preset = \"ur5e\"\ntool = [0.0, 0.0, 0.15]\n", "");
+}
+
+#[test]
+fn malformed_toml_is_a_syntax_error_with_a_line() {
+    let error = refused("preset = \"ur5e\"\n[tool\ntranslation = [0.0, 0.0, 0.15]\n");
+    match &error {
+        ModelFileError::Syntax {
+            format: ModelFormat::Toml,
+            location: Some(location),
+            message,
+        } => {
+            assert_eq!(location.line, 2, "{error}");
+            assert!(!message.is_empty());
+        }
+        other => panic!("expected a syntax error, got {other:?}"),
+    }
+    assert!(
+        error.to_string().starts_with("TOML syntax error at line 2"),
+        "{error}"
+    );
+    assert!(!error.to_string().contains('\n'), "{error}");
+    // A duplicate key is a TOML error too.
+    let error = refused("preset = \"ur5e\"\npreset = \"ur3\"\n");
+    assert!(matches!(error, ModelFileError::Syntax { .. }), "{error:?}");
+}
