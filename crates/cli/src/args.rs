@@ -96,7 +96,12 @@ pub struct IkArgs {
     #[arg(long, value_enum, default_value_t = Select::All)]
     pub select: Select,
     /// Previous joint configuration for the selection (rad).
-    #[arg(long, value_name = "Q1,..,Q6", allow_hyphen_values = true, default_value = "0,0,0,0,0,0")]
+    #[arg(
+        long,
+        value_name = "Q1,..,Q6",
+        allow_hyphen_values = true,
+        default_value = "0,0,0,0,0,0"
+    )]
     pub prev: String,
     #[command(flatten)]
     pub output: OutputArgs,

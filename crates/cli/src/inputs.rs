@@ -41,7 +41,10 @@ pub fn parse_numbers<const N: usize>(option: &str, text: &str) -> Result<[f64; N
     let mut values = [0.0; N];
     for (i, part) in parts.iter().enumerate() {
         let value: f64 = part.parse().map_err(|_| {
-            CliError::Input(format!("--{option}: item {} ({part:?}) is not a number", i + 1))
+            CliError::Input(format!(
+                "--{option}: item {} ({part:?}) is not a number",
+                i + 1
+            ))
         })?;
         if !value.is_finite() {
             return Err(CliError::Input(format!(
@@ -65,7 +68,9 @@ pub fn load_robot(args: &RobotArgs) -> Result<RobotModel, CliError> {
     } else {
         return Err(CliError::Input(format!(
             "--robot {name:?} is neither a preset ({}) nor an existing model file",
-            urkin_kinematics::presets::preset_names().collect::<Vec<_>>().join(", ")
+            urkin_kinematics::presets::preset_names()
+                .collect::<Vec<_>>()
+                .join(", ")
         )));
     };
     match &args.tool {
@@ -98,6 +103,8 @@ pub fn target_pose(pose: Option<&str>, matrix: Option<&str>) -> Result<Isometry3
         (None, Some(m)) => Ok(urkin_kinematics::pose::pose_from_row_major(
             &parse_numbers::<16>("matrix", m)?,
         )?),
-        _ => Err(CliError::Input("give exactly one of --pose and --matrix".into())),
+        _ => Err(CliError::Input(
+            "give exactly one of --pose and --matrix".into(),
+        )),
     }
 }

@@ -10,7 +10,11 @@ pub fn wrap_to_pi(angle: f64) -> f64 {
         return angle;
     }
     let wrapped = (angle + PI).rem_euclid(TAU) - PI;
-    if wrapped <= -PI { wrapped + TAU } else { wrapped }
+    if wrapped <= -PI {
+        wrapped + TAU
+    } else {
+        wrapped
+    }
 }
 
 /// How joint angles are represented and compared with the previous configuration.
@@ -55,18 +59,32 @@ impl AnglePolicy {
 
     /// The value joint `joint` takes for angle `angle` given its previous value, or `None` when no
     /// admissible value lies inside the joint's position limits.
-    pub fn place(&self, joint: usize, angle: f64, previous: f64, limits: &JointLimits) -> Option<f64> {
+    pub fn place(
+        &self,
+        joint: usize,
+        angle: f64,
+        previous: f64,
+        limits: &JointLimits,
+    ) -> Option<f64> {
         let canonical = self.canonical(angle);
         match self {
             AnglePolicy::Paper { .. } => limits.contains(joint, canonical).then_some(canonical),
-            AnglePolicy::Continuous => {
-                nearest_winding(canonical, previous, limits.lower[joint], limits.upper[joint])
-            }
+            AnglePolicy::Continuous => nearest_winding(
+                canonical,
+                previous,
+                limits.lower[joint],
+                limits.upper[joint],
+            ),
         }
     }
 
     /// Places every joint of `q` (see [`AnglePolicy::place`]).
-    pub fn place_all(&self, q: &[f64; 6], previous: &[f64; 6], limits: &JointLimits) -> Option<[f64; 6]> {
+    pub fn place_all(
+        &self,
+        q: &[f64; 6],
+        previous: &[f64; 6],
+        limits: &JointLimits,
+    ) -> Option<[f64; 6]> {
         let mut placed = [0.0; 6];
         for j in 0..6 {
             placed[j] = self.place(j, q[j], previous[j], limits)?;
@@ -124,7 +142,10 @@ mod tests {
             max_velocity: [1.0; 6],
         };
         assert_eq!(AnglePolicy::Continuous.place(0, 2.0, 0.0, &limits), None);
-        assert_eq!(AnglePolicy::Continuous.place(0, 0.5, 0.0, &limits), Some(0.5));
+        assert_eq!(
+            AnglePolicy::Continuous.place(0, 0.5, 0.0, &limits),
+            Some(0.5)
+        );
     }
 
     proptest! {

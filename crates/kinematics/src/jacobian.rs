@@ -13,9 +13,9 @@ pub fn geometric_jacobian(dh: &DhParameters, q: &Joints) -> Matrix6<f64> {
     let frames = dh_frames(dh, q);
     let end: Vector3<f64> = frames[6].fixed_view::<3, 1>(0, 3).into_owned();
     let mut jacobian = Matrix6::zeros();
-    for i in 0..6 {
-        let z: Vector3<f64> = frames[i].fixed_view::<3, 1>(0, 2).into_owned();
-        let origin: Vector3<f64> = frames[i].fixed_view::<3, 1>(0, 3).into_owned();
+    for (i, frame) in frames[..6].iter().enumerate() {
+        let z: Vector3<f64> = frame.fixed_view::<3, 1>(0, 2).into_owned();
+        let origin: Vector3<f64> = frame.fixed_view::<3, 1>(0, 3).into_owned();
         let linear = z.cross(&(end - origin));
         jacobian.fixed_view_mut::<3, 1>(0, i).copy_from(&linear);
         jacobian.fixed_view_mut::<3, 1>(3, i).copy_from(&z);

@@ -37,7 +37,10 @@ pub fn validate_isometry(pose: &Isometry3<f64>, what: &str) -> Result<()> {
 pub fn validate_rotation_matrix(r: &Matrix3<f64>) -> Result<()> {
     for i in 0..3 {
         for j in 0..3 {
-            ensure_finite(|| format!("rotation element ({}, {})", i + 1, j + 1), r[(i, j)])?;
+            ensure_finite(
+                || format!("rotation element ({}, {})", i + 1, j + 1),
+                r[(i, j)],
+            )?;
         }
     }
     let deviation = (r.transpose() * r - Matrix3::identity()).abs().max();

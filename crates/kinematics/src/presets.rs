@@ -118,13 +118,14 @@ pub fn preset_names() -> impl Iterator<Item = &'static str> {
 
 /// Builds the named preset (names are matched exactly, lower case).
 pub fn preset(name: &str) -> Result<RobotModel> {
-    let spec = PRESETS
-        .iter()
-        .find(|p| p.name == name)
-        .ok_or_else(|| KinematicsError::UnknownPreset {
-            name: name.to_owned(),
-            known: preset_names().collect::<Vec<_>>().join(", "),
-        })?;
+    let spec =
+        PRESETS
+            .iter()
+            .find(|p| p.name == name)
+            .ok_or_else(|| KinematicsError::UnknownPreset {
+                name: name.to_owned(),
+                known: preset_names().collect::<Vec<_>>().join(", "),
+            })?;
     RobotModel::new(
         spec.name,
         spec.dh,

@@ -75,7 +75,10 @@ impl Margins {
     /// The family with the smallest margin and that margin (wrist first on a tie).
     pub fn nearest(&self) -> (Family, f64) {
         let mut nearest = (Family::Wrist, self.wrist);
-        for (family, margin) in [(Family::Elbow, self.elbow), (Family::Shoulder, self.shoulder)] {
+        for (family, margin) in [
+            (Family::Elbow, self.elbow),
+            (Family::Shoulder, self.shoulder),
+        ] {
             if margin < nearest.1 {
                 nearest = (family, margin);
             }
@@ -135,7 +138,11 @@ impl RobotModel {
         let (nearest, nearest_margin) = margins.nearest();
         let jacobian = geometric_jacobian(dh, q);
         let scaled = Mat::<f64>::from_fn(6, 6, |i, j| {
-            if i < 3 { jacobian[(i, j)] / length } else { jacobian[(i, j)] }
+            if i < 3 {
+                jacobian[(i, j)] / length
+            } else {
+                jacobian[(i, j)]
+            }
         });
         let sigma = scaled.singular_values().map_err(|e| {
             KinematicsError::Numerical(format!("SVD of the Jacobian did not converge: {e:?}"))

@@ -19,8 +19,14 @@ fn non_finite_joints_are_refused_by_fk_and_the_singularity_report() {
     for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
         let q = [0.0, 0.1, bad, 0.0, 0.0, 0.0];
         let e = robot.forward(&q).unwrap_err();
-        assert!(matches!(&e, KinematicsError::NonFinite { what, .. } if what == "joint 3"), "{e}");
-        assert!(matches!(robot.singularity_report(&q), Err(KinematicsError::NonFinite { .. })));
+        assert!(
+            matches!(&e, KinematicsError::NonFinite { what, .. } if what == "joint 3"),
+            "{e}"
+        );
+        assert!(matches!(
+            robot.singularity_report(&q),
+            Err(KinematicsError::NonFinite { .. })
+        ));
     }
 }
 
@@ -30,7 +36,10 @@ fn non_finite_pose_numbers_are_refused() {
     assert_eq!(e.to_string(), "pose y is not finite (NaN)");
     let mut m = Matrix4::identity();
     m[(1, 2)] = f64::INFINITY;
-    assert!(matches!(pose_from_matrix(&m), Err(KinematicsError::NonFinite { .. })));
+    assert!(matches!(
+        pose_from_matrix(&m),
+        Err(KinematicsError::NonFinite { .. })
+    ));
     assert!(pose_from_quaternion(&[0.0, 0.0, f64::NAN], &[1.0, 0.0, 0.0, 0.0]).is_err());
 }
 
@@ -47,12 +56,20 @@ fn an_unchecked_pose_with_nan_is_refused_by_ik() {
         Translation3::new(0.3, 0.1, 0.2),
         UnitQuaternion::new_unchecked(Quaternion::new(2.0, 0.0, 0.0, 0.0)),
     );
-    let e = robot.inverse(&not_unit, &SolverSettings::DEFAULT).unwrap_err();
-    assert!(matches!(e, KinematicsError::NotUnitQuaternion { .. }), "{e}");
+    let e = robot
+        .inverse(&not_unit, &SolverSettings::DEFAULT)
+        .unwrap_err();
+    assert!(
+        matches!(e, KinematicsError::NotUnitQuaternion { .. }),
+        "{e}"
+    );
     let e = robot
         .select_algorithm2(&not_unit, &[0.0; 6], &SolverSettings::DEFAULT)
         .unwrap_err();
-    assert!(matches!(e, KinematicsError::NotUnitQuaternion { .. }), "{e}");
+    assert!(
+        matches!(e, KinematicsError::NotUnitQuaternion { .. }),
+        "{e}"
+    );
 }
 
 #[test]
@@ -83,7 +100,10 @@ fn a_matrix_that_is_not_homogeneous_is_refused() {
 #[test]
 fn quaternions_off_unit_length_are_refused() {
     let e = pose_from_quaternion(&[0.0; 3], &[1.0, 0.1, 0.0, 0.0]).unwrap_err();
-    assert!(matches!(e, KinematicsError::NotUnitQuaternion { .. }), "{e}");
+    assert!(
+        matches!(e, KinematicsError::NotUnitQuaternion { .. }),
+        "{e}"
+    );
 }
 
 #[test]
@@ -98,7 +118,15 @@ fn degenerate_geometry_is_refused() {
         assert!(matches!(e, KinematicsError::DegenerateGeometry(_)), "{e}");
         assert!(e.to_string().contains(field), "{e}");
     }
-    let e = RobotModel::new("bad", DhParameters { d5: f64::NAN, ..good }, limits).unwrap_err();
+    let e = RobotModel::new(
+        "bad",
+        DhParameters {
+            d5: f64::NAN,
+            ..good
+        },
+        limits,
+    )
+    .unwrap_err();
     assert!(e.to_string().contains("d5"), "{e}");
 }
 
@@ -112,7 +140,10 @@ fn contradictory_limits_are_refused() {
     assert!(e.to_string().contains("joint 3"), "{e}");
     let mut limits = JointLimits::full_turns_with_speeds_deg([180.0; 6]);
     limits.max_velocity[0] = 0.0;
-    assert!(matches!(RobotModel::new("bad", dh, limits), Err(KinematicsError::InvalidLimits(_))));
+    assert!(matches!(
+        RobotModel::new("bad", dh, limits),
+        Err(KinematicsError::InvalidLimits(_))
+    ));
 }
 
 #[test]
@@ -151,7 +182,11 @@ fn a_non_finite_previous_configuration_is_refused() {
     let robot = ur5e();
     let pose = robot.forward(&[0.1; 6]).unwrap();
     let e = robot
-        .select_algorithm1(&pose, &[0.0, 0.0, 0.0, f64::NAN, 0.0, 0.0], &SolverSettings::DEFAULT)
+        .select_algorithm1(
+            &pose,
+            &[0.0, 0.0, 0.0, f64::NAN, 0.0, 0.0],
+            &SolverSettings::DEFAULT,
+        )
         .unwrap_err();
     assert!(e.to_string().contains("previous joint 4"), "{e}");
 }
@@ -164,7 +199,10 @@ fn unknown_presets_are_refused_with_the_known_names() {
 
 #[test]
 fn bad_tool_and_base_transforms_are_refused() {
-    let nan = Isometry3::from_parts(Translation3::new(f64::NAN, 0.0, 0.0), UnitQuaternion::identity());
+    let nan = Isometry3::from_parts(
+        Translation3::new(f64::NAN, 0.0, 0.0),
+        UnitQuaternion::identity(),
+    );
     assert!(ur5e().with_tool(nan).is_err());
     assert!(ur5e().with_base(nan).is_err());
 }

@@ -91,7 +91,12 @@ fn a_point_on_axis_1_inside_the_d4_cylinder_is_unreachable() {
     let pose = Isometry3::from_parts(Translation3::new(0.0, 0.0, 0.5), UnitQuaternion::identity());
     let solutions = robot.inverse(&pose, &SolverSettings::DEFAULT).unwrap();
     assert!(!solutions.reachable());
-    assert!(solutions.slots.iter().all(|s| s.status == SlotStatus::Unreachable && s.joints.is_none()));
+    assert!(
+        solutions
+            .slots
+            .iter()
+            .all(|s| s.status == SlotStatus::Unreachable && s.joints.is_none())
+    );
 }
 
 #[test]
@@ -107,7 +112,10 @@ fn an_exactly_wrist_singular_target_marks_its_slots_and_their_duplicates() {
     assert_eq!(singular.len(), 4, "{:?}", solutions.slots);
     let first = singular[0];
     for &i in &singular[1..] {
-        assert!(solutions.slots[i].duplicate_of.is_some(), "slot {i} should duplicate {first}");
+        assert!(
+            solutions.slots[i].duplicate_of.is_some(),
+            "slot {i} should duplicate {first}"
+        );
     }
 }
 
@@ -150,23 +158,38 @@ fn an_exactly_shoulder_singular_target_makes_both_q1_branches_coincide() {
         .filter(|s| s.status == SlotStatus::ShoulderSingular)
         .count();
     assert!(shoulder >= 2, "{:?}", solutions.slots);
-    assert_eq!(solutions.valid_count(), 0, "every branch shares the shoulder term");
+    assert_eq!(
+        solutions.valid_count(),
+        0,
+        "every branch shares the shoulder term"
+    );
 }
 
 #[test]
 fn slots_keep_their_branch_along_a_smooth_motion() {
     let robot = RobotModel::preset("ur5e").unwrap();
     let start = [0.3, -1.2, 1.4, -0.9, 1.1, 0.2];
-    let start_solutions = robot.inverse(&robot.forward(&start).unwrap(), &SolverSettings::DEFAULT).unwrap();
-    let mut previous: Vec<Option<[f64; 6]>> = start_solutions.slots.iter().map(|s| s.joints).collect();
+    let start_solutions = robot
+        .inverse(&robot.forward(&start).unwrap(), &SolverSettings::DEFAULT)
+        .unwrap();
+    let mut previous: Vec<Option<[f64; 6]>> =
+        start_solutions.slots.iter().map(|s| s.joints).collect();
     for step in 1..=100 {
         let t = f64::from(step) * 1e-3;
         let q = [0.3 + t, -1.2 + t, 1.4 - t, -0.9, 1.1 + t, 0.2];
-        let solutions = robot.inverse(&robot.forward(&q).unwrap(), &SolverSettings::DEFAULT).unwrap();
+        let solutions = robot
+            .inverse(&robot.forward(&q).unwrap(), &SolverSettings::DEFAULT)
+            .unwrap();
         for (i, slot) in solutions.slots.iter().enumerate() {
-            let (Some(now), Some(before)) = (slot.joints, previous[i]) else { continue };
+            let (Some(now), Some(before)) = (slot.joints, previous[i]) else {
+                continue;
+            };
             for j in 0..6 {
-                assert!(angle_gap(now[j], before[j]) < 0.05, "slot {i} jumped on joint {}", j + 1);
+                assert!(
+                    angle_gap(now[j], before[j]) < 0.05,
+                    "slot {i} jumped on joint {}",
+                    j + 1
+                );
             }
         }
         previous = solutions.slots.iter().map(|s| s.joints).collect();
@@ -180,7 +203,11 @@ fn ur_ready_pose_with_q5_minus_half_pi_and_q6_zero_is_solved() {
     let q = [0.0, -FRAC_PI_2, FRAC_PI_2, -FRAC_PI_2, -FRAC_PI_2, 0.0];
     let pose = robot.forward(&q).unwrap();
     let solutions = robot.inverse(&pose, &SolverSettings::DEFAULT).unwrap();
-    assert!(solutions.valid().any(|(_, s)| same_mod_2pi(&s, &q, 1e-12)), "{:?}", solutions.slots);
+    assert!(
+        solutions.valid().any(|(_, s)| same_mod_2pi(&s, &q, 1e-12)),
+        "{:?}",
+        solutions.slots
+    );
 }
 
 #[test]
@@ -193,14 +220,27 @@ fn joint_limits_narrower_than_a_turn_exclude_candidates() {
     let q = [0.2, -1.2, 1.4, -0.9, 1.1, 0.2];
     let pose = robot.forward(&q).unwrap();
     let solutions = robot.inverse(&pose, &SolverSettings::DEFAULT).unwrap();
-    assert!(solutions.slots.iter().any(|s| s.status == SlotStatus::OutsideLimits));
+    assert!(
+        solutions
+            .slots
+            .iter()
+            .any(|s| s.status == SlotStatus::OutsideLimits)
+    );
     for (_, s) in solutions.valid() {
         assert!((-0.5..=0.5).contains(&s[0]));
     }
-    let chosen = algorithm1(&robot, &solutions, &[3.0; 6], &SolverSettings::DEFAULT, &WeightedDistance::UNIT)
-        .unwrap();
+    let chosen = algorithm1(
+        &robot,
+        &solutions,
+        &[3.0; 6],
+        &SolverSettings::DEFAULT,
+        &WeightedDistance::UNIT,
+    )
+    .unwrap();
     assert!((-0.5..=0.5).contains(&chosen.joints[0]));
-    let alg2 = robot.select_algorithm2(&pose, &[3.0; 6], &SolverSettings::DEFAULT).unwrap();
+    let alg2 = robot
+        .select_algorithm2(&pose, &[3.0; 6], &SolverSettings::DEFAULT)
+        .unwrap();
     assert!((-0.5..=0.5).contains(&alg2.selected.unwrap().joints[0]));
 }
 
@@ -213,9 +253,16 @@ fn weights_change_the_choice_and_ties_go_to_the_lower_slot() {
     let solutions = robot.inverse(&pose, &settings).unwrap();
     let constant = |_: &[f64; 6], _: &[f64; 6]| 1.0;
     let first_valid = solutions.valid().next().unwrap().0;
-    assert_eq!(algorithm1(&robot, &solutions, &q, &settings, &constant).unwrap().slot, first_valid);
+    assert_eq!(
+        algorithm1(&robot, &solutions, &q, &settings, &constant)
+            .unwrap()
+            .slot,
+        first_valid
+    );
     // Only joint 1 counts: every slot sharing the original q1 ties, and the lowest of them wins.
-    let joint1 = WeightedDistance { weights: [1.0, 0.0, 0.0, 0.0, 0.0, 0.0] };
+    let joint1 = WeightedDistance {
+        weights: [1.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+    };
     let chosen = algorithm1(&robot, &solutions, &q, &settings, &joint1).unwrap();
     let lowest_with_q1 = solutions
         .valid()
@@ -240,5 +287,8 @@ fn random_poses_get_eight_slots_whose_valid_members_all_round_trip() {
             assert!(s.iter().all(|a| a.abs() <= PI));
         }
     }
-    assert!(reachable > 200, "only {reachable} of 2000 random poses reachable");
+    assert!(
+        reachable > 200,
+        "only {reachable} of 2000 random poses reachable"
+    );
 }

@@ -62,9 +62,15 @@ fn singular_values_match_an_independent_svd_and_margins_multiply_to_det() {
             }
             let sv = scaled.singular_values();
             let (lo, hi) = (sv.min(), sv.max());
-            assert!((report.sigma_min - lo).abs() < 1e-12 * hi, "{} vs {lo}", report.sigma_min);
+            assert!(
+                (report.sigma_min - lo).abs() < 1e-12 * hi,
+                "{} vs {lo}",
+                report.sigma_min
+            );
             assert!((report.sigma_max - hi).abs() < 1e-12 * hi);
-            assert!((report.manipulability - report.det_numeric_m3.abs() / l.powi(3)).abs() < 1e-10);
+            assert!(
+                (report.manipulability - report.det_numeric_m3.abs() / l.powi(3)).abs() < 1e-10
+            );
             let m = report.margins;
             let product = (dh.a2 * dh.a3).abs() * l * m.wrist * m.elbow * m.shoulder;
             assert!((product - report.det_closed_form_m3.abs()).abs() < 1e-12 * (1.0 + product));
@@ -77,15 +83,23 @@ fn singular_values_match_an_independent_svd_and_margins_multiply_to_det() {
 #[test]
 fn the_nearest_family_is_the_one_made_singular() {
     let robot = RobotModel::preset("ur10e").unwrap();
-    let wrist = robot.singularity_report(&[0.2, -1.0, 1.5, -0.5, 1e-4, 0.3]).unwrap();
+    let wrist = robot
+        .singularity_report(&[0.2, -1.0, 1.5, -0.5, 1e-4, 0.3])
+        .unwrap();
     assert_eq!(wrist.nearest, Family::Wrist);
-    let elbow = robot.singularity_report(&[0.2, -1.0, 1e-4, -0.5, 1.0, 0.3]).unwrap();
+    let elbow = robot
+        .singularity_report(&[0.2, -1.0, 1e-4, -0.5, 1.0, 0.3])
+        .unwrap();
     assert_eq!(elbow.nearest, Family::Elbow);
     assert!(elbow.condition_number > 1e3);
-    let regular = robot.singularity_report(&[0.2, -1.0, 1.5, -0.5, 1.0, 0.3]).unwrap();
+    let regular = robot
+        .singularity_report(&[0.2, -1.0, 1.5, -0.5, 1.0, 0.3])
+        .unwrap();
     assert!(regular.nearest_margin > 0.05);
     assert!(regular.condition_number < 100.0);
     // Exactly singular: the smallest singular value vanishes to rounding.
-    let exact = robot.singularity_report(&[0.2, -1.0, 1.5, -0.5, 0.0, 0.3]).unwrap();
+    let exact = robot
+        .singularity_report(&[0.2, -1.0, 1.5, -0.5, 0.0, 0.3])
+        .unwrap();
     assert!(exact.sigma_min < 1e-12 && exact.det_closed_form_m3 == 0.0);
 }

@@ -21,7 +21,12 @@ fn only_tests_7_and_9_are_non_singular_as_given() {
     for (i, q) in PAPER_TABLE2.iter().enumerate() {
         let (_, margin) = Margins::of(&robot, q).nearest();
         let regular = margin > 1e-9;
-        assert_eq!(regular, i == 6 || i == 8, "test {}: nearest margin {margin}", i + 1);
+        assert_eq!(
+            regular,
+            i == 6 || i == 8,
+            "test {}: nearest margin {margin}",
+            i + 1
+        );
     }
 }
 
@@ -33,8 +38,19 @@ fn both_algorithms_follow_their_definitions_on_the_ten_poses() {
     for (i, q) in PAPER_TABLE2.iter().enumerate() {
         let pose = robot.forward(q).unwrap();
         let solutions = robot.inverse(&pose, &settings).unwrap();
-        let alg1 = algorithm1(&robot, &solutions, &zero, &settings, &WeightedDistance::UNIT);
-        let alg2 = algorithm2(&robot, &robot.flange_target(&pose).unwrap(), &zero, &settings);
+        let alg1 = algorithm1(
+            &robot,
+            &solutions,
+            &zero,
+            &settings,
+            &WeightedDistance::UNIT,
+        );
+        let alg2 = algorithm2(
+            &robot,
+            &robot.flange_target(&pose).unwrap(),
+            &zero,
+            &settings,
+        );
         assert_eq!(alg1.is_some(), alg2.selected.is_some(), "test {}", i + 1);
         if let Some(a1) = alg1 {
             // Algorithm 1's choice is the least-motion valid set: check against every valid slot.
@@ -53,7 +69,9 @@ fn both_algorithms_follow_their_definitions_on_the_ten_poses() {
         // The non-singular tests are solved, and the given vector is among the solutions.
         if i == 6 || i == 8 {
             assert!(solutions.valid().any(|(_, s)| {
-                s.iter().zip(q).all(|(a, b)| urkin_kinematics::angles::wrap_to_pi(a - b).abs() < 1e-9)
+                s.iter()
+                    .zip(q)
+                    .all(|(a, b)| urkin_kinematics::angles::wrap_to_pi(a - b).abs() < 1e-9)
             }));
         }
     }

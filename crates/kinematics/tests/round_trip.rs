@@ -74,7 +74,13 @@ fn check_preset(model: &RobotModel, seed: u64, settings: &SolverSettings) -> Sta
         let rel = (closed_det - numeric_det).abs() / (closed_det.abs() + 1e-14 * det_scale);
         stats.det_max_rel = stats.det_max_rel.max(rel);
 
-        let alg1 = algorithm1(model, &solutions, &previous, settings, &WeightedDistance::UNIT);
+        let alg1 = algorithm1(
+            model,
+            &solutions,
+            &previous,
+            settings,
+            &WeightedDistance::UNIT,
+        );
         let target = model.flange_target(&pose).unwrap();
         let alg2 = algorithm2(model, &target, &previous, settings);
         assert_eq!(
@@ -86,12 +92,18 @@ fn check_preset(model: &RobotModel, seed: u64, settings: &SolverSettings) -> Sta
         if let Some(chosen) = alg2.selected {
             stats.alg2_found += 1;
             let slot = &solutions.slots[chosen.slot];
-            assert!(slot.is_valid(), "Algorithm 2 chose a slot Algorithm 1 rejects");
+            assert!(
+                slot.is_valid(),
+                "Algorithm 2 chose a slot Algorithm 1 rejects"
+            );
             let placed = settings
                 .angles
                 .place_all(&slot.joints.unwrap(), &previous, model.limits())
                 .unwrap();
-            assert_eq!(placed, chosen.joints, "Algorithm 2's angles differ from the slot's");
+            assert_eq!(
+                placed, chosen.joints,
+                "Algorithm 2's angles differ from the slot's"
+            );
         }
     }
     stats
@@ -113,12 +125,35 @@ fn assert_stats(model: &RobotModel, profile: &str, stats: &Stats) {
         stats.det_max_rel,
         stats.alg2_found,
     );
-    assert!(stats.fk_max_dp <= POSITION_TOL, "FK position mismatch {}", stats.fk_max_dp);
-    assert!(stats.fk_max_dr <= ROTATION_TOL, "FK rotation mismatch {}", stats.fk_max_dr);
-    assert!(stats.ik_max_dp <= POSITION_TOL, "IK position error {}", stats.ik_max_dp);
-    assert!(stats.ik_max_dr <= ROTATION_TOL, "IK rotation error {}", stats.ik_max_dr);
-    assert!(stats.det_max_rel <= 1e-9, "eq 46 differs from numeric det: {}", stats.det_max_rel);
-    assert!(stats.eligible > SAMPLES * 9 / 10, "too few non-singular samples");
+    assert!(
+        stats.fk_max_dp <= POSITION_TOL,
+        "FK position mismatch {}",
+        stats.fk_max_dp
+    );
+    assert!(
+        stats.fk_max_dr <= ROTATION_TOL,
+        "FK rotation mismatch {}",
+        stats.fk_max_dr
+    );
+    assert!(
+        stats.ik_max_dp <= POSITION_TOL,
+        "IK position error {}",
+        stats.ik_max_dp
+    );
+    assert!(
+        stats.ik_max_dr <= ROTATION_TOL,
+        "IK rotation error {}",
+        stats.ik_max_dr
+    );
+    assert!(
+        stats.det_max_rel <= 1e-9,
+        "eq 46 differs from numeric det: {}",
+        stats.det_max_rel
+    );
+    assert!(
+        stats.eligible > SAMPLES * 9 / 10,
+        "too few non-singular samples"
+    );
     assert_eq!(stats.recovered, stats.eligible);
 }
 

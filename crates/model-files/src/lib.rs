@@ -44,9 +44,9 @@ pub use ur_yaml::{
     LAYOUT_ROTATION_TOLERANCE, LAYOUT_TRANSLATION_TOLERANCE, parse_ur_kinematics_yaml,
 };
 
-/// Joint speed limits (deg/s) used when a file gives none: the lowest value of each joint over
-/// Universal Robots' arms (UR10/UR16e shoulders and UR20/UR30 elbow), 120, 120, 150, 180, 180,
-/// 180 deg/s. Models keep them in rad/s.
+/// Joint speed limits (deg/s) used when a file gives no speeds and no preset: the most
+/// conservative Universal Robots value of each joint (the lowest over urkin's UR presets),
+/// 120, 120, 150, 180, 180, 180 deg/s. Models hold them converted to rad/s.
 pub const CONSERVATIVE_MAX_VELOCITY_DEG: [f64; 6] = [120.0, 120.0, 150.0, 180.0, 180.0, 180.0];
 
 /// Parses `text` in the given format; `name` is the TOML fallback name or the YAML model name.

@@ -2,10 +2,10 @@
 //!
 //! ```toml
 //! name = "my-ur5e"          # optional; default: the fallback name (the CLI passes the file stem)
-//! preset = "ur5e"           # either this ...
+//! # preset = "ur5e"         # either a preset ...
 //! joint_names = ["j1", "j2", "j3", "j4", "j5", "j6"]   # optional, six non-empty distinct names
 //!
-//! [dh]                      # ... or this table (exactly one of the two); metres, all six required
+//! [dh]                      # ... or this table, exactly one of the two; metres, all six required
 //! d1 = 0.1625
 //! a2 = -0.425
 //! a3 = -0.3922
@@ -28,8 +28,6 @@
 //! [base]                    # optional world -> base, same keys as [tool]
 //! translation = [0.0, 0.0, 0.0]
 //! ```
-//!
-//! (The example shows both `preset` and `[dh]` for reference only; a file with both is refused.)
 //!
 //! Every table refuses unknown keys, so a misspelt key is an error, not a silently ignored line.
 

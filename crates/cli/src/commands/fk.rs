@@ -56,7 +56,10 @@ pub fn run(args: &FkArgs) -> Result<String, CliError> {
         sci(r.det_closed_form_m3),
         sci(r.det_numeric_m3)
     );
-    let _ = writeln!(out, "\nSingularity report (margins are dimensionless, 0 = singular):\n");
+    let _ = writeln!(
+        out,
+        "\nSingularity report (margins are dimensionless, 0 = singular):\n"
+    );
     let _ = writeln!(out, "| family | factor | margin |\n|---|---|---|");
     let _ = writeln!(out, "| wrist | s5 = {:.6} | {:.6} |", r.s5, r.margins.wrist);
     let _ = writeln!(out, "| elbow | s3 = {:.6} | {:.6} |", r.s3, r.margins.elbow);
@@ -68,7 +71,7 @@ pub fn run(args: &FkArgs) -> Result<String, CliError> {
     let _ = writeln!(
         out,
         "\nnearest: {} (margin {:.3e}); sigma_min {:.3e}, condition number {:.3e}, \
-         manipulability {:.3e} (Jacobian with linear rows over L = {} m)",
+         manipulability {:.3e} (Jacobian with linear rows over L = {:.4} m)",
         r.nearest.name(),
         r.nearest_margin,
         r.sigma_min,

@@ -67,8 +67,14 @@ pub fn run(args: &IkArgs) -> Result<String, CliError> {
         })
         .collect();
     let alg1 = matches!(args.select, Select::All | Select::Alg1).then(|| {
-        algorithm1(&model, &solutions, &previous, &settings, &WeightedDistance::UNIT)
-            .map(|c| ChosenView::new(&model, c.slot, c.joints, &previous))
+        algorithm1(
+            &model,
+            &solutions,
+            &previous,
+            &settings,
+            &WeightedDistance::UNIT,
+        )
+        .map(|c| ChosenView::new(&model, c.slot, c.joints, &previous))
     });
     let alg2 = matches!(args.select, Select::All | Select::Alg2).then(|| {
         let outcome = algorithm2(&model, &target, &previous, &settings);
@@ -142,7 +148,8 @@ fn markdown(view: &IkView) -> String {
                 s.label.clone(),
                 s.status.to_string(),
                 s.q.map_or("-".into(), |q| vector(&q, 6)),
-                s.duplicate_of.map_or(String::new(), |d| format!("= slot {d}")),
+                s.duplicate_of
+                    .map_or(String::new(), |d| format!("= slot {d}")),
             ]
         })
         .collect();

@@ -94,8 +94,14 @@ pub fn run(args: &PaperArgs) -> Result<String, CliError> {
     for (i, q) in PAPER_TABLE2.iter().enumerate() {
         let pose = model.forward(q)?;
         let solutions = model.inverse(&pose, &settings)?;
-        let alg1 = algorithm1(&model, &solutions, &previous, &settings, &WeightedDistance::UNIT)
-            .map(|c| ChoiceView::new(&model, c.slot, c.joints, &previous));
+        let alg1 = algorithm1(
+            &model,
+            &solutions,
+            &previous,
+            &settings,
+            &WeightedDistance::UNIT,
+        )
+        .map(|c| ChoiceView::new(&model, c.slot, c.joints, &previous));
         let outcome = algorithm2(&model, &model.flange_target(&pose)?, &previous, &settings);
         let trace: Vec<u8> = outcome.trace.iter().map(|s| s.number()).collect();
         let alg2 = outcome.selected.map(|c| {

@@ -201,7 +201,11 @@ impl IkSolutions {
 /// Solves for the flange pose in the robot base frame (no base or tool transform applied).
 ///
 /// Pure and allocation-free; `target` must hold finite numbers and a rotation matrix.
-pub fn solve_flange(model: &RobotModel, target: &FlangeFrame, settings: &SolverSettings) -> IkSolutions {
+pub fn solve_flange(
+    model: &RobotModel,
+    target: &FlangeFrame,
+    settings: &SolverSettings,
+) -> IkSolutions {
     let dh = model.dh();
     let th = &settings.thresholds;
     let policy = &settings.angles;
@@ -275,11 +279,15 @@ fn mark_duplicates(slots: &mut [Slot; SLOT_COUNT]) {
         }
         let found = (0..i).find(|&j| {
             slots[j].duplicate_of.is_none()
-                && slots[j].partial.iter().zip(&slots[i].partial).all(|(a, b)| match (a, b) {
-                    (Some(a), Some(b)) => same_angle(*a, *b),
-                    (None, None) => true,
-                    _ => false,
-                })
+                && slots[j]
+                    .partial
+                    .iter()
+                    .zip(&slots[i].partial)
+                    .all(|(a, b)| match (a, b) {
+                        (Some(a), Some(b)) => same_angle(*a, *b),
+                        (None, None) => true,
+                        _ => false,
+                    })
         });
         slots[i].duplicate_of = found;
     }
@@ -302,7 +310,11 @@ impl RobotModel {
     /// let found = solutions.valid().any(|(_, s)| s.iter().zip(q).all(|(a, b)| (a - b).abs() < 1e-9));
     /// assert!(found);
     /// ```
-    pub fn inverse(&self, tcp_in_world: &Isometry3<f64>, settings: &SolverSettings) -> Result<IkSolutions> {
+    pub fn inverse(
+        &self,
+        tcp_in_world: &Isometry3<f64>,
+        settings: &SolverSettings,
+    ) -> Result<IkSolutions> {
         settings.validate()?;
         let target = self.flange_target(tcp_in_world)?;
         Ok(solve_flange(self, &target, settings))

@@ -80,7 +80,13 @@ impl RobotModel {
     ) -> Result<(IkSolutions, Option<Selected>)> {
         validate_previous(previous)?;
         let solutions = self.inverse(tcp_in_world, settings)?;
-        let selected = algorithm1(self, &solutions, previous, settings, &WeightedDistance::UNIT);
+        let selected = algorithm1(
+            self,
+            &solutions,
+            previous,
+            settings,
+            &WeightedDistance::UNIT,
+        );
         Ok((solutions, selected))
     }
 }

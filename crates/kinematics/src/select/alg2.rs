@@ -10,11 +10,11 @@ use nalgebra::Isometry3;
 
 use crate::error::Result;
 use crate::fk::{FlangeFrame, Joints};
+use crate::ik::Branch;
 use crate::ik::steps::{
     ElbowOutcome, ElbowTerms, Sign, WristTerms, arm_angles, elbow_terms, shoulder_angles,
     wrist_angles, wrist_terms,
 };
-use crate::ik::Branch;
 use crate::model::RobotModel;
 use crate::select::{Selected, validate_previous};
 use crate::settings::SolverSettings;
@@ -209,7 +209,8 @@ impl Machine<'_> {
 
     fn state24(&mut self) -> Step {
         let elbow = self.elbow.expect("State 3 runs before State 24");
-        let (q2, q3, q4, shoulder_term) = arm_angles(self.model.dh(), &elbow, self.q3.sign, self.q234);
+        let (q2, q3, q4, shoulder_term) =
+            arm_angles(self.model.dh(), &elbow, self.q3.sign, self.q234);
         self.angles_computed += 2;
         let q1 = self.q1_value();
         let q5 = self.wrist().q5(self.q5.sign);

@@ -38,7 +38,9 @@ pub fn random_pose(rng: &mut ChaCha8Rng, reach: f64) -> Isometry3<f64> {
 /// The element difference bounds the rotation angle between them to first order.
 pub fn pose_errors(a: &Matrix4<f64>, b: &Matrix4<f64>) -> (f64, f64) {
     let dp = (a.fixed_view::<3, 1>(0, 3) - b.fixed_view::<3, 1>(0, 3)).norm();
-    let dr = (a.fixed_view::<3, 3>(0, 0) - b.fixed_view::<3, 3>(0, 0)).abs().max();
+    let dr = (a.fixed_view::<3, 3>(0, 0) - b.fixed_view::<3, 3>(0, 0))
+        .abs()
+        .max();
     (dp, dr)
 }
 

@@ -1,0 +1,283 @@
+//! The `urkin` binary as a user runs it: output shapes, exit codes, one-line errors.
+
+use std::process::{Command, Output};
+
+use serde_json::Value;
+
+fn urkin(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_urkin"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn json(args: &[&str]) -> Value {
+    let out = urkin(args);
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).expect("valid JSON")
+}
+
+fn numbers(v: &Value) -> Vec<f64> {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect()
+}
+
+/// Bad input: exit code 2, exactly one line on stderr naming the problem, nothing on stdout.
+fn assert_refused(args: &[&str], needle: &str) {
+    let out = urkin(args);
+    assert_eq!(out.status.code(), Some(2), "{args:?}");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(stderr.lines().count(), 1, "{args:?}: {stderr}");
+    assert!(
+        stderr.contains(needle),
+        "{args:?}: {stderr:?} lacks {needle:?}"
+    );
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert!(out.stdout.is_empty());
+}
+
+#[test]
+fn robots_lists_every_preset_with_parameters_and_limits() {
+    let v = json(&["robots", "--json"]);
+    let robots = v["robots"].as_array().unwrap();
+    assert_eq!(robots.len(), 10);
+    let ur10 = robots.iter().find(|r| r["name"] == "ur10").unwrap();
+    assert_eq!(ur10["dh_m"]["d4"], 0.163941);
+    assert_eq!(
+        numbers(&ur10["max_velocity_deg_s"]),
+        [120.0, 120.0, 180.0, 180.0, 180.0, 180.0]
+    );
+    assert_eq!(ur10["zero_convention"], "universal-robots");
+    let paper = robots.iter().find(|r| r["name"] == "ur5-paper").unwrap();
+    assert_eq!(paper["zero_convention"], "positive-lengths");
+    let md = String::from_utf8(urkin(&["robots"]).stdout).unwrap();
+    assert!(md.contains("| ur30 |"));
+}
+
+#[test]
+fn fk_reports_pose_rotation_vector_det_and_singularity() {
+    let v = json(&["fk", "--robot", "ur5e", "--joints", "0,0,0,0,0,0", "--json"]);
+    let p = numbers(&v["position_m"]);
+    assert!((p[0] - (-0.8172)).abs() < 1e-12 && (p[1] - (-0.2329)).abs() < 1e-12);
+    assert!((p[2] - 0.0628).abs() < 1e-12);
+    // q3 = q5 = 0: elbow and wrist singular at once.
+    assert_eq!(v["det_j_m3"], 0.0);
+    assert_eq!(v["singularity"]["margins"]["wrist"], 0.0);
+    assert_eq!(v["matrix"].as_array().unwrap().len(), 4);
+}
+
+#[test]
+fn ik_round_trips_through_fk_and_shows_all_eight_slots() {
+    let q = "0.5,-1.2,1.4,-1.7,-1.5,0.3";
+    let fk = json(&["fk", "--robot", "ur10e", "--joints", q, "--json"]);
+    let p: Vec<String> = numbers(&fk["position_m"])
+        .into_iter()
+        .chain(numbers(&fk["rotation_vector_rad"]))
+        .map(|x| format!("{x:.17}"))
+        .collect();
+    let v = json(&[
+        "ik",
+        "--robot",
+        "ur10e",
+        "--pose",
+        &p.join(","),
+        "--prev",
+        q,
+        "--json",
+    ]);
+    assert_eq!(v["slots"].as_array().unwrap().len(), 8);
+    assert_eq!(v["valid_count"], 8);
+    let chosen = numbers(&v["alg1"]["q"]);
+    let expected = [0.5, -1.2, 1.4, -1.7, -1.5, 0.3];
+    for (a, b) in chosen.iter().zip(expected) {
+        assert!((a - b).abs() < 1e-9, "{chosen:?}");
+    }
+    assert_eq!(v["alg2"]["trace"], serde_json::json!([1, 5, 6, 3, 24]));
+    // The matrix form gives the same slots.
+    let m: Vec<String> = fk["matrix"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .flat_map(|row| numbers(row))
+        .map(|x| format!("{x:.17}"))
+        .collect();
+    let vm = json(&[
+        "ik",
+        "--robot",
+        "ur10e",
+        "--matrix",
+        &m.join(","),
+        "--select",
+        "alg1",
+        "--json",
+    ]);
+    assert!(vm.get("alg2").is_none());
+    for (a, b) in v["slots"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(vm["slots"].as_array().unwrap())
+    {
+        assert_eq!(a["status"], b["status"]);
+        for (x, y) in numbers(&a["q"]).iter().zip(numbers(&b["q"])) {
+            assert!((x - y).abs() < 1e-9);
+        }
+    }
+}
+
+#[test]
+fn ik_reports_an_unreachable_pose_without_failing() {
+    let v = json(&["ik", "--robot", "ur3", "--pose", "2,0,0,0,0,0", "--json"]);
+    assert_eq!(v["valid_count"], 0);
+    assert!(v["alg1"].is_null());
+    assert_eq!(v["alg2"]["found"], false);
+}
+
+#[test]
+fn paper_json_has_the_documented_shape() {
+    let v = json(&["paper", "--json"]);
+    let tests = v["tests"].as_array().unwrap();
+    assert_eq!(tests.len(), 10);
+    for (i, t) in tests.iter().enumerate() {
+        assert_eq!(t["test"], i + 1);
+        assert_eq!(t["target"].as_array().unwrap().len(), 6);
+        for alg in ["alg1", "alg2"] {
+            let a = &t[alg];
+            if a.is_null() {
+                continue;
+            }
+            assert_eq!(a["q"].as_array().unwrap().len(), 6);
+            assert!(a["det_mm3"].is_f64() && a["diff"].is_f64());
+        }
+        if !t["alg2"].is_null() {
+            let trace = t["alg2"]["trace"].as_array().unwrap();
+            assert_eq!(trace[0], 1);
+        }
+    }
+    // Test 7 is regular and its own joint vector is the least-motion choice from zero.
+    let t7 = numbers(&tests[6]["alg1"]["q"]);
+    let pi = std::f64::consts::PI;
+    for (a, b) in t7
+        .iter()
+        .zip([pi / 3.0, pi / 3.0, pi / 2.0, pi / 4.0, pi / 3.0, 0.0])
+    {
+        assert!((a - b).abs() < 1e-9, "{t7:?}");
+    }
+    // det J in mm^3 of that set, eq 46 with the paper's millimetre table.
+    let (q2, q3, q4, q5) = (pi / 3.0, pi / 2.0, pi / 4.0, pi / 3.0);
+    let det = q3.sin()
+        * q5.sin()
+        * 425.0
+        * 392.0
+        * (q2.cos() * 425.0 + (q2 + q3).cos() * 392.0 + (q2 + q3 + q4).sin() * 94.75);
+    let got = tests[6]["alg1"]["det_mm3"].as_f64().unwrap();
+    assert!((got - det).abs() < 1e-6 * det.abs(), "{got} vs {det}");
+    let md = String::from_utf8(urkin(&["paper"]).stdout).unwrap();
+    assert!(md.contains("The algorithms disagree on tests:"));
+}
+
+#[test]
+fn a_model_file_can_stand_for_a_preset() {
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../../experiments/models/");
+    let yaml = format!("{root}ur5e-default_kinematics.yaml");
+    let a = json(&[
+        "fk",
+        "--robot",
+        &yaml,
+        "--joints",
+        "0.1,0.2,0.3,0.4,0.5,0.6",
+        "--json",
+    ]);
+    let b = json(&[
+        "fk",
+        "--robot",
+        "ur5e",
+        "--joints",
+        "0.1,0.2,0.3,0.4,0.5,0.6",
+        "--json",
+    ]);
+    for (x, y) in numbers(&a["position_m"])
+        .iter()
+        .zip(numbers(&b["position_m"]))
+    {
+        assert!((x - y).abs() < 1e-9);
+    }
+    let toml = format!("{root}ur5e-with-gripper.toml");
+    let c = json(&["fk", "--robot", &toml, "--joints", "0,0,0,0,0,0", "--json"]);
+    // A 0.15 m tool along the flange z axis, which points along -y of the base at q = 0.
+    assert!((numbers(&c["position_m"])[1] - (-0.2329 - 0.15)).abs() < 1e-12);
+}
+
+#[test]
+fn bad_input_exits_2_with_one_line() {
+    assert_refused(&["fk", "--joints", "1,2,3"], "needs 6");
+    assert_refused(&["fk", "--joints", "1,2,3,4,5,x"], "not a number");
+    assert_refused(&["fk", "--joints", "1,2,3,4,5,inf"], "not finite");
+    assert_refused(&["ik", "--pose", "nan,0,0,0,0,0"], "not finite");
+    assert_refused(
+        &["ik", "--pose", "1,0,0,0,0,0", "--prev", "0,0,0"],
+        "--prev",
+    );
+    assert_refused(
+        &["ik", "--robot", "ur7", "--pose", "1,0,0,0,0,0"],
+        "neither a preset",
+    );
+    assert_refused(
+        &["ik", "--matrix", "1,0.1,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1"],
+        "not orthonormal",
+    );
+    assert_refused(
+        &["ik", "--matrix", "1,0,0,0, 0,1,0,0, 0,0,1,0, 1,0,0,1"],
+        "last row",
+    );
+    assert_refused(&["ik"], "required");
+    assert_refused(
+        &["fk", "--joints", "0,0,0,0,0,0", "--tool", "0,0,nan,0,0,0"],
+        "not finite",
+    );
+    assert_refused(
+        &["fk", "--joints", "0,0,0,0,0,0", "--profile", "fast"],
+        "fast",
+    );
+    assert_refused(&["launch"], "launch");
+    let dir = std::env::temp_dir().join(format!("urkin-cli-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let bad = dir.join("calibrated.yaml");
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../../experiments/models/");
+    let text = std::fs::read_to_string(format!("{root}ur5e-default_kinematics.yaml")).unwrap();
+    // A calibrated forearm: 0.2 mm off the nominal layout.
+    let calibrated = "  forearm:\n    x: -0.425\n    y: 0.0002\n";
+    let edited = text.replacen("  forearm:\n    x: -0.425\n    y: 0\n", calibrated, 1);
+    assert_ne!(edited, text);
+    std::fs::write(&bad, edited).unwrap();
+    assert_refused(
+        &[
+            "fk",
+            "--robot",
+            bad.to_str().unwrap(),
+            "--joints",
+            "0,0,0,0,0,0",
+        ],
+        "not UR-type",
+    );
+    let broken = dir.join("broken.toml");
+    std::fs::write(&broken, "[dh\n").unwrap();
+    assert_refused(
+        &[
+            "fk",
+            "--robot",
+            broken.to_str().unwrap(),
+            "--joints",
+            "0,0,0,0,0,0",
+        ],
+        "syntax",
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
