@@ -73,22 +73,26 @@ use urkin_kinematics::{DhParameters, JointLimits, Joints, Margins, RobotModel, S
 const FK_MAP_TOL: f64 = 1e-12;
 
 /// An IK solution must reproduce its target through its own library's FK to this (m, and
-/// rotation-matrix entries). Away from singularities (margins >= `SINGULAR_MARGIN`) an exact
-/// analytic solution is backward stable: the residual is rounding, ~1e-15. 1e-10 is five orders
-/// above that and far below anything a wrong branch would give.
+/// rotation-matrix entries). urkin's residuals are rounding, ~2e-15, in every regime (test C
+/// included). ik-geo's grow near the wrist singularity, because it gets q5 from its cosine
+/// (subproblem 4): ~4e-12 at |s5| = 1e-4, ~5e-10 at 1e-6, ~2e-8 at 0 (test C); the seeded random
+/// samples of tests A and B reach ~2e-12. 1e-10 sits well above both there, and far below what a
+/// wrong branch or a wrong mapping gives (>= 1e-3).
 const POSE_TOL: f64 = 1e-10;
 
 /// Two joint vectors are "the same solution" when every joint agrees to this, modulo 2 pi (rad).
-/// Forward error of an exact solution is about eps / (margin to the nearest singularity); with
-/// margins >= 1e-6 that is <= ~1e-10, and typical random samples give ~1e-14. Distinct solutions
-/// of a regular pose differ by O(1) rad, so 1e-9 cannot pair the wrong ones.
+/// Distinct solutions of a regular pose differ by O(0.01..1) rad, so 1e-9 cannot pair the wrong
+/// ones. The agreement of two correct solvers degrades near singularities roughly like
+/// 1e-14 / margin (test C: ~1e-10 at margin 1e-4, up to ~1e-7 at 1e-6), so 1e-9 holds for the
+/// samples compared here, whose smallest margin is printed (2e-6 to 4e-4 with these seeds), not for every
+/// pose above `SINGULAR_MARGIN`; test C covers the range down to it with a 1e-6 tolerance.
 const MATCH_TOL: f64 = 1e-9;
 
 /// Samples whose joint vector (or any solution found, by either library) lies within this
 /// dimensionless margin (`Margins::of`: |s5|, |s3|, |shoulder term| / L) of a singularity are not
-/// set-compared: there solutions merge, accuracy degrades like eps / margin and the two libraries'
-/// different rejection rules (urkin's 1e-12 thresholds, ik-geo's least-squares tests) legitimately
-/// disagree on whether a nearly double root is one solution or two.
+/// set-compared: there solutions merge, accuracy degrades like ~1e-14 / margin, and the two
+/// libraries' different rejection rules (urkin's thresholds, ik-geo's least-squares tests)
+/// legitimately disagree on whether a nearly double root is one solution or two (test C).
 const SINGULAR_MARGIN: f64 = 1e-6;
 
 // ---------------------------------------------------------------------------------------------
@@ -216,7 +220,10 @@ impl GeoArm for GeoKinematics {
             &self.0,
         );
         assert_eq!(qs.len(), ls.len());
-        qs.iter().zip(ls).map(|(q, l)| (joints_from_geo(q), l)).collect()
+        qs.iter()
+            .zip(ls)
+            .map(|(q, l)| (joints_from_geo(q), l))
+            .collect()
     }
 }
 
@@ -271,23 +278,23 @@ struct Mapping {
 }
 
 impl Mapping {
-    fn to_urkin_joints(&self, q_geo: &Joints) -> Joints {
+    fn joints_to_urkin(&self, q_geo: &Joints) -> Joints {
         std::array::from_fn(|i| self.sign[i] * q_geo[i])
     }
 
-    fn to_geo_joints(&self, q_urkin: &Joints) -> Joints {
+    fn joints_to_geo(&self, q_urkin: &Joints) -> Joints {
         // Signs are +-1, so the map is its own inverse.
-        self.to_urkin_joints(q_urkin)
+        self.joints_to_urkin(q_urkin)
     }
 
-    fn to_urkin_frame(&self, f: &Frame) -> Frame {
+    fn frame_to_urkin(&self, f: &Frame) -> Frame {
         Frame {
             r: self.base * f.r * self.tool,
             p: self.base * f.p,
         }
     }
 
-    fn to_geo_frame(&self, f: &Frame) -> Frame {
+    fn frame_to_geo(&self, f: &Frame) -> Frame {
         Frame {
             r: self.base.transpose() * f.r * self.tool.transpose(),
             p: self.base.transpose() * f.p,
@@ -333,6 +340,8 @@ struct Stats {
     max_match_diff: f64,
     /// Smallest joint distance between two distinct solutions of the same pose (either side).
     min_separation: f64,
+    /// Smallest singularity margin among the solutions of the set-compared samples.
+    min_margin: f64,
     failures: Vec<String>,
 }
 
@@ -341,7 +350,8 @@ impl Stats {
         if self.failures.len() < 20 {
             self.failures.push(message);
         } else if self.failures.len() == 20 {
-            self.failures.push("... (further failures not recorded)".into());
+            self.failures
+                .push("... (further failures not recorded)".into());
         }
     }
 
@@ -369,12 +379,14 @@ impl Stats {
         );
         eprintln!(
             "[{label}] max FK mapping error {:.2e}; max pose residual ik-geo {:.2e}, urkin {:.2e}; \
-             max matched joint difference {:.2e} rad; min separation of distinct solutions {:.2e} rad",
+             max matched joint difference {:.2e} rad; min separation of distinct solutions {:.2e} rad; \
+             min singularity margin compared {:.2e}",
             self.max_fk_map,
             self.max_geo_pose_err,
             self.max_urkin_pose_err,
             self.max_match_diff,
-            self.min_separation
+            self.min_separation,
+            self.min_margin
         );
         for f in &self.failures {
             eprintln!("[{label}] FAILURE: {f}");
@@ -427,6 +439,7 @@ fn run(case: &Case) -> Stats {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut stats = Stats {
         min_separation: f64::INFINITY,
+        min_margin: f64::INFINITY,
         ..Stats::default()
     };
 
@@ -435,18 +448,18 @@ fn run(case: &Case) -> Stats {
         let (q_geo, q_urkin) = match source {
             PoseSource::IkGeo => {
                 let q = sampler(&mut rng);
-                (q, mapping.to_urkin_joints(&q))
+                (q, mapping.joints_to_urkin(&q))
             }
             PoseSource::Urkin => {
                 let q = sampler(&mut rng);
-                (mapping.to_geo_joints(&q), q)
+                (mapping.joints_to_geo(&q), q)
             }
         };
 
         // 1. The mapping: both FKs must describe the same pose.
         let geo_pose = geo.geo_fk(&q_geo);
         let urkin_pose = Frame::from_isometry(&model.forward(&q_urkin).expect("finite joints"));
-        let (dp, dr) = mapping.to_urkin_frame(&geo_pose).error(&urkin_pose);
+        let (dp, dr) = mapping.frame_to_urkin(&geo_pose).error(&urkin_pose);
         stats.max_fk_map = stats.max_fk_map.max(dp).max(dr);
         if dp.max(dr) > FK_MAP_TOL {
             stats.fail(format!(
@@ -457,8 +470,8 @@ fn run(case: &Case) -> Stats {
 
         // 2. Both solvers on the same target, each in its own frames.
         let (geo_target, urkin_target) = match source {
-            PoseSource::IkGeo => (geo_pose, mapping.to_urkin_frame(&geo_pose)),
-            PoseSource::Urkin => (mapping.to_geo_frame(&urkin_pose), urkin_pose),
+            PoseSource::IkGeo => (geo_pose, mapping.frame_to_urkin(&geo_pose)),
+            PoseSource::Urkin => (mapping.frame_to_geo(&urkin_pose), urkin_pose),
         };
         if smallest_margin(model, &q_urkin) < SINGULAR_MARGIN {
             stats.skipped_sampled_near_singular += 1;
@@ -480,7 +493,7 @@ fn run(case: &Case) -> Stats {
                 stats.geo_least_squares += 1;
                 if err <= POSE_TOL {
                     stats.geo_ls_but_exact += 1;
-                    geo_ls_exact.push(mapping.to_urkin_joints(q));
+                    geo_ls_exact.push(mapping.joints_to_urkin(q));
                 }
             } else {
                 stats.max_geo_pose_err = stats.max_geo_pose_err.max(err);
@@ -490,7 +503,7 @@ fn run(case: &Case) -> Stats {
                         fmt_q(q)
                     ));
                 }
-                geo_exact.push(mapping.to_urkin_joints(q));
+                geo_exact.push(mapping.joints_to_urkin(q));
             }
         }
         for q in &urkin_sols {
@@ -506,8 +519,8 @@ fn run(case: &Case) -> Stats {
             }
         }
 
-        // The sampled q must be among both sets (it is a solution by construction).
-        // 4. Set comparison, unless some branch is nearly singular.
+        // 4. Set comparison, unless some branch is nearly singular. The sampled q is a solution
+        //    by construction, so it must be in both sets.
         if geo_exact
             .iter()
             .chain(&urkin_sols)
@@ -518,6 +531,9 @@ fn run(case: &Case) -> Stats {
             continue;
         }
         stats.compared += 1;
+        for q in geo_exact.iter().chain(&urkin_sols) {
+            stats.min_margin = stats.min_margin.min(smallest_margin(model, q));
+        }
         stats.urkin_valid += urkin_sols.len();
         stats.geo_exact += geo_exact.len();
         stats.count_histogram[urkin_sols.len()] += 1;
@@ -626,7 +642,10 @@ fn ikgeo_ur5_matches_urkin() {
     let b = rows([[-1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 1.0]]);
     let r6_zero = flange_rotation_at_zero(&ur_signs);
     let expected_r6_zero = rows([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]]);
-    assert_eq!(r6_zero, expected_r6_zero, "urkin's flange rotation at q = 0 is Rx(pi/2)");
+    assert_eq!(
+        r6_zero, expected_r6_zero,
+        "urkin's flange rotation at q = 0 is Rx(pi/2)"
+    );
     let ur_mapping = Mapping {
         base: b,
         tool: b.transpose() * r6_zero,
@@ -658,7 +677,12 @@ fn ikgeo_ur5_matches_urkin() {
     let mut all = Vec::new();
     for (label, model, mapping, seed) in [
         ("A ik-geo ur5 / urkin UR signs", &ur_signs, ur_mapping, 0xA1),
-        ("A ik-geo ur5 / urkin a>0, d4,d6<0", &mirrored, mirrored_mapping, 0xA2),
+        (
+            "A ik-geo ur5 / urkin a>0, d4,d6<0",
+            &mirrored,
+            mirrored_mapping,
+            0xA2,
+        ),
     ] {
         let stats = run(&Case {
             label,
@@ -712,123 +736,246 @@ fn urkin_presets_match_ikgeo_generic_solver() {
     }
 }
 
-fn grid_joints(rng: &mut ChaCha8Rng) -> Joints {
-    const GRID: [f64; 9] = [0.0, PI / 4.0, PI / 2.0, 3.0 * PI / 4.0, PI, -PI / 4.0, -PI / 2.0, -3.0 * PI / 4.0, -PI];
-    std::array::from_fn(|_| GRID[rng.random_range(0..GRID.len())])
+// ---------------------------------------------------------------------------------------------
+// Test C: what happens close to and at the singularities (reported; the robust part asserted)
+// ---------------------------------------------------------------------------------------------
+
+#[derive(Debug, Clone, Copy)]
+enum Approach {
+    /// q5 = +-m or pi -+ m: |s5| = m.
+    Wrist,
+    /// q3 = +-m: |s3| = m, arm stretched.
+    ElbowStretched,
+    /// q3 = +-(pi - m): |s3| = m, arm folded.
+    ElbowFolded,
+    /// q2 solved so that the shoulder term is +-m L.
+    Shoulder,
 }
 
-#[test]
-fn explore_grid() {
-    let geo = ik_geo::robot::ur5();
-    let ur_signs = RobotModel::new("ik-geo-ur5", ikgeo_ur5_dh(), limits()).unwrap();
-    let b = rows([[-1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 1.0]]);
-    let r6_zero = flange_rotation_at_zero(&ur_signs);
-    let mapping = Mapping { base: b, tool: b.transpose() * r6_zero, sign: [1.0; 6] };
-    let s = run(&Case { label: "grid A", model: &ur_signs, geo: &geo, mapping, source: PoseSource::IkGeo, seed: 7, samples: 5000, sampler: grid_joints });
-    for preset in ["ur5", "ur10e", "ur5-paper"] {
-        let model = RobotModel::preset(preset).unwrap();
-        let g = geo_kinematics_of(&model);
-        let mapping = Mapping { base: Matrix3::identity(), tool: flange_rotation_at_zero(&model), sign: [1.0; 6] };
-        run(&Case { label: preset, model: &model, geo: &g, mapping, source: PoseSource::Urkin, seed: 8, samples: 5000, sampler: grid_joints });
-    }
-    let _ = s;
-}
-
-#[derive(Clone, Copy, Debug)]
-enum Fam { Wrist, Elbow, ElbowFolded, Shoulder }
-
-fn near_singular(model: &RobotModel, rng: &mut ChaCha8Rng, fam: Fam, m: f64) -> Joints {
+/// A random joint vector whose margin to one singularity family is `margin` (the others random).
+fn near_singular_joints(
+    model: &RobotModel,
+    rng: &mut ChaCha8Rng,
+    approach: Approach,
+    margin: f64,
+) -> Joints {
     let mut q = random_joints(rng);
-    let sgn = if rng.random_range(0..2) == 0 { 1.0 } else { -1.0 };
-    let flip = rng.random_range(0..2) == 0;
-    match fam {
-        Fam::Wrist => q[4] = if flip { sgn * m } else { sgn * (PI - m) },
-        Fam::Elbow => q[2] = sgn * m,
-        Fam::ElbowFolded => q[2] = sgn * (PI - m),
-        Fam::Shoulder => {
+    let sign = if rng.random_range(0..2) == 0 {
+        1.0
+    } else {
+        -1.0
+    };
+    let near_zero = rng.random_range(0..2) == 0;
+    match approach {
+        Approach::Wrist => q[4] = sign * if near_zero { margin } else { PI - margin },
+        Approach::ElbowStretched => q[2] = sign * margin,
+        Approach::ElbowFolded => q[2] = sign * (PI - margin),
+        Approach::Shoulder => {
+            // a2 c2 + a3 c23 + d5 s234 = C c2 + S s2 = R cos(q2 - phi).
             let dh = model.dh();
-            let y = q[2] + q[3];
-            let c = dh.a2 + dh.a3 * q[2].cos() + dh.d5 * y.sin();
-            let s = -dh.a3 * q[2].sin() + dh.d5 * y.cos();
-            let r = c.hypot(s);
-            let phi = s.atan2(c);
-            let target = sgn * m * dh.characteristic_length();
-            q[1] = phi + if flip { 1.0 } else { -1.0 } * (target / r).acos();
-            q[1] = urkin_kinematics::angles::wrap_to_pi(q[1]);
+            let q34 = q[2] + q[3];
+            let c = dh.a2 + dh.a3 * q[2].cos() + dh.d5 * q34.sin();
+            let s = -dh.a3 * q[2].sin() + dh.d5 * q34.cos();
+            let target = sign * margin * dh.characteristic_length();
+            let branch = if near_zero { 1.0 } else { -1.0 };
+            q[1] = (s.atan2(c) + branch * (target / c.hypot(s)).acos() + PI).rem_euclid(TAU) - PI;
         }
     }
     q
 }
 
-fn explore_one(label: &str, model: &RobotModel, geo: &dyn GeoArm, mapping: Mapping, source: PoseSource) {
-    let mut rng = ChaCha8Rng::seed_from_u64(99);
-    for fam in [Fam::Wrist, Fam::Elbow, Fam::ElbowFolded, Fam::Shoulder] {
-        for k in [2, 4, 6, 7, 8, 9, 10, 11, 12, 13, 14, 16] {
-            let m = if k == 16 { 0.0 } else { 10f64.powi(-k) };
-            let n = 300;
-            let (mut same_count, mut match9, mut match6, mut sampled_in_u, mut sampled_in_g) = (0, 0, 0, 0, 0);
-            let (mut u_tot, mut g_tot, mut g_ls, mut g_bad, mut u_bad) = (0, 0, 0, 0, 0);
-            let mut maxd: f64 = 0.0;
-            let mut max_geo_res: f64 = 0.0;
-            let mut max_u_res: f64 = 0.0;
-            let mut statuses = std::collections::BTreeMap::new();
-            let mut example = None;
-            for _ in 0..n {
-                let q_u = near_singular(model, &mut rng, fam, m);
-                let q_g = mapping.to_geo_joints(&q_u);
-                let geo_pose = geo.geo_fk(&q_g);
-                let urkin_pose = Frame::from_isometry(&model.forward(&q_u).unwrap());
-                let (gt, ut) = match source {
-                    PoseSource::IkGeo => (geo_pose, mapping.to_urkin_frame(&geo_pose)),
-                    PoseSource::Urkin => (mapping.to_geo_frame(&urkin_pose), urkin_pose),
-                };
-                let all = geo.geo_ik(&gt);
-                let sol = model.inverse(&ut.to_isometry(), &SolverSettings::DEFAULT).unwrap();
-                for s in &sol.slots { *statuses.entry(s.status.name()).or_insert(0) += 1; }
-                let us: Vec<Joints> = sol.valid().map(|(_, q)| q).collect();
-                let mut ge = Vec::new();
-                for (q, ls) in &all {
-                    let (dp, dr) = geo.geo_fk(q).error(&gt);
-                    if *ls { g_ls += 1; } else {
-                        max_geo_res = max_geo_res.max(dp.max(dr));
-                        if dp.max(dr) > 1e-9 { g_bad += 1; }
-                        ge.push(mapping.to_urkin_joints(q));
-                    }
-                }
-                for q in &us {
-                    let (dp, dr) = Frame::from_isometry(&model.forward(q).unwrap()).error(&ut);
-                    max_u_res = max_u_res.max(dp.max(dr));
-                    if dp.max(dr) > 1e-9 { u_bad += 1; }
-                }
-                u_tot += us.len(); g_tot += ge.len();
-                if us.len() == ge.len() { same_count += 1; }
-                let nearest = |q: &Joints, set: &[Joints]| set.iter().map(|s| joint_distance(q, s)).fold(f64::INFINITY, f64::min);
-                let d = ge.iter().map(|g| nearest(g, &us)).chain(us.iter().map(|u| nearest(u, &ge))).fold(0.0, f64::max);
-                if us.len() == ge.len() && d <= 1e-9 { match9 += 1; }
-                if us.len() == ge.len() && d <= 1e-6 { match6 += 1; }
-                if d.is_finite() { maxd = maxd.max(d); }
-                if nearest(&q_u, &us) <= 1e-6 { sampled_in_u += 1; }
-                if nearest(&q_u, &ge) <= 1e-6 { sampled_in_g += 1; }
-                if example.is_none() && (us.len() != ge.len() || d > 1e-6) {
-                    example = Some(format!("q={} u={} g={} ls={} d={d:.1e}", fmt_q(&q_u), us.len(), ge.len(), all.iter().filter(|x| x.1).count()));
+#[derive(Debug, Default)]
+struct RegimeRow {
+    samples: usize,
+    /// Status of the urkin slot whose joints are nearest the sampled q (within 1e-6 rad).
+    own_slot_valid: usize,
+    own_slot_singular: usize,
+    own_slot_missing: usize,
+    /// Largest distance from the sampled q to the nearest urkin slot / ik-geo exact solution.
+    urkin_recovery: f64,
+    geo_recovery: f64,
+    geo_recovers_q: usize,
+    geo_exact_off_pose: usize,
+    geo_ls_on_pose: usize,
+    sets_equal: usize,
+    urkin_valid_residual: f64,
+    urkin_singular_residual: f64,
+    geo_exact_residual: f64,
+    example: Option<String>,
+}
+
+fn regime_row(
+    model: &RobotModel,
+    geo: &dyn GeoArm,
+    mapping: Mapping,
+    source: PoseSource,
+    approach: Approach,
+    margin: f64,
+    rng: &mut ChaCha8Rng,
+) -> RegimeRow {
+    const SAME: f64 = 1e-6;
+    let mut row = RegimeRow::default();
+    for _ in 0..200 {
+        row.samples += 1;
+        let q = near_singular_joints(model, rng, approach, margin);
+        let urkin_pose = Frame::from_isometry(&model.forward(&q).unwrap());
+        let geo_pose = geo.geo_fk(&mapping.joints_to_geo(&q));
+        let (geo_target, urkin_target) = match source {
+            PoseSource::IkGeo => (geo_pose, mapping.frame_to_urkin(&geo_pose)),
+            PoseSource::Urkin => (mapping.frame_to_geo(&urkin_pose), urkin_pose),
+        };
+        let solutions = model
+            .inverse(&urkin_target.to_isometry(), &SolverSettings::DEFAULT)
+            .unwrap();
+        let residual = |j: &Joints| {
+            let (dp, dr) = Frame::from_isometry(&model.forward(j).unwrap()).error(&urkin_target);
+            dp.max(dr)
+        };
+        let mut own: Option<(f64, bool)> = None;
+        for slot in &solutions.slots {
+            let Some(j) = slot.joints else { continue };
+            if slot.is_valid() {
+                row.urkin_valid_residual = row.urkin_valid_residual.max(residual(&j));
+            } else {
+                row.urkin_singular_residual = row.urkin_singular_residual.max(residual(&j));
+            }
+            let d = joint_distance(&j, &q);
+            if own.is_none_or(|(best, _)| d < best) {
+                own = Some((d, slot.is_valid()));
+            }
+        }
+        match own {
+            Some((d, valid)) if d <= SAME => {
+                row.urkin_recovery = row.urkin_recovery.max(d);
+                if valid {
+                    row.own_slot_valid += 1;
+                } else {
+                    row.own_slot_singular += 1;
                 }
             }
-            eprintln!("[{label}] {fam:?} m=1e-{k}: n={n} urkin {u_tot} geo-exact {g_tot} geo-ls {g_ls} samecount {same_count} match1e-9 {match9} match1e-6 {match6} maxd {maxd:.1e} q∈urkin {sampled_in_u} q∈geo {sampled_in_g} geo_res {max_geo_res:.1e} (bad {g_bad}) urkin_res {max_u_res:.1e} (bad {u_bad}) {statuses:?}");
-            if let Some(e) = example { eprintln!("      e.g. {e}"); }
+            _ => row.own_slot_missing += 1,
+        }
+        let urkin_valid: Vec<Joints> = solutions.valid().map(|(_, j)| j).collect();
+
+        let mut geo_exact = Vec::new();
+        for (j, ls) in geo.geo_ik(&geo_target) {
+            let (dp, dr) = geo.geo_fk(&j).error(&geo_target);
+            let err = dp.max(dr);
+            if ls {
+                row.geo_ls_on_pose += usize::from(err <= POSE_TOL);
+            } else {
+                row.geo_exact_residual = row.geo_exact_residual.max(err);
+                row.geo_exact_off_pose += usize::from(err > POSE_TOL);
+                geo_exact.push(mapping.joints_to_urkin(&j));
+            }
+        }
+        let nearest = |j: &Joints, set: &[Joints]| {
+            set.iter()
+                .map(|s| joint_distance(j, s))
+                .fold(f64::INFINITY, f64::min)
+        };
+        let d = nearest(&q, &geo_exact);
+        if d <= SAME {
+            row.geo_recovers_q += 1;
+            row.geo_recovery = row.geo_recovery.max(d);
+        }
+        let equal = geo_exact.len() == urkin_valid.len()
+            && geo_exact.iter().all(|g| nearest(g, &urkin_valid) <= SAME)
+            && urkin_valid.iter().all(|u| nearest(u, &geo_exact) <= SAME);
+        row.sets_equal += usize::from(equal);
+        if !equal && row.example.is_none() {
+            row.example = Some(format!(
+                "q = {}: urkin valid {}, ik-geo exact {} (statuses {:?})",
+                fmt_q(&q),
+                urkin_valid.len(),
+                geo_exact.len(),
+                solutions.slots.map(|s| s.status.name())
+            ));
+        }
+    }
+    row
+}
+
+fn regimes(
+    label: &str,
+    model: &RobotModel,
+    geo: &dyn GeoArm,
+    mapping: Mapping,
+    source: PoseSource,
+    seed: u64,
+) {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    for approach in [
+        Approach::Wrist,
+        Approach::ElbowStretched,
+        Approach::ElbowFolded,
+        Approach::Shoulder,
+    ] {
+        for margin in [1e-4, 1e-6, 1e-8, 1e-10, 0.0] {
+            let r = regime_row(model, geo, mapping, source, approach, margin, &mut rng);
+            eprintln!(
+                "[C {label}] {approach:?} margin {margin:.0e}: urkin slot of q valid {} / singular {} / missing {}, \
+                 recovery {:.1e}; ik-geo exact recovers q {} (recovery {:.1e}); ik-geo exact off pose {}, \
+                 LS on pose {}; sets equal {}/{}; residual urkin valid {:.1e} singular {:.1e} ik-geo exact {:.1e}",
+                r.own_slot_valid,
+                r.own_slot_singular,
+                r.own_slot_missing,
+                r.urkin_recovery,
+                r.geo_recovers_q,
+                r.geo_recovery,
+                r.geo_exact_off_pose,
+                r.geo_ls_on_pose,
+                r.sets_equal,
+                r.samples,
+                r.urkin_valid_residual,
+                r.urkin_singular_residual,
+                r.geo_exact_residual
+            );
+            if let Some(e) = &r.example {
+                eprintln!("    first disagreement: {e}");
+            }
+
+            // What must hold in every regime, exactly singular targets included: whatever urkin
+            // returns joints for reproduces the pose (its status aside).
+            assert!(
+                r.urkin_valid_residual <= POSE_TOL,
+                "{label} {approach:?} {margin:e}"
+            );
+            assert!(
+                r.urkin_singular_residual <= POSE_TOL,
+                "{label} {approach:?} {margin:e}"
+            );
+            // Down to the margin the set comparison of tests A and B stops at, the two libraries
+            // still agree on the solution set (to 1e-6 rad: errors grow like ~1e-14 / margin,
+            // measured <= 1e-7 at 1e-6) and urkin reports the sampled q as a valid solution.
+            if margin >= SINGULAR_MARGIN {
+                assert_eq!(
+                    r.own_slot_valid, r.samples,
+                    "{label} {approach:?} {margin:e}"
+                );
+                assert_eq!(r.sets_equal, r.samples, "{label} {approach:?} {margin:e}");
+            }
         }
     }
 }
 
 #[test]
-fn explore_singular() {
+fn near_singular_regimes() {
     let geo = ik_geo::robot::ur5();
-    let ur_signs = RobotModel::new("ik-geo-ur5", ikgeo_ur5_dh(), limits()).unwrap();
+    let model = RobotModel::new("ik-geo-ur5", ikgeo_ur5_dh(), limits()).unwrap();
     let b = rows([[-1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 1.0]]);
-    let r6_zero = flange_rotation_at_zero(&ur_signs);
-    let mapping = Mapping { base: b, tool: b.transpose() * r6_zero, sign: [1.0; 6] };
-    explore_one("A", &ur_signs, &geo, mapping, PoseSource::IkGeo);
+    let mapping = Mapping {
+        base: b,
+        tool: b.transpose() * flange_rotation_at_zero(&model),
+        sign: [1.0; 6],
+    };
+    regimes("ik-geo ur5", &model, &geo, mapping, PoseSource::IkGeo, 0xC1);
     let model = RobotModel::preset("ur10e").unwrap();
-    let g = geo_kinematics_of(&model);
-    let mapping = Mapping { base: Matrix3::identity(), tool: flange_rotation_at_zero(&model), sign: [1.0; 6] };
-    explore_one("B ur10e", &model, &g, mapping, PoseSource::Urkin);
+    let geo = geo_kinematics_of(&model);
+    let mapping = Mapping {
+        base: Matrix3::identity(),
+        tool: flange_rotation_at_zero(&model),
+        sign: [1.0; 6],
+    };
+    regimes("ur10e", &model, &geo, mapping, PoseSource::Urkin, 0xC2);
 }
