@@ -50,6 +50,27 @@
 //! `q_ikgeo = q_urkin`, B = I and `T = R6(0)` (ik-geo's end-effector rotation is the identity at
 //! q = 0). The solver's structural assumptions (axes 2-4 parallel, axes 5 and 6 intersecting at
 //! the end of `p_5`, so `p_5` is along axis 5) are checked before use.
+//!
+//! # Near and at the singularities (test C)
+//!
+//! Joint vectors at a chosen margin (1e-4, 1e-6, 1e-8, 1e-10, 0) from one family (wrist, elbow
+//! stretched or folded, shoulder), for ik-geo's UR5 and urkin's ur10e. Asserted: whatever urkin
+//! returns joints for reproduces the pose, in every regime; down to margin 1e-6 the two solution
+//! sets agree (to 1e-6 rad) and urkin has the sampled q as a valid solution. Below 1e-6 the table
+//! is printed, not asserted. What it shows:
+//! - urkin's |s5| comes straight from `hypot(E, D)` and is resolved to rounding, so the wrist
+//!   family behaves as documented. |s3| comes from c3 and the shoulder term from the q1
+//!   discriminant, so they are resolved only to `2^-26 ~ 1.5e-8` and to `sqrt(ulp(d4^2))`
+//!   (`2^-29 m ~ 1.9e-9 m` for the UR5 and ur10e): the 1e-12 elbow and shoulder thresholds never
+//!   decide anything. A target nearer than that comes back, by rounding, either as exactly singular
+//!   (no valid slot for that pair, although the true |s3| or shoulder term is far above 1e-12) or as
+//!   two valid slots about 1e-8 rad apart that are not marked duplicates (exact singular targets
+//!   included).
+//! - ik-geo gets q5 from its cosine, so close to the wrist singularity its exact-flagged
+//!   solutions miss the pose by up to ~2e-8 and often drop a pair to a single least-squares one;
+//!   at double roots its least-squares flags follow rounding (exact solutions flagged
+//!   least-squares at the shoulder singularity), and at the folded elbow it returns the same
+//!   solution twice, both flagged exact.
 
 use std::f64::consts::{PI, TAU};
 
@@ -417,7 +438,6 @@ struct Case<'a> {
     source: PoseSource,
     seed: u64,
     samples: usize,
-    sampler: fn(&mut ChaCha8Rng) -> Joints,
 }
 
 fn fmt_q(q: &Joints) -> String {
@@ -434,7 +454,6 @@ fn run(case: &Case) -> Stats {
         source,
         seed,
         samples,
-        sampler,
     } = *case;
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut stats = Stats {
@@ -447,11 +466,11 @@ fn run(case: &Case) -> Stats {
         stats.samples += 1;
         let (q_geo, q_urkin) = match source {
             PoseSource::IkGeo => {
-                let q = sampler(&mut rng);
+                let q = random_joints(&mut rng);
                 (q, mapping.joints_to_urkin(&q))
             }
             PoseSource::Urkin => {
-                let q = sampler(&mut rng);
+                let q = random_joints(&mut rng);
                 (mapping.joints_to_geo(&q), q)
             }
         };
@@ -633,24 +652,42 @@ fn limits() -> JointLimits {
     JointLimits::full_turns_with_speeds_deg([180.0; 6])
 }
 
+/// The urkin model of ik-geo's UR5 with UR's signs and mapping 1 (base `Rz(pi)`, joints +1).
+fn ikgeo_ur5_with_ur_signs() -> (RobotModel, Mapping) {
+    let model = RobotModel::new("ik-geo-ur5", ikgeo_ur5_dh(), limits()).unwrap();
+    let b = rows([[-1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 1.0]]);
+    let mapping = Mapping {
+        base: b,
+        tool: b.transpose() * flange_rotation_at_zero(&model),
+        sign: [1.0; 6],
+    };
+    (model, mapping)
+}
+
+/// A urkin preset, ik-geo's POE description of it and the mapping (identity but for the tool).
+fn preset_through_ikgeo(name: &str) -> (RobotModel, GeoKinematics, Mapping) {
+    let model = RobotModel::preset(name).unwrap();
+    let geo = geo_kinematics_of(&model);
+    let mapping = Mapping {
+        base: Matrix3::identity(),
+        tool: flange_rotation_at_zero(&model),
+        sign: [1.0; 6],
+    };
+    (model, geo, mapping)
+}
+
 #[test]
 fn ikgeo_ur5_matches_urkin() {
     let geo = ik_geo::robot::ur5();
 
     // Mapping 1: UR signs, base Rz(pi), all joints +1.
-    let ur_signs = RobotModel::new("ik-geo-ur5", ikgeo_ur5_dh(), limits()).unwrap();
-    let b = rows([[-1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 1.0]]);
-    let r6_zero = flange_rotation_at_zero(&ur_signs);
+    let (ur_signs, ur_mapping) = ikgeo_ur5_with_ur_signs();
     let expected_r6_zero = rows([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]]);
     assert_eq!(
-        r6_zero, expected_r6_zero,
+        flange_rotation_at_zero(&ur_signs),
+        expected_r6_zero,
         "urkin's flange rotation at q = 0 is Rx(pi/2)"
     );
-    let ur_mapping = Mapping {
-        base: b,
-        tool: b.transpose() * r6_zero,
-        sign: [1.0; 6],
-    };
 
     // Mapping 2: the same arm with positive a2, a3 and negative d4, d6 in ik-geo's own base.
     let dh = ikgeo_ur5_dh();
@@ -692,7 +729,6 @@ fn ikgeo_ur5_matches_urkin() {
             source: PoseSource::IkGeo,
             seed,
             samples: 5_000,
-            sampler: random_joints,
         });
         all.push((label, stats));
     }
@@ -710,13 +746,7 @@ fn ikgeo_ur5_matches_urkin() {
 fn urkin_presets_match_ikgeo_generic_solver() {
     let mut all = Vec::new();
     for (preset, seed) in [("ur5", 0xB1), ("ur10e", 0xB2), ("ur5-paper", 0xB3)] {
-        let model = RobotModel::preset(preset).unwrap();
-        let geo = geo_kinematics_of(&model);
-        let mapping = Mapping {
-            base: Matrix3::identity(),
-            tool: flange_rotation_at_zero(&model),
-            sign: [1.0; 6],
-        };
+        let (model, geo, mapping) = preset_through_ikgeo(preset);
         let label = format!("B {preset}");
         let stats = run(&Case {
             label: &label,
@@ -726,7 +756,6 @@ fn urkin_presets_match_ikgeo_generic_solver() {
             source: PoseSource::Urkin,
             seed,
             samples: 2_000,
-            sampler: random_joints,
         });
         all.push((label, stats));
     }
@@ -801,6 +830,10 @@ struct RegimeRow {
     urkin_valid_residual: f64,
     urkin_singular_residual: f64,
     geo_exact_residual: f64,
+    /// Smallest margin to the approached family among urkin's valid slots / ik-geo's exact
+    /// solutions: how close to the singularity each still reports two distinct solutions.
+    urkin_valid_min_margin: f64,
+    geo_exact_min_margin: f64,
     example: Option<String>,
 }
 
@@ -814,7 +847,19 @@ fn regime_row(
     rng: &mut ChaCha8Rng,
 ) -> RegimeRow {
     const SAME: f64 = 1e-6;
-    let mut row = RegimeRow::default();
+    let mut row = RegimeRow {
+        urkin_valid_min_margin: f64::INFINITY,
+        geo_exact_min_margin: f64::INFINITY,
+        ..RegimeRow::default()
+    };
+    let family_margin = |j: &Joints| {
+        let m = Margins::of(model, j);
+        match approach {
+            Approach::Wrist => m.wrist,
+            Approach::ElbowStretched | Approach::ElbowFolded => m.elbow,
+            Approach::Shoulder => m.shoulder,
+        }
+    };
     for _ in 0..200 {
         row.samples += 1;
         let q = near_singular_joints(model, rng, approach, margin);
@@ -836,6 +881,7 @@ fn regime_row(
             let Some(j) = slot.joints else { continue };
             if slot.is_valid() {
                 row.urkin_valid_residual = row.urkin_valid_residual.max(residual(&j));
+                row.urkin_valid_min_margin = row.urkin_valid_min_margin.min(family_margin(&j));
             } else {
                 row.urkin_singular_residual = row.urkin_singular_residual.max(residual(&j));
             }
@@ -866,6 +912,7 @@ fn regime_row(
             } else {
                 row.geo_exact_residual = row.geo_exact_residual.max(err);
                 row.geo_exact_off_pose += usize::from(err > POSE_TOL);
+                row.geo_exact_min_margin = row.geo_exact_min_margin.min(family_margin(&j));
                 geo_exact.push(mapping.joints_to_urkin(&j));
             }
         }
@@ -916,7 +963,8 @@ fn regimes(
             eprintln!(
                 "[C {label}] {approach:?} margin {margin:.0e}: urkin slot of q valid {} / singular {} / missing {}, \
                  recovery {:.1e}; ik-geo exact recovers q {} (recovery {:.1e}); ik-geo exact off pose {}, \
-                 LS on pose {}; sets equal {}/{}; residual urkin valid {:.1e} singular {:.1e} ik-geo exact {:.1e}",
+                 LS on pose {}; sets equal {}/{}; residual urkin valid {:.1e} singular {:.1e} ik-geo exact {:.1e}; \
+                 smallest family margin reported: urkin valid {:.1e}, ik-geo exact {:.1e}",
                 r.own_slot_valid,
                 r.own_slot_singular,
                 r.own_slot_missing,
@@ -929,7 +977,9 @@ fn regimes(
                 r.samples,
                 r.urkin_valid_residual,
                 r.urkin_singular_residual,
-                r.geo_exact_residual
+                r.geo_exact_residual,
+                r.urkin_valid_min_margin,
+                r.geo_exact_min_margin
             );
             if let Some(e) = &r.example {
                 eprintln!("    first disagreement: {e}");
@@ -961,21 +1011,9 @@ fn regimes(
 
 #[test]
 fn near_singular_regimes() {
+    let (model, mapping) = ikgeo_ur5_with_ur_signs();
     let geo = ik_geo::robot::ur5();
-    let model = RobotModel::new("ik-geo-ur5", ikgeo_ur5_dh(), limits()).unwrap();
-    let b = rows([[-1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 1.0]]);
-    let mapping = Mapping {
-        base: b,
-        tool: b.transpose() * flange_rotation_at_zero(&model),
-        sign: [1.0; 6],
-    };
     regimes("ik-geo ur5", &model, &geo, mapping, PoseSource::IkGeo, 0xC1);
-    let model = RobotModel::preset("ur10e").unwrap();
-    let geo = geo_kinematics_of(&model);
-    let mapping = Mapping {
-        base: Matrix3::identity(),
-        tool: flange_rotation_at_zero(&model),
-        sign: [1.0; 6],
-    };
+    let (model, geo, mapping) = preset_through_ikgeo("ur10e");
     regimes("ur10e", &model, &geo, mapping, PoseSource::Urkin, 0xC2);
 }

@@ -30,12 +30,23 @@ impl ValidityThresholds {
         shoulder_reach_slack_m2: 0.0,
     };
 
-    /// The paper's rejection thresholds, plus slack so that a target computed from an exactly
-    /// singular joint vector is labelled singular rather than unreachable.
+    /// Thresholds the arithmetic can actually decide: 1e-7 for both sines and 1e-7 m for the
+    /// shoulder term, plus rounding slack so that a target computed from an exactly singular joint
+    /// vector is labelled singular rather than unreachable.
+    ///
+    /// Why not the paper's 1e-12: near the elbow and shoulder singularities the pose determines
+    /// `s3` and the shoulder term only through a square root of a rounded difference, so in double
+    /// precision they are resolved to about 1.5e-8 and 2e-9 m (measured: an exactly stretched
+    /// arm comes back with `|s3| = 2^-26`). Below that, a 1e-12 threshold is decided by rounding,
+    /// not by the geometry. 1e-7 sits well above that noise and well below the 1e-6 margin from
+    /// which every regular configuration must be recovered. At `|s5| = 1e-7`, q4 and q6 are still
+    /// determined to about 1e-9 rad.
     pub const DEFAULT: ValidityThresholds = ValidityThresholds {
+        wrist_sin: 1e-7,
+        elbow_sin: 1e-7,
+        shoulder_m: 1e-7,
         elbow_reach_slack: 1e-12,
         shoulder_reach_slack_m2: 1e-16,
-        ..Self::PAPER
     };
 
     /// Checks every threshold is finite and non-negative.
@@ -84,7 +95,8 @@ impl SolverSettings {
         angles: AnglePolicy::PAPER,
     };
 
-    /// The default profile: the paper's thresholds (with rounding slack) and continuous angles.
+    /// The default profile: thresholds the arithmetic can decide (see
+    /// [`ValidityThresholds::DEFAULT`]) and continuous angles.
     pub const DEFAULT: SolverSettings = SolverSettings {
         thresholds: ValidityThresholds::DEFAULT,
         angles: AnglePolicy::Continuous,

@@ -292,3 +292,102 @@ fn random_poses_get_eight_slots_whose_valid_members_all_round_trip() {
         "only {reachable} of 2000 random poses reachable"
     );
 }
+
+#[test]
+fn random_exactly_elbow_singular_targets_are_labelled_singular_in_the_default_profile() {
+    let mut rng = rng(11);
+    for name in ["ur5e", "ur10e", "ur5-paper"] {
+        let robot = RobotModel::preset(name).unwrap();
+        for k in 0..200 {
+            let mut q = random_joints(&mut rng, PI);
+            q[2] = if k % 2 == 0 { 0.0 } else { PI };
+            // Only the elbow is singular; the other two families stay clear. (Next to a second
+            // singularity the wrist point carries more rounding, and |s3| ~ sqrt(that error)
+            // can pass 1e-7: the conditioning of the problem, not a defect of the formula.)
+            let m = urkin_kinematics::Margins::of(&robot, &q);
+            if m.wrist < 1e-2 || m.shoulder < 1e-2 {
+                continue;
+            }
+            let pose = robot.forward(&q).unwrap();
+            let solutions = robot.inverse(&pose, &SolverSettings::DEFAULT).unwrap();
+            let pair: Vec<usize> = (0..8)
+                .filter(|&i| {
+                    solutions.slots[i].joints.is_some_and(|s| {
+                        angle_gap(s[0], q[0]) < 1e-6 && angle_gap(s[4], q[4]) < 1e-6
+                    })
+                })
+                .collect();
+            assert_eq!(pair.len(), 2, "{name} {q:?}: {:?}", solutions.slots);
+            for &i in &pair {
+                assert_eq!(
+                    solutions.slots[i].status,
+                    SlotStatus::ElbowSingular,
+                    "{name} {q:?}"
+                );
+            }
+            let first = solutions.slots[pair[0]].duplicate_of.unwrap_or(pair[0]);
+            assert_eq!(
+                solutions.slots[pair[1]].duplicate_of,
+                Some(first),
+                "{name} {q:?}: {:?}",
+                solutions.slots
+            );
+        }
+    }
+}
+
+#[test]
+fn random_exactly_shoulder_singular_targets_have_no_valid_slot_in_the_default_profile() {
+    let mut rng = rng(12);
+    let mut tried = 0;
+    for name in ["ur5e", "ur10e", "ur5-paper"] {
+        let robot = RobotModel::preset(name).unwrap();
+        let dh = *robot.dh();
+        while tried < 200 {
+            let mut q = random_joints(&mut rng, PI);
+            let s234 = -(dh.a2 * q[1].cos() + dh.a3 * (q[1] + q[2]).cos()) / dh.d5;
+            if s234.abs() > 1.0 {
+                continue;
+            }
+            q[3] = s234.asin() - q[1] - q[2];
+            let m = urkin_kinematics::Margins::of(&robot, &q);
+            if m.wrist < 1e-3 || m.elbow < 1e-3 {
+                continue;
+            }
+            tried += 1;
+            let pose = robot.forward(&q).unwrap();
+            let solutions = robot.inverse(&pose, &SolverSettings::DEFAULT).unwrap();
+            assert_eq!(
+                solutions.valid_count(),
+                0,
+                "{name} {q:?}: {:?}",
+                solutions.slots
+            );
+        }
+        tried = 0;
+    }
+}
+
+#[test]
+fn configurations_just_outside_the_thresholds_are_valid_and_recovered() {
+    let robot = RobotModel::preset("ur5e").unwrap();
+    for q in [
+        [0.3, -1.2, 1e-5, -0.9, 1.1, 0.2],
+        [0.3, -1.2, 1.4, -0.9, 1e-5, 0.2],
+        [0.3, -1.2, PI - 1e-5, -0.9, 1.1, 0.2],
+    ] {
+        let pose = robot.forward(&q).unwrap();
+        let solutions = robot.inverse(&pose, &SolverSettings::DEFAULT).unwrap();
+        assert!(
+            solutions.valid().any(|(_, s)| same_mod_2pi(&s, &q, 1e-7)),
+            "{q:?}: {:?}",
+            solutions.slots
+        );
+    }
+}
+
+#[test]
+fn robot_models_can_be_shared_across_threads() {
+    fn shareable<T: Send + Sync>() {}
+    shareable::<RobotModel>();
+}

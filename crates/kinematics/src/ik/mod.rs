@@ -21,7 +21,11 @@ use crate::settings::SolverSettings;
 pub const SLOT_COUNT: usize = 8;
 
 /// Two slots whose angles agree within this (rad, per joint, modulo 2 pi) are duplicates.
-pub const DUPLICATE_TOLERANCE: f64 = 1e-9;
+///
+/// At an exactly singular target the two coinciding branches come back up to a few 1e-8 rad
+/// apart (the pose fixes q3 and q1 there only to the square root of the rounding error), so the
+/// tolerance sits above that.
+pub const DUPLICATE_TOLERANCE: f64 = 1e-6;
 
 /// The branch a slot holds: one sign per `+-` choice of the analytic solution.
 ///

@@ -179,15 +179,29 @@ pub(crate) fn elbow_terms(
     let s5 = q5_sign.factor() * wrist.s5_abs;
     let kc = wrist.c1 * p.x + wrist.s1 * p.y - s234 * dh.d5 + c234 * s5 * dh.d6;
     let ks = p.z - dh.d1 + c234 * dh.d5 + s234 * s5 * dh.d6;
-    let c3 = (ks * ks + kc * kc - dh.a2 * dh.a2 - dh.a3 * dh.a3) / (2.0 * dh.a2 * dh.a3);
-    let excess = c3 * c3 - 1.0;
-    let (c3, s3_abs, outcome) = if excess > thresholds.elbow_reach_slack {
+    // 1 - c3 and 1 + c3 in factored form, ((a2 + a3)^2 - r^2) / (2 a2 a3) and
+    // (r^2 - (a2 - a3)^2) / (2 a2 a3): next to the stretched or folded arm these are differences
+    // of nearly equal lengths, and taking them as `|a2 +- a3| -+ r` keeps the digits that
+    // `(r^2 - a2^2 - a3^2) / (2 a2 a3)` would cancel away (it resolves |s3| only to ~1e-7 when
+    // the arm is folded).
+    let r = ks.hypot(kc);
+    let two_a2a3 = 2.0 * dh.a2 * dh.a3;
+    let reach = (dh.a2 + dh.a3).abs();
+    let fold = (dh.a2 - dh.a3).abs();
+    let one_minus_c3 = (reach - r) * (reach + r) / two_a2a3;
+    let one_plus_c3 = (r - fold) * (r + fold) / two_a2a3;
+    let c3 = if one_minus_c3 <= one_plus_c3 {
+        1.0 - one_minus_c3
+    } else {
+        one_plus_c3 - 1.0
+    };
+    let s3_squared = one_minus_c3 * one_plus_c3;
+    let (c3, s3_abs, outcome) = if s3_squared < -thresholds.elbow_reach_slack {
         (c3, 0.0, ElbowOutcome::OutOfReach)
-    } else if excess > 0.0 {
+    } else if s3_squared <= 0.0 {
         (c3.signum(), 0.0, ElbowOutcome::Singular)
     } else {
-        // (1 - c3)(1 + c3) keeps more digits than 1 - c3^2 next to the stretched arm.
-        let s3 = ((1.0 - c3) * (1.0 + c3)).sqrt();
+        let s3 = s3_squared.sqrt();
         let outcome = if s3 <= thresholds.elbow_sin {
             ElbowOutcome::Singular
         } else {
