@@ -105,7 +105,7 @@ fn ik_round_trips_through_fk_and_shows_all_eight_slots() {
         .as_array()
         .unwrap()
         .iter()
-        .flat_map(|row| numbers(row))
+        .flat_map(numbers)
         .map(|x| format!("{x:.17}"))
         .collect();
     let vm = json(&[

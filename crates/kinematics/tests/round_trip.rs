@@ -49,7 +49,13 @@ fn check_preset(model: &RobotModel, seed: u64, settings: &SolverSettings) -> Sta
         let pose = model.forward(&q).unwrap();
         let solutions = model.inverse(&pose, settings).unwrap();
         let mut recovered = false;
-        for (_, s) in solutions.valid() {
+        for (slot, s) in solutions.valid() {
+            assert_eq!(
+                urkin_kinematics::Branch::of_joints(dh, &s).slot(),
+                slot,
+                "{}: the branch of slot {slot}'s joints is not slot {slot}",
+                model.name()
+            );
             let back = model.forward(&s).unwrap();
             let (dp, dr) = iso_errors(&pose, &back);
             stats.ik_max_dp = stats.ik_max_dp.max(dp);

@@ -53,6 +53,19 @@ impl Branch {
         }
     }
 
+    /// The branch a joint vector lies on, from the signs that define the branches: the q1 root
+    /// (`+` where the shoulder term `d5 s234 + a2 c2 + a3 c23` is negative, as eq 14 gives it),
+    /// the sign of `s5` and the sign of `s3`. Exactly singular factors count as `+`.
+    pub fn of_joints(dh: &crate::DhParameters, q: &Joints) -> Branch {
+        let (s3, s5, shoulder) = crate::jacobian::singular_factors(dh, q);
+        let sign = |negative: bool| if negative { Sign::Minus } else { Sign::Plus };
+        Branch {
+            shoulder: sign(shoulder > 0.0),
+            wrist: sign(s5 < 0.0),
+            elbow: sign(s3 < 0.0),
+        }
+    }
+
     /// The slot holding this branch.
     pub fn slot(&self) -> usize {
         4 * self.shoulder.index() + 2 * self.wrist.index() + self.elbow.index()
