@@ -22,6 +22,8 @@ pub enum Command {
     Ik(IkArgs),
     /// The paper's ten-pose experiment (spec section 8) on ur5-paper with q_prev = 0.
     Paper(PaperArgs),
+    /// Plan a path file into a timed joint trajectory, report it, and optionally export it.
+    Plan(PlanArgs),
 }
 
 /// Options every command has.
@@ -109,6 +111,42 @@ pub struct IkArgs {
 
 #[derive(Debug, Args)]
 pub struct PaperArgs {
+    #[command(flatten)]
+    pub output: OutputArgs,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum StrategyArg {
+    Alg1,
+    Alg2,
+    Optimal,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum FormatArg {
+    Csv,
+    Parquet,
+    Mcap,
+    Urscript,
+}
+
+#[derive(Debug, Args)]
+pub struct PlanArgs {
+    /// The path file (TOML).
+    pub path: std::path::PathBuf,
+    /// Write the trajectory here; the format follows the extension (.csv, .parquet, .mcap,
+    /// .script) unless --format says otherwise. Without it, only the report is printed.
+    #[arg(long)]
+    pub out: Option<std::path::PathBuf>,
+    /// Export format, overriding the extension.
+    #[arg(long, value_enum)]
+    pub format: Option<FormatArg>,
+    /// IK selection strategy, overriding the path file's.
+    #[arg(long, value_enum)]
+    pub strategy: Option<StrategyArg>,
+    /// Plan despite jumps: report them as warnings instead of refusing.
+    #[arg(long)]
+    pub allow_jumps: bool,
     #[command(flatten)]
     pub output: OutputArgs,
 }

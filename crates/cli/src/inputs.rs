@@ -18,6 +18,10 @@ pub enum CliError {
     Kinematics(#[from] KinematicsError),
     #[error(transparent)]
     ModelFile(#[from] urkin_model_files::ModelFileError),
+    #[error(transparent)]
+    Plan(#[from] urkin_planner::PlanError),
+    #[error(transparent)]
+    Export(#[from] urkin_export::ExportError),
     #[error("cannot serialise output: {0}")]
     Json(#[from] serde_json::Error),
 }
@@ -57,22 +61,30 @@ pub fn parse_numbers<const N: usize>(option: &str, text: &str) -> Result<[f64; N
     Ok(values)
 }
 
-/// A preset by name, else a model file by path.
-pub fn load_robot(args: &RobotArgs) -> Result<RobotModel, CliError> {
-    let name = args.robot.as_str();
-    let is_preset = urkin_kinematics::presets::preset_names().any(|p| p == name);
-    let model = if is_preset {
-        RobotModel::preset(name)?
-    } else if Path::new(name).exists() {
-        urkin_model_files::load_model(Path::new(name))?
+/// A preset by name, else a model file by path (relative paths resolved against `base`).
+pub fn resolve_robot(name: &str, base: &Path) -> Result<RobotModel, CliError> {
+    if urkin_kinematics::presets::preset_names().any(|p| p == name) {
+        return Ok(RobotModel::preset(name)?);
+    }
+    let path = base.join(name);
+    if path.exists() {
+        Ok(urkin_model_files::load_model(&path)?)
     } else {
-        return Err(CliError::Input(format!(
-            "--robot {name:?} is neither a preset ({}) nor an existing model file",
+        Err(CliError::Input(format!(
+            "robot {name:?} is neither a preset ({}) nor an existing model file",
             urkin_kinematics::presets::preset_names()
                 .collect::<Vec<_>>()
                 .join(", ")
-        )));
-    };
+        )))
+    }
+}
+
+/// The robot of `--robot` (and `--tool`).
+pub fn load_robot(args: &RobotArgs) -> Result<RobotModel, CliError> {
+    let model = resolve_robot(&args.robot, Path::new("")).map_err(|e| match e {
+        CliError::Input(message) => CliError::Input(format!("--{message}")),
+        other => other,
+    })?;
     match &args.tool {
         Some(text) => {
             let tool = pose_from_rotation_vector(&parse_numbers::<6>("tool", text)?)?;

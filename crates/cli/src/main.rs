@@ -42,6 +42,7 @@ fn main() -> ExitCode {
         Command::Fk(a) => commands::fk::run(a),
         Command::Ik(a) => commands::ik::run(a),
         Command::Paper(a) => commands::paper::run(a),
+        Command::Plan(a) => commands::plan::run(a),
     };
     match result {
         Ok(text) => {

@@ -281,3 +281,59 @@ fn bad_input_exits_2_with_one_line() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+fn experiment(name: &str) -> String {
+    format!("{}/../../experiments/{name}", env!("CARGO_MANIFEST_DIR"))
+}
+
+#[test]
+fn plan_reports_and_exports_every_format() {
+    let dir = std::env::temp_dir().join(format!("urkin-plan-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let clean = experiment("plan-clean.toml");
+    let report = json(&["plan", &clean, "--json"]);
+    assert_eq!(report["jumps"].as_array().unwrap().len(), 0);
+    let samples = report["trajectory_samples"].as_u64().unwrap() as usize;
+    for (file, strategy) in [
+        ("t.csv", "alg1"),
+        ("t.parquet", "alg2"),
+        ("t.mcap", "optimal"),
+        ("t.script", "optimal"),
+    ] {
+        let out = dir.join(file);
+        let r = json(&["plan", &clean, "--out", out.to_str().unwrap(), "--strategy", strategy, "--json"]);
+        assert_eq!(r["strategy"], strategy);
+        let bytes = std::fs::read(&out).unwrap();
+        assert!(bytes.len() > 1000, "{file} is {} bytes", bytes.len());
+        if file.ends_with(".csv") {
+            let text = String::from_utf8(bytes.clone()).unwrap();
+            assert_eq!(text.lines().count(), r["trajectory_samples"].as_u64().unwrap() as usize + 1);
+            assert!(text.starts_with("t,q1,q2,q3,q4,q5,q6,qd1"));
+        }
+        if file.ends_with(".script") {
+            let text = String::from_utf8(bytes).unwrap();
+            assert_eq!(text.matches("servoj(").count(), samples);
+            assert!(text.contains("t=0.002"));
+        }
+    }
+    // A path that needs a jump: refused, one line, nothing written.
+    let winding = experiment("plan-wrist3-winding.toml");
+    let out = dir.join("refused.csv");
+    assert_refused(&["plan", &winding, "--out", out.to_str().unwrap()], "--allow-jumps");
+    assert!(!out.exists());
+    let allowed = urkin(&["plan", &winding, "--allow-jumps", "--out", out.to_str().unwrap()]);
+    assert!(allowed.status.success());
+    assert!(out.exists());
+    assert!(String::from_utf8_lossy(&allowed.stderr).contains("warning"));
+    // A bad output name fails before any work and writes nothing.
+    let bad = dir.join("t.xlsx");
+    assert_refused(&["plan", &clean, "--out", bad.to_str().unwrap()], "unknown extension");
+    assert!(!bad.exists());
+    let missing_dir = dir.join("no/such/dir/t.csv");
+    assert_refused(&["plan", &clean, "--out", missing_dir.to_str().unwrap()], "no/such/dir");
+    assert_refused(&["plan", "no-such-path.toml"], "cannot read");
+    let broken = dir.join("broken.toml");
+    std::fs::write(&broken, "robot = \"ur5e\"\nstart = [0,0,0,0,0,0]\nsegments = []\n").unwrap();
+    assert_refused(&["plan", broken.to_str().unwrap()], "no segments");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -3,6 +3,7 @@
 pub mod fk;
 pub mod ik;
 pub mod paper;
+pub mod plan;
 pub mod robots;
 
 use serde::Serialize;

@@ -1,0 +1,160 @@
+//! `urkin plan`: a path file into a timed trajectory, its report, and an optional export.
+
+use std::fmt::Write;
+use std::path::Path;
+
+use urkin_export::{ExportInput, Format, write_trajectory};
+use urkin_planner::{PlanReport, PlanSettings, Strategy, parse_path_file, plan};
+
+use crate::args::{FormatArg, PlanArgs, StrategyArg};
+use crate::commands::to_json;
+use crate::inputs::{CliError, resolve_robot};
+use crate::markdown::{table, vector};
+
+pub fn run(args: &PlanArgs) -> Result<String, CliError> {
+    let text = std::fs::read_to_string(&args.path).map_err(|e| {
+        CliError::Input(format!("cannot read path file {}: {e}", args.path.display()))
+    })?;
+    let base = args.path.parent().unwrap_or(Path::new(""));
+    let (definition, file_settings) = parse_path_file(&text, |name| {
+        resolve_robot(name, base).map_err(|e| e.to_string())
+    })
+    .map_err(|e| CliError::Input(format!("{}: {e}", args.path.display())))?;
+    let mut settings = PlanSettings::from_file(&definition.model, &file_settings);
+    if let Some(strategy) = args.strategy {
+        settings.strategy = match strategy {
+            StrategyArg::Alg1 => Strategy::Alg1,
+            StrategyArg::Alg2 => Strategy::Alg2,
+            StrategyArg::Optimal => Strategy::Optimal,
+        };
+    }
+    settings.allow_jumps = args.allow_jumps;
+    // Choose the export format before planning, so a bad --out fails fast.
+    let export = match &args.out {
+        Some(out) => Some((out, export_format(out, args.format)?)),
+        None => None,
+    };
+    let plan = plan(&definition, &settings)?;
+    if let Some((out, format)) = export {
+        let report = serde_json::to_value(&plan.report)?;
+        write_trajectory(
+            out,
+            format,
+            &ExportInput {
+                model: &plan.model,
+                trajectory: &plan.trajectory,
+                strategy: settings.strategy.name(),
+                acceleration_limits: settings.max_acceleration,
+                report: &report,
+            },
+        )?;
+    }
+    if !plan.report.jumps.is_empty() {
+        eprintln!(
+            "urkin: warning: {} jump(s) kept because of --allow-jumps; the first after sample {}",
+            plan.report.jumps.len(),
+            plan.report.jumps[0].sample
+        );
+    }
+    if args.output.json {
+        return to_json(&plan.report);
+    }
+    let mut out = markdown(&plan.report);
+    if let Some(path) = &args.out {
+        let _ = writeln!(out, "\nWrote {}.", path.display());
+    }
+    Ok(out)
+}
+
+fn export_format(out: &Path, format: Option<FormatArg>) -> Result<Format, CliError> {
+    match format {
+        Some(FormatArg::Csv) => Ok(Format::Csv),
+        Some(FormatArg::Parquet) => Ok(Format::Parquet),
+        Some(FormatArg::Mcap) => Ok(Format::Mcap),
+        Some(FormatArg::Urscript) => Ok(Format::UrScript),
+        None => Format::from_path(out).ok_or_else(|| {
+            CliError::Input(format!(
+                "--out {}: unknown extension; use .csv, .parquet, .mcap or .script, or --format",
+                out.display()
+            ))
+        }),
+    }
+}
+
+fn fractions(values: &[f64; 6]) -> String {
+    vector(values, 3)
+}
+
+pub fn markdown(r: &PlanReport) -> String {
+    let mut out = String::new();
+    let _ = writeln!(out, "Plan for {} with strategy {}\n", r.robot, r.strategy);
+    let m = &r.minimum_margin;
+    let rows = vec![
+        vec!["duration".into(), format!("{:.3} s", r.duration_s)],
+        vec![
+            "samples".into(),
+            format!(
+                "{} path samples ({} inserted by refinement), {} trajectory samples at {} s",
+                r.path_samples, r.refined_samples, r.trajectory_samples, r.controller_period_s
+            ),
+        ],
+        vec!["jumps".into(), r.jumps.len().to_string()],
+        vec!["branch changes".into(), r.branch_changes.len().to_string()],
+        vec![
+            "minimum singularity margin".into(),
+            format!(
+                "{:.3e} ({}) at sample {} (segment {}), TCP {} m",
+                m.margin,
+                m.family.name(),
+                m.sample,
+                m.segment,
+                vector(&m.tcp_position_m, 4)
+            ),
+        ],
+        vec!["joint travel".into(), format!("{:.4} rad", r.travel_rad)],
+        vec!["largest joint step".into(), format!("{:.4} rad", r.largest_joint_step_rad)],
+        vec![
+            "peak speed / limit".into(),
+            fractions(&r.peak_velocity_fraction),
+        ],
+        vec![
+            "peak acceleration / limit".into(),
+            fractions(&r.peak_acceleration_fraction),
+        ],
+    ];
+    out += &table(&["", "value"], &rows);
+    if !r.jumps.is_empty() {
+        out += "\nJumps:\n\n";
+        let rows: Vec<Vec<String>> = r
+            .jumps
+            .iter()
+            .map(|j| {
+                vec![
+                    format!("{} -> {}", j.sample, j.sample + 1),
+                    j.segment.to_string(),
+                    format!("{:?}", j.joints),
+                    format!("{:.4}", j.size_rad),
+                    j.cause.describe(),
+                ]
+            })
+            .collect();
+        out += &table(&["samples", "segment", "joints", "size (rad)", "cause"], &rows);
+    }
+    if !r.branch_changes.is_empty() {
+        out += "\nBranch changes:\n\n";
+        let rows: Vec<Vec<String>> = r
+            .branch_changes
+            .iter()
+            .map(|b| {
+                vec![
+                    b.sample.to_string(),
+                    b.segment.to_string(),
+                    format!("{} -> {}", b.from, b.to),
+                    if b.continuous { "yes" } else { "no" }.into(),
+                ]
+            })
+            .collect();
+        out += &table(&["sample", "segment", "slots", "continuous"], &rows);
+    }
+    out
+}

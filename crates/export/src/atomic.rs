@@ -1,0 +1,70 @@
+//! Atomic file replacement: write a sibling temporary file, sync it, rename it over the target.
+//!
+//! The temporary file lives in the target's directory because a rename is only atomic within one
+//! file system. `NamedTempFile` deletes it on drop, so every early return (encoder error, failed
+//! sync, failed rename) cleans up without further code.
+
+use std::fs::File;
+use std::io::Write;
+use std::path::Path;
+
+use crate::error::ExportError;
+
+/// Writes `path` by running `write` on a fresh temporary file and renaming it into place.
+pub(crate) fn write_atomic<F>(path: &Path, write: F) -> Result<(), ExportError>
+where
+    F: FnOnce(&mut File) -> Result<(), ExportError>,
+{
+    let dir = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    let file_name = path
+        .file_name()
+        .ok_or_else(|| {
+            ExportError::io(
+                path,
+                std::io::Error::new(std::io::ErrorKind::InvalidInput, "path has no file name"),
+            )
+        })?
+        .to_string_lossy()
+        .into_owned();
+
+    // A dot prefix hides the partial file from casual listings and from globs such as `*.csv`.
+    let prefix = format!(".{file_name}.");
+    let mut builder = tempfile::Builder::new();
+    builder.prefix(&prefix).suffix(".tmp");
+    // tempfile creates 0600 files; ask for 0666 so the umask decides, as for File::create.
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        builder.permissions(std::fs::Permissions::from_mode(0o666));
+    }
+    let mut temp = builder
+        .tempfile_in(dir)
+        .map_err(|e| ExportError::io(path, e))?;
+
+    // Replacing a file keeps its permissions, as an in-place rewrite would.
+    if let Ok(meta) = std::fs::metadata(path)
+        && meta.is_file()
+    {
+        temp.as_file()
+            .set_permissions(meta.permissions())
+            .map_err(|e| ExportError::io(path, e))?;
+    }
+
+    write(temp.as_file_mut())?;
+
+    let file = temp.as_file_mut();
+    file.flush().map_err(|e| ExportError::io(path, e))?;
+    file.sync_all().map_err(|e| ExportError::io(path, e))?;
+    temp.persist(path)
+        .map_err(|e| ExportError::io(path, e.error))?;
+
+    // Make the rename itself durable. Best effort: not every platform can open a directory.
+    #[cfg(unix)]
+    if let Ok(d) = File::open(dir) {
+        let _ = d.sync_all();
+    }
+    Ok(())
+}

@@ -1,0 +1,55 @@
+//! Why a plan can fail.
+
+use thiserror::Error;
+
+use crate::report::PlanReport;
+
+/// Everything the planner refuses.
+#[derive(Debug, Clone, Error)]
+pub enum PlanError {
+    /// A malformed or impossible path definition or setting.
+    #[error("{0}")]
+    Definition(String),
+    /// Bad numbers reaching the kinematics core.
+    #[error(transparent)]
+    Kinematics(#[from] urkin_kinematics::KinematicsError),
+    /// A sample of the path has no valid IK solution.
+    #[error("sample {sample} (segment {segment}, TCP at [{x:.4}, {y:.4}, {z:.4}] m) has no valid IK solution: {why}")]
+    NoSolution {
+        /// Path sample index.
+        sample: usize,
+        /// Segment number (1-based).
+        segment: usize,
+        /// TCP position.
+        x: f64,
+        /// TCP position.
+        y: f64,
+        /// TCP position.
+        z: f64,
+        /// The slot statuses, summarised.
+        why: String,
+    },
+    /// The path cannot be followed without a jump under the chosen strategy.
+    #[error("{}", jump_summary(.0))]
+    Jumps(Box<PlanReport>),
+    /// The time parameterisation failed.
+    #[error("timing: {0}")]
+    Timing(String),
+}
+
+fn jump_summary(report: &PlanReport) -> String {
+    let first = &report.jumps[0];
+    format!(
+        "the path cannot be followed without a jump under strategy {}: {} jump(s), the first \
+         between samples {} and {} (segment {}, joints {:?}, {:.3} rad, {}); use --allow-jumps \
+         to plan anyway",
+        report.strategy,
+        report.jumps.len(),
+        first.sample,
+        first.sample + 1,
+        first.segment,
+        first.joints,
+        first.size_rad,
+        first.cause.describe()
+    )
+}

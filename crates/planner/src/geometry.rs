@@ -1,0 +1,155 @@
+//! Cartesian segment geometry: poses along LIN and CIRC segments as functions of `u` in [0, 1].
+
+use nalgebra::{Isometry3, Translation3, Unit, UnitQuaternion, Vector3};
+
+use crate::error::PlanError;
+
+/// A Cartesian segment from a start pose, evaluable at any `u` in [0, 1].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum CartesianPath {
+    /// Straight line, SLERP.
+    Line {
+        /// Start pose.
+        start: Isometry3<f64>,
+        /// End pose.
+        end: Isometry3<f64>,
+    },
+    /// Circular arc, SLERP from start to end orientation.
+    Arc {
+        /// Start pose (its position is on the circle).
+        start: Isometry3<f64>,
+        /// End pose.
+        end: Isometry3<f64>,
+        /// Circle centre.
+        centre: Vector3<f64>,
+        /// Unit vector from the centre to the start position.
+        e1: Vector3<f64>,
+        /// Unit vector in the circle's plane, perpendicular to `e1`, towards the motion.
+        e2: Vector3<f64>,
+        /// Radius (m).
+        radius: f64,
+        /// Swept angle from start to end through the via point (rad, in (0, 2 pi)).
+        sweep: f64,
+    },
+}
+
+/// Points closer than this to one line cannot define a circle (m).
+const COLLINEAR_TOLERANCE: f64 = 1e-9;
+
+impl CartesianPath {
+    /// A straight line.
+    pub fn line(start: Isometry3<f64>, end: Isometry3<f64>) -> CartesianPath {
+        CartesianPath::Line { start, end }
+    }
+
+    /// The arc from `start` through `via` to `end` (positions); fails on collinear points.
+    pub fn arc(
+        start: Isometry3<f64>,
+        via: &Isometry3<f64>,
+        end: Isometry3<f64>,
+    ) -> Result<CartesianPath, PlanError> {
+        let a = start.translation.vector;
+        let b = via.translation.vector;
+        let c = end.translation.vector;
+        let (ab, ac) = (b - a, c - a);
+        let normal = ab.cross(&ac);
+        let n2 = normal.norm_squared();
+        if n2.sqrt() <= COLLINEAR_TOLERANCE * ab.norm().max(ac.norm()).max(1.0) {
+            return Err(PlanError::Definition(
+                "circ: start, via and end positions are collinear (or coincide), so they define \
+                 no circle"
+                    .into(),
+            ));
+        }
+        // Circumcentre of the triangle (a, b, c).
+        let offset = (ab.norm_squared() * ac.cross(&normal) + ac.norm_squared() * normal.cross(&ab))
+            / (2.0 * n2);
+        let centre = a + offset;
+        let radius = offset.norm();
+        let e1 = (a - centre) / radius;
+        let axis = normal / n2.sqrt();
+        let e2 = axis.cross(&e1);
+        let angle_of = |p: Vector3<f64>| {
+            let d = p - centre;
+            let angle = d.dot(&e2).atan2(d.dot(&e1));
+            if angle < 0.0 { angle + std::f64::consts::TAU } else { angle }
+        };
+        // The normal a->b x a->c orients the circle so that b comes before c.
+        let sweep = angle_of(c);
+        Ok(CartesianPath::Arc {
+            start,
+            end,
+            centre,
+            e1,
+            e2,
+            radius,
+            sweep,
+        })
+    }
+
+    fn orientation(start: &Isometry3<f64>, end: &Isometry3<f64>, u: f64) -> UnitQuaternion<f64> {
+        start
+            .rotation
+            .try_slerp(&end.rotation, u, 1e-12)
+            .unwrap_or(start.rotation)
+    }
+
+    /// The pose at `u` in [0, 1].
+    pub fn pose(&self, u: f64) -> Isometry3<f64> {
+        match self {
+            CartesianPath::Line { start, end } => {
+                let p = start.translation.vector.lerp(&end.translation.vector, u);
+                Isometry3::from_parts(Translation3::from(p), Self::orientation(start, end, u))
+            }
+            CartesianPath::Arc {
+                start,
+                end,
+                centre,
+                e1,
+                e2,
+                radius,
+                sweep,
+            } => {
+                let (s, c) = (u * sweep).sin_cos();
+                let p = if u >= 1.0 {
+                    end.translation.vector
+                } else {
+                    centre + (c * e1 + s * e2) * *radius
+                };
+                Isometry3::from_parts(Translation3::from(p), Self::orientation(start, end, u))
+            }
+        }
+    }
+
+    /// Length of the TCP path (m) and rotation from start to end (rad).
+    pub fn extent(&self) -> (f64, f64) {
+        let (start, end) = match self {
+            CartesianPath::Line { start, end } | CartesianPath::Arc { start, end, .. } => {
+                (start, end)
+            }
+        };
+        let angle = start.rotation.angle_to(&end.rotation);
+        let length = match self {
+            CartesianPath::Line { .. } => {
+                (end.translation.vector - start.translation.vector).norm()
+            }
+            CartesianPath::Arc { radius, sweep, .. } => radius * sweep,
+        };
+        (length, angle)
+    }
+
+    /// Number of equal steps in `u` so that no step exceeds the given TCP translation and rotation.
+    pub fn steps(&self, max_linear_step: f64, max_angular_step: f64) -> usize {
+        let (length, angle) = self.extent();
+        let n = (length / max_linear_step).ceil().max((angle / max_angular_step).ceil());
+        (n as usize).max(1)
+    }
+
+    /// The unit normal of an arc's plane (for tests and reports); `None` for a line.
+    pub fn arc_axis(&self) -> Option<Unit<Vector3<f64>>> {
+        match self {
+            CartesianPath::Line { .. } => None,
+            CartesianPath::Arc { e1, e2, .. } => Some(Unit::new_normalize(e1.cross(e2))),
+        }
+    }
+}

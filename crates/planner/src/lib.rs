@@ -1,0 +1,35 @@
+//! Planner: continuous, timed joint trajectories from Cartesian paths for UR/TM-type arms.
+//!
+//! A [`PathDefinition`] (robot, tool, start joints, PTP / LIN / CIRC segments with optional speed
+//! caps) is turned into a [`Plan`] in five steps:
+//!
+//! 1. **Sampling**: Cartesian segments are cut into equal steps of at most `max_linear_step` and
+//!    `max_angular_step`; PTP segments into joint steps of at most `max_angular_step`.
+//! 2. **IK selection** per sample, by the chosen [`Strategy`], always with continuous windings:
+//!    greedy Algorithm 1, greedy Algorithm 2, or `optimal`, the least total weighted joint travel
+//!    over every valid slot and winding of every sample (a shortest path over the layered graph).
+//! 3. **Continuity**: a step whose joint change exceeds the jump limit, or whose joint-space
+//!    mid-point puts the TCP more than `midpoint_tolerance` off the path, is halved recursively.
+//!    If finer sampling makes it smooth, the new samples are kept (a sampling artefact); if not,
+//!    it is a jump with a cause (branch change, singular crossing, no solution). Jumps are an
+//!    error unless `allow_jumps` is set.
+//! 4. **Timing**: time-optimal along the path for the joint speed and acceleration limits and
+//!    the Cartesian caps, from rest to rest ([`timing`]).
+//! 5. **Resampling** at the controller period, with FK of every sample.
+
+pub mod error;
+pub mod geometry;
+pub mod path;
+pub mod plan;
+pub mod report;
+pub mod settings;
+pub mod strategy;
+pub mod timing;
+pub mod trajectory;
+
+pub use error::PlanError;
+pub use path::{PathDefinition, PathFileSettings, PtpTarget, Segment, SegmentKind, Strategy, parse_path_file};
+pub use plan::{Plan, PathPoint, plan};
+pub use report::{BranchChange, Jump, JumpCause, MinimumMargin, PlanReport};
+pub use settings::PlanSettings;
+pub use trajectory::{TimedSample, Trajectory};

@@ -1,0 +1,623 @@
+//! The planner: sample the path, choose IK solutions, check continuity, time it.
+
+use std::f64::consts::PI;
+
+use nalgebra::Isometry3;
+use urkin_kinematics::{Branch, Joints, Margins, RobotModel, SlotStatus};
+
+use crate::error::PlanError;
+use crate::geometry::CartesianPath;
+use crate::path::{PathDefinition, PtpTarget, Segment, SegmentKind, Strategy};
+use crate::report::{BranchChange, Jump, JumpCause, MinimumMargin, PlanReport};
+use crate::settings::{NOMINAL_ANGULAR_SPEED, NOMINAL_LINEAR_SPEED, PlanSettings};
+use crate::strategy::{self, Choice, is_jump, travel};
+use crate::timing::{CartesianCaps, TimingProblem, parameterize};
+use crate::trajectory::{TimedSample, Trajectory};
+
+/// How many times a suspicious step is halved before it counts as a real discontinuity: 2^10
+/// times finer than the sampling (5 um for 5 mm steps).
+pub const MAX_SUBDIVISION_DEPTH: u32 = 10;
+
+/// Margins below this inside an unresolvable step make its cause a singular crossing.
+pub const CROSSING_MARGIN: f64 = 1e-3;
+
+/// One path sample with its chosen configuration.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PathPoint {
+    /// Joint angles (rad, continuous windings).
+    pub q: Joints,
+    /// IK slot (branch) of `q`.
+    pub slot: usize,
+    /// Segment index (0-based); the start point belongs to segment 0.
+    pub segment: usize,
+    /// Parameter along the segment, in [0, 1].
+    pub u: f64,
+    /// The requested TCP pose (world frame) on Cartesian segments.
+    pub target: Option<Isometry3<f64>>,
+}
+
+/// A finished plan.
+#[derive(Debug, Clone)]
+pub struct Plan {
+    /// The robot (with the path's tool).
+    pub model: RobotModel,
+    /// The settings used.
+    pub settings: PlanSettings,
+    /// The path samples, after refinement.
+    pub path: Vec<PathPoint>,
+    /// The timed trajectory at the controller rate.
+    pub trajectory: Trajectory,
+    /// The report.
+    pub report: PlanReport,
+}
+
+fn validate(model: &RobotModel, def: &PathDefinition, s: &PlanSettings) -> Result<(), PlanError> {
+    let bad = |what: &str, v: f64| {
+        Err(PlanError::Definition(format!(
+            "{what} = {v} must be a positive finite number"
+        )))
+    };
+    for (what, v) in [
+        ("max_linear_step", s.max_linear_step),
+        ("max_angular_step", s.max_angular_step),
+        ("controller period", s.controller_period),
+        ("midpoint_tolerance", s.midpoint_tolerance),
+    ] {
+        if !(v.is_finite() && v > 0.0) {
+            return bad(what, v);
+        }
+    }
+    for j in 0..6 {
+        if !(s.max_acceleration[j].is_finite() && s.max_acceleration[j] > 0.0) {
+            return bad(&format!("max_acceleration of joint {}", j + 1), s.max_acceleration[j]);
+        }
+        if !(s.weights[j].is_finite() && s.weights[j] >= 0.0) {
+            return Err(PlanError::Definition(format!(
+                "weight of joint {} = {} must be finite and non-negative",
+                j + 1,
+                s.weights[j]
+            )));
+        }
+        if let Some(limit) = s.jump_limit
+            && !(limit[j] > 0.0 && limit[j] < PI)
+        {
+            return Err(PlanError::Definition(format!(
+                "jump limit of joint {} = {} rad must lie in (0, pi)",
+                j + 1,
+                limit[j]
+            )));
+        }
+        let q = def.start[j];
+        if !model.limits().contains(j, q) {
+            return Err(PlanError::Definition(format!(
+                "start joint {} = {q} rad is outside its limits [{}, {}]",
+                j + 1,
+                model.limits().lower[j],
+                model.limits().upper[j]
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// The per-joint jump limit of a segment: `max joint speed x step time`, the step time being the
+/// sampling step over the segment's speed cap (or the nominal speed without one).
+fn jump_limit(model: &RobotModel, s: &PlanSettings, segment: &Segment) -> Joints {
+    if let Some(limit) = s.jump_limit {
+        return limit;
+    }
+    let linear = segment.max_linear_speed.unwrap_or(NOMINAL_LINEAR_SPEED);
+    let angular = segment.max_angular_speed.unwrap_or(NOMINAL_ANGULAR_SPEED);
+    let step_time = (s.max_linear_step / linear).max(s.max_angular_step / angular);
+    model
+        .limits()
+        .max_velocity
+        .map(|v| (v * step_time).min(0.5 * PI))
+}
+
+fn statuses(solutions: &urkin_kinematics::IkSolutions) -> String {
+    let mut names: Vec<&str> = solutions.slots.iter().map(|s| s.status.name()).collect();
+    names.dedup();
+    if solutions.slots.iter().all(|s| s.status == SlotStatus::Unreachable) {
+        return "the pose is out of the robot's reach".into();
+    }
+    format!("slot statuses {}", names.join(", "))
+}
+
+fn no_solution(
+    model: &RobotModel,
+    sample: usize,
+    segment: usize,
+    pose: &Isometry3<f64>,
+) -> PlanError {
+    let why = model
+        .inverse(pose, &strategy::SETTINGS)
+        .map(|s| statuses(&s))
+        .unwrap_or_else(|e| e.to_string());
+    let p = pose.translation.vector;
+    PlanError::NoSolution {
+        sample,
+        segment: segment + 1,
+        x: p.x,
+        y: p.y,
+        z: p.z,
+        why,
+    }
+}
+
+struct Step<'a> {
+    model: &'a RobotModel,
+    geometry: &'a CartesianPath,
+    limit: Joints,
+    tolerance: f64,
+}
+
+enum Refinement {
+    /// Points to insert between the two ends (possibly none).
+    Resolved(Vec<(f64, Choice)>),
+    /// A real discontinuity, with its cause.
+    Discontinuity(JumpCause),
+}
+
+impl Step<'_> {
+    fn midpoint_deviation(&self, u0: f64, a: &Joints, u1: f64, b: &Joints) -> f64 {
+        let mid: Joints = std::array::from_fn(|j| 0.5 * (a[j] + b[j]));
+        let Ok(tcp) = self.model.forward(&mid) else {
+            return f64::INFINITY;
+        };
+        let wanted = self.geometry.pose(0.5 * (u0 + u1));
+        (tcp.translation.vector - wanted.translation.vector).norm()
+    }
+
+    fn is_smooth(&self, u0: f64, a: &Joints, u1: f64, b: &Joints) -> bool {
+        !is_jump(&self.limit, a, b) && self.midpoint_deviation(u0, a, u1, b) <= self.tolerance
+    }
+
+    fn classify(&self, a: &Choice, b: &Choice) -> JumpCause {
+        let (fa, ma) = Margins::of(self.model, &a.q).nearest();
+        let (fb, mb) = Margins::of(self.model, &b.q).nearest();
+        let (family, margin) = if ma <= mb { (fa, ma) } else { (fb, mb) };
+        if margin < CROSSING_MARGIN {
+            JumpCause::SingularCrossing { family, margin }
+        } else if a.slot != b.slot {
+            JumpCause::BranchChange {
+                from: a.slot,
+                to: b.slot,
+            }
+        } else if (0..6).any(|j| (b.q[j] - a.q[j]).abs() > PI) {
+            JumpCause::Winding
+        } else {
+            JumpCause::Unresolved
+        }
+    }
+
+    /// The sampling every strategy chooses on: the equal steps `base`, plus the samples that make
+    /// Algorithm 1's greedy path smooth where the joints move fast (next to a singularity). With
+    /// one grid for all strategies, legitimately fast motion is not mistaken for a jump by the
+    /// optimal search, and the strategies' travels compare like for like.
+    fn adaptive_grid(&self, from: &Choice, base: &[f64]) -> Vec<f64> {
+        let mut grid = Vec::with_capacity(base.len());
+        let mut previous = (0.0, *from);
+        for &u in base {
+            let pose = self.geometry.pose(u);
+            let Ok((Some(choice), _)) =
+                strategy::greedy(self.model, Strategy::Alg1, &pose, &previous.1.q)
+            else {
+                // No solution here: the strategy will say so; keep the plain sampling.
+                return base.to_vec();
+            };
+            if let Refinement::Resolved(extra) = self.refine(previous.0, &previous.1, u, &choice, 0) {
+                grid.extend(extra.iter().map(|(v, _)| *v));
+            }
+            grid.push(u);
+            previous = (u, choice);
+        }
+        grid
+    }
+
+    /// Halves the step until every piece is smooth, or until it is clear that it cannot be.
+    fn refine(&self, u0: f64, a: &Choice, u1: f64, b: &Choice, depth: u32) -> Refinement {
+        if self.is_smooth(u0, &a.q, u1, &b.q) {
+            return Refinement::Resolved(Vec::new());
+        }
+        if depth >= MAX_SUBDIVISION_DEPTH {
+            return Refinement::Discontinuity(self.classify(a, b));
+        }
+        let um = 0.5 * (u0 + u1);
+        let pose = self.geometry.pose(um);
+        let mid = match strategy::greedy(self.model, Strategy::Alg1, &pose, &a.q) {
+            Ok((Some(choice), _)) => choice,
+            _ => return Refinement::Discontinuity(JumpCause::NoSolution),
+        };
+        let left = self.refine(u0, a, um, &mid, depth + 1);
+        let right = self.refine(um, &mid, u1, b, depth + 1);
+        match (left, right) {
+            (Refinement::Resolved(mut l), Refinement::Resolved(r)) => {
+                l.push((um, mid));
+                l.extend(r);
+                Refinement::Resolved(l)
+            }
+            (Refinement::Discontinuity(cause), _) | (_, Refinement::Discontinuity(cause)) => {
+                Refinement::Discontinuity(cause)
+            }
+        }
+    }
+}
+
+fn choose_cartesian(
+    model: &RobotModel,
+    settings: &PlanSettings,
+    poses: &[Isometry3<f64>],
+    from: &Choice,
+    limit: &Joints,
+    first_sample: usize,
+    segment: usize,
+) -> Result<Vec<Choice>, PlanError> {
+    match settings.strategy {
+        Strategy::Optimal => {
+            let limits = vec![*limit; poses.len()];
+            strategy::optimal(model, poses, from, &settings.weights, &limits)
+                .map_err(|i| no_solution(model, first_sample + i, segment, &poses[i]))
+        }
+        greedy => {
+            let mut previous = *from;
+            let mut out = Vec::with_capacity(poses.len());
+            for (i, pose) in poses.iter().enumerate() {
+                let (choice, _) = strategy::greedy(model, greedy, pose, &previous.q)?;
+                let choice =
+                    choice.ok_or_else(|| no_solution(model, first_sample + i, segment, pose))?;
+                out.push(choice);
+                previous = choice;
+            }
+            Ok(out)
+        }
+    }
+}
+
+/// How many times the timing is redone with tighter caps when the resampled TCP speed (measured
+/// by finite differences of FK, as a user would) exceeds a cap between the timing's grid points.
+const CAP_ITERATIONS: usize = 8;
+
+/// Times the path so that the joint limits hold (the timing guarantees those on its output) and
+/// the Cartesian caps hold on the resampled output too: the caps are enforced at the grid points,
+/// and the joint-space spline between them can carry the TCP slightly faster, so the caps are
+/// tightened by the measured excess until the output complies. Returns the states and the final
+/// cap scale (1 when no tightening was needed).
+fn time_within_caps(
+    model: &RobotModel,
+    settings: &PlanSettings,
+    q: &[Joints],
+    tcp: &[Isometry3<f64>],
+    caps: &[CartesianCaps],
+) -> Result<(Vec<crate::timing::ResampledState>, f64), PlanError> {
+    let mut scale = 1.0;
+    for _ in 0..CAP_ITERATIONS {
+        let scaled: Vec<CartesianCaps> = caps
+            .iter()
+            .map(|c| CartesianCaps {
+                linear: c.linear.map(|v| v * scale),
+                angular: c.angular.map(|w| w * scale),
+            })
+            .collect();
+        let problem = TimingProblem {
+            q,
+            tcp,
+            caps: &scaled,
+            max_velocity: model.limits().max_velocity,
+            max_acceleration: settings.max_acceleration,
+        };
+        let timed = parameterize(&problem).map_err(|e| PlanError::Timing(e.to_string()))?;
+        let states = timed
+            .resample(settings.controller_period)
+            .map_err(|e| PlanError::Timing(e.to_string()))?;
+        let mut excess: f64 = 1.0;
+        let poses = states
+            .iter()
+            .map(|s| model.forward(&s.q))
+            .collect::<Result<Vec<_>, _>>()?;
+        for k in 0..states.len().saturating_sub(1) {
+            let cap = &caps[states[k].interval.min(caps.len() - 1)];
+            let next = &caps[states[k + 1].interval.min(caps.len() - 1)];
+            let dt = states[k + 1].t - states[k].t;
+            if dt <= 0.0 {
+                continue;
+            }
+            let (a, b) = (&poses[k], &poses[k + 1]);
+            let v = (b.translation.vector - a.translation.vector).norm() / dt;
+            let w = urkin_kinematics::pose::pose_distance(a, b).1 / dt;
+            for (speed, limit) in [
+                (v, cap.linear.zip(next.linear).map(|(x, y)| x.min(y))),
+                (w, cap.angular.zip(next.angular).map(|(x, y)| x.min(y))),
+            ] {
+                if let Some(limit) = limit {
+                    excess = excess.max(speed / limit);
+                }
+            }
+        }
+        if excess <= 1.0 {
+            return Ok((states, scale));
+        }
+        // The excess is not proportional to the scale (it comes from the spline between grid
+        // points, partly in phases that no cap binds), so over-correct to converge in few rounds.
+        scale /= excess * excess * (1.0 + 1e-3);
+    }
+    Err(PlanError::Timing(format!(
+        "the Cartesian speed caps still do not hold after {CAP_ITERATIONS} tightenings"
+    )))
+}
+
+/// Plans a path: see the crate documentation for the steps.
+pub fn plan(def: &PathDefinition, settings: &PlanSettings) -> Result<Plan, PlanError> {
+    let model = &def.model;
+    validate(model, def, settings)?;
+    let start_pose = model.forward(&def.start)?;
+    let mut points = vec![PathPoint {
+        q: def.start,
+        slot: Branch::of_joints(model.dh(), &def.start).slot(),
+        segment: 0,
+        u: 0.0,
+        target: Some(start_pose),
+    }];
+    let mut geometries: Vec<Option<CartesianPath>> = Vec::with_capacity(def.segments.len());
+    let mut limits: Vec<Joints> = Vec::with_capacity(def.segments.len());
+    for (index, segment) in def.segments.iter().enumerate() {
+        let last = *points.last().expect("the start point is there");
+        let from = Choice {
+            q: last.q,
+            slot: last.slot,
+        };
+        let from_pose = model.forward(&from.q)?;
+        let limit = jump_limit(model, settings, segment);
+        limits.push(limit);
+        let geometry = match &segment.kind {
+            SegmentKind::Ptp(target) => {
+                let goal = match target {
+                    PtpTarget::Joints(q) => {
+                        for (j, v) in q.iter().enumerate() {
+                            if !model.limits().contains(j, *v) {
+                                return Err(PlanError::Definition(format!(
+                                    "segment {}: joint {} target {v} rad is outside its limits",
+                                    index + 1,
+                                    j + 1
+                                )));
+                            }
+                        }
+                        *q
+                    }
+                    PtpTarget::Pose(pose) => {
+                        strategy::greedy(model, Strategy::Alg1, pose, &from.q)?
+                            .0
+                            .ok_or_else(|| no_solution(model, points.len(), index, pose))?
+                            .q
+                    }
+                };
+                let largest = (0..6).map(|j| (goal[j] - from.q[j]).abs()).fold(0.0, f64::max);
+                let n = ((largest / settings.max_angular_step).ceil() as usize).max(1);
+                for i in 1..=n {
+                    let u = i as f64 / n as f64;
+                    let q: Joints = std::array::from_fn(|j| from.q[j] + u * (goal[j] - from.q[j]));
+                    points.push(PathPoint {
+                        q,
+                        slot: Branch::of_joints(model.dh(), &q).slot(),
+                        segment: index,
+                        u,
+                        target: None,
+                    });
+                }
+                None
+            }
+            SegmentKind::Lin(end) => Some(CartesianPath::line(from_pose, *end)),
+            SegmentKind::Circ { via, end } => Some(CartesianPath::arc(from_pose, via, *end)?),
+        };
+        if let Some(path) = &geometry {
+            let n = path.steps(settings.max_linear_step, settings.max_angular_step);
+            let base: Vec<f64> = (1..=n).map(|i| i as f64 / n as f64).collect();
+            let step = Step {
+                model,
+                geometry: path,
+                limit,
+                tolerance: settings.midpoint_tolerance,
+            };
+            let grid = step.adaptive_grid(&from, &base);
+            let poses: Vec<Isometry3<f64>> = grid.iter().map(|u| path.pose(*u)).collect();
+            let choices =
+                choose_cartesian(model, settings, &poses, &from, &limit, points.len(), index)?;
+            for ((choice, pose), u) in choices.iter().zip(&poses).zip(&grid) {
+                points.push(PathPoint {
+                    q: choice.q,
+                    slot: choice.slot,
+                    segment: index,
+                    u: *u,
+                    target: Some(*pose),
+                });
+            }
+        }
+        geometries.push(geometry);
+    }
+
+    let selection_travel_rad: f64 = points
+        .windows(2)
+        .map(|w| travel(&settings.weights, &w[0].q, &w[1].q))
+        .sum();
+
+    // Continuity: refine apparent jumps, keep the real ones.
+    let mut refined = Vec::with_capacity(points.len());
+    let mut jumps = Vec::new();
+    let mut inserted = 0;
+    refined.push(points[0]);
+    for pair in points.windows(2) {
+        let (a, b) = (pair[0], pair[1]);
+        if let Some(geometry) = &geometries[b.segment] {
+            let u0 = if a.segment == b.segment { a.u } else { 0.0 };
+            let step = Step {
+                model,
+                geometry,
+                limit: limits[b.segment],
+                tolerance: settings.midpoint_tolerance,
+            };
+            let (ca, cb) = (
+                Choice { q: a.q, slot: a.slot },
+                Choice { q: b.q, slot: b.slot },
+            );
+            match step.refine(u0, &ca, b.u, &cb, 0) {
+                Refinement::Resolved(extra) => {
+                    inserted += extra.len();
+                    for (u, c) in extra {
+                        refined.push(PathPoint {
+                            q: c.q,
+                            slot: c.slot,
+                            segment: b.segment,
+                            u,
+                            target: Some(geometry.pose(u)),
+                        });
+                    }
+                }
+                Refinement::Discontinuity(cause) => {
+                    let changes: Vec<f64> = (0..6).map(|j| (b.q[j] - a.q[j]).abs()).collect();
+                    let limit = &limits[b.segment];
+                    let mut joints: Vec<usize> =
+                        (0..6).filter(|&j| changes[j] > limit[j]).map(|j| j + 1).collect();
+                    if joints.is_empty() {
+                        joints = (0..6).filter(|&j| changes[j] > 0.0).map(|j| j + 1).collect();
+                    }
+                    let size_rad = changes.iter().copied().fold(0.0, f64::max);
+                    jumps.push(Jump {
+                        sample: refined.len() - 1,
+                        segment: b.segment + 1,
+                        joints,
+                        size_rad,
+                        midpoint_deviation_m: step.midpoint_deviation(u0, &a.q, b.u, &b.q),
+                        cause,
+                    });
+                    if settings.allow_jumps {
+                        // Played as a joint move, so the timing sees a path, not a step.
+                        let n = ((size_rad / settings.max_angular_step).ceil() as usize).max(1);
+                        for i in 1..n {
+                            let f = i as f64 / n as f64;
+                            let q: Joints = std::array::from_fn(|j| a.q[j] + f * (b.q[j] - a.q[j]));
+                            refined.push(PathPoint {
+                                q,
+                                slot: Branch::of_joints(model.dh(), &q).slot(),
+                                segment: b.segment,
+                                u: b.u,
+                                target: None,
+                            });
+                        }
+                    }
+                }
+            }
+        }
+        refined.push(b);
+    }
+    let points = refined;
+
+    let jump_samples: Vec<usize> = jumps.iter().map(|j| j.sample).collect();
+    let mut branch_changes = Vec::new();
+    let mut travel_rad = 0.0;
+    let mut largest_joint_step_rad: f64 = 0.0;
+    for (k, pair) in points.windows(2).enumerate() {
+        let (a, b) = (&pair[0], &pair[1]);
+        travel_rad += travel(&settings.weights, &a.q, &b.q);
+        for j in 0..6 {
+            largest_joint_step_rad = largest_joint_step_rad.max((b.q[j] - a.q[j]).abs());
+        }
+        if a.slot != b.slot {
+            branch_changes.push(BranchChange {
+                sample: k + 1,
+                segment: b.segment + 1,
+                from: a.slot,
+                to: b.slot,
+                continuous: !jump_samples.contains(&k),
+            });
+        }
+    }
+    let mut minimum: Option<MinimumMargin> = None;
+    for (k, p) in points.iter().enumerate() {
+        let (family, margin) = Margins::of(model, &p.q).nearest();
+        if minimum.as_ref().is_none_or(|m| margin < m.margin) {
+            let tcp = model.forward(&p.q)?.translation.vector;
+            minimum = Some(MinimumMargin {
+                margin,
+                family,
+                sample: k,
+                segment: p.segment + 1,
+                tcp_position_m: [tcp.x, tcp.y, tcp.z],
+            });
+        }
+    }
+    let mut report = PlanReport {
+        robot: model.name().to_string(),
+        strategy: settings.strategy.name(),
+        duration_s: 0.0,
+        path_samples: points.len(),
+        refined_samples: inserted,
+        trajectory_samples: 0,
+        controller_period_s: settings.controller_period,
+        jumps,
+        branch_changes,
+        minimum_margin: minimum.expect("a path has at least its start point"),
+        travel_rad,
+        selection_travel_rad,
+        largest_joint_step_rad,
+        peak_velocity_fraction: [0.0; 6],
+        peak_acceleration_fraction: [0.0; 6],
+        cap_scale: 1.0,
+        max_velocity: model.limits().max_velocity,
+        max_acceleration: settings.max_acceleration,
+    };
+    if !report.jumps.is_empty() && !settings.allow_jumps {
+        return Err(PlanError::Jumps(Box::new(report)));
+    }
+
+    // Timing.
+    let q: Vec<Joints> = points.iter().map(|p| p.q).collect();
+    let tcp = points
+        .iter()
+        .map(|p| model.forward(&p.q))
+        .collect::<Result<Vec<_>, _>>()?;
+    let caps: Vec<CartesianCaps> = points[1..]
+        .iter()
+        .map(|p| {
+            let segment = &def.segments[p.segment];
+            CartesianCaps {
+                linear: segment.max_linear_speed,
+                angular: segment.max_angular_speed,
+            }
+        })
+        .collect();
+    let (states, cap_scale) = time_within_caps(model, settings, &q, &tcp, &caps)?;
+    report.cap_scale = cap_scale;
+    let mut samples = Vec::with_capacity(states.len());
+    for state in states {
+        let slot = points[state.interval.min(points.len() - 1)].slot;
+        samples.push(TimedSample {
+            t: state.t,
+            q: state.q,
+            qd: state.qd,
+            qdd: state.qdd,
+            tcp: model.forward(&state.q)?,
+            slot,
+        });
+    }
+    for s in &samples {
+        for j in 0..6 {
+            report.peak_velocity_fraction[j] =
+                report.peak_velocity_fraction[j].max(s.qd[j].abs() / report.max_velocity[j]);
+            report.peak_acceleration_fraction[j] = report.peak_acceleration_fraction[j]
+                .max(s.qdd[j].abs() / report.max_acceleration[j]);
+        }
+    }
+    let trajectory = Trajectory {
+        period: settings.controller_period,
+        samples,
+    };
+    report.duration_s = trajectory.duration();
+    report.trajectory_samples = trajectory.samples.len();
+    Ok(Plan {
+        model: model.clone(),
+        settings: settings.clone(),
+        path: points,
+        trajectory,
+        report,
+    })
+}

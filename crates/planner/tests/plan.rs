@@ -1,0 +1,353 @@
+//! The planner end to end on the example paths and on seeded random LIN paths.
+
+use std::f64::consts::PI;
+
+use nalgebra::Isometry3;
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use urkin_kinematics::{Family, Joints, Margins, RobotModel};
+use urkin_planner::geometry::CartesianPath;
+use urkin_planner::timing::{CartesianCaps, TimingProblem, parameterize};
+use urkin_planner::{
+    JumpCause, PathDefinition, Plan, PlanError, PlanSettings, Segment, SegmentKind, Strategy,
+    parse_path_file, plan,
+};
+
+fn experiment(name: &str) -> (PathDefinition, PlanSettings) {
+    let path = format!("{}/../../experiments/{name}", env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(&path).expect("example exists");
+    let (def, file) =
+        parse_path_file(&text, |robot| RobotModel::preset(robot).map_err(|e| e.to_string()))
+            .expect("example parses");
+    let settings = PlanSettings::from_file(&def.model, &file);
+    (def, settings)
+}
+
+/// Checks the exported samples by finite differences, independently of the planner's numbers.
+fn assert_limits_by_finite_differences(plan: &Plan) {
+    let s = &plan.trajectory.samples;
+    let vmax = plan.model.limits().max_velocity;
+    let amax = plan.settings.max_acceleration;
+    for k in 0..s.len() {
+        for j in 0..6 {
+            assert!(plan.model.limits().contains(j, s[k].q[j]), "joint limit at sample {k}");
+        }
+        if k + 1 < s.len() {
+            let dt = s[k + 1].t - s[k].t;
+            assert!(dt > 0.0);
+            for j in 0..6 {
+                let v = (s[k + 1].q[j] - s[k].q[j]) / dt;
+                assert!(v.abs() <= vmax[j] * (1.0 + 1e-9), "joint {} speed {v} at {k}", j + 1);
+            }
+        }
+        if k > 0 && k + 1 < s.len() {
+            let (h0, h1) = (s[k].t - s[k - 1].t, s[k + 1].t - s[k].t);
+            for j in 0..6 {
+                let a = 2.0
+                    * ((s[k + 1].q[j] - s[k].q[j]) / h1 - (s[k].q[j] - s[k - 1].q[j]) / h0)
+                    / (h0 + h1);
+                assert!(a.abs() <= amax[j] * (1.0 + 1e-6), "joint {} accel {a} at {k}", j + 1);
+            }
+        }
+    }
+    let first = &s[0];
+    let last = s.last().unwrap();
+    assert!(first.qd.iter().chain(&last.qd).all(|v| *v == 0.0), "starts and ends at rest");
+}
+
+/// Distance from `p` to a segment's geometry, computed in closed form.
+fn distance_to(geometry: &CartesianPath, p: &nalgebra::Vector3<f64>) -> f64 {
+    match geometry {
+        CartesianPath::Line { start, end } => {
+            let (a, b) = (start.translation.vector, end.translation.vector);
+            let d = b - a;
+            let t = if d.norm_squared() > 0.0 { ((p - a).dot(&d) / d.norm_squared()).clamp(0.0, 1.0) } else { 0.0 };
+            (a + d * t - p).norm()
+        }
+        CartesianPath::Arc { centre, e1, e2, radius, .. } => {
+            let r = p - centre;
+            let axis = e1.cross(e2);
+            let height = r.dot(&axis);
+            let in_plane = (r - axis * height).norm();
+            (height * height + (in_plane - radius).powi(2)).sqrt()
+        }
+    }
+}
+
+/// Every trajectory sample on a Cartesian segment lies on that segment's geometry (checked in
+/// closed form against the geometry, independently of the planner's own samples).
+fn assert_on_path(plan: &Plan, def: &PathDefinition, tolerance: f64) {
+    let mut geometries = Vec::new();
+    for (index, segment) in def.segments.iter().enumerate() {
+        let start_q = if index == 0 {
+            def.start
+        } else {
+            plan.path.iter().rfind(|p| p.segment == index - 1).unwrap().q
+        };
+        let start = plan.model.forward(&start_q).unwrap();
+        geometries.push(match segment.kind {
+            SegmentKind::Lin(end) => CartesianPath::line(start, end),
+            SegmentKind::Circ { via, end } => CartesianPath::arc(start, &via, end).unwrap(),
+            SegmentKind::Ptp(_) => continue,
+        });
+    }
+    let has_ptp = def.segments.iter().any(|s| matches!(s.kind, SegmentKind::Ptp(_)));
+    let mut checked = 0;
+    for sample in &plan.trajectory.samples {
+        let p = sample.tcp.translation.vector;
+        let nearest = geometries
+            .iter()
+            .map(|g| distance_to(g, &p))
+            .fold(f64::INFINITY, f64::min);
+        if nearest > tolerance && has_ptp {
+            continue; // on the joint-space segment, which follows no Cartesian geometry
+        }
+        assert!(nearest <= tolerance, "TCP {p:?} is {nearest} m off the path");
+        checked += 1;
+    }
+    assert!(checked > plan.trajectory.samples.len() / 2);
+}
+
+#[test]
+fn the_clean_example_plans_without_jumps_on_the_path_and_within_limits() {
+    let (def, settings) = experiment("plan-clean.toml");
+    for strategy in [Strategy::Alg1, Strategy::Alg2, Strategy::Optimal] {
+        let settings = PlanSettings {
+            strategy,
+            ..settings.clone()
+        };
+        let plan = plan(&def, &settings).unwrap();
+        let r = &plan.report;
+        assert!(r.jumps.is_empty(), "{strategy:?}: {:?}", r.jumps);
+        assert!(r.branch_changes.is_empty(), "{strategy:?}: {:?}", r.branch_changes);
+        assert!(r.minimum_margin.margin > 0.05, "{:?}", r.minimum_margin);
+        assert!(r.duration_s > 1.0);
+        assert_eq!(plan.trajectory.period, 0.002, "e-Series: 500 Hz");
+        assert!(r.peak_velocity_fraction.iter().all(|f| *f <= 1.0 + 1e-9));
+        assert!(r.peak_acceleration_fraction.iter().all(|f| *f <= 1.0 + 1e-6));
+        assert_limits_by_finite_differences(&plan);
+        assert_on_path(&plan, &def, 1e-3);
+        let last = plan.trajectory.samples.last().unwrap();
+        assert_eq!(last.q, def.start, "the last PTP ends exactly at its target");
+    }
+}
+
+#[test]
+fn the_cartesian_caps_hold_on_the_clean_example() {
+    let (def, settings) = experiment("plan-clean.toml");
+    let plan = plan(&def, &settings).unwrap();
+    let s = &plan.trajectory.samples;
+    // The capped segments all run at z = 0.30 m (caps 0.25 and 0.1 m/s); the PTP move home has none.
+    let mut checked = 0;
+    for k in 0..s.len() - 1 {
+        let (a, b) = (s[k].tcp.translation.vector, s[k + 1].tcp.translation.vector);
+        if (a.z - 0.30).abs() > 1e-4 || (b.z - 0.30).abs() > 1e-4 {
+            continue;
+        }
+        let v = (b - a).norm() / (s[k + 1].t - s[k].t);
+        assert!(v <= 0.25 * (1.0 + 1e-3), "TCP speed {v} m/s at sample {k} exceeds its cap");
+        checked += 1;
+    }
+    assert!(checked > 100);
+}
+
+#[test]
+fn a_wrist_crossing_is_reported_as_such() {
+    let (def, settings) = experiment("plan-wrist-singularity.toml");
+    let settings = PlanSettings {
+        allow_jumps: true,
+        ..settings
+    };
+    for strategy in [Strategy::Alg1, Strategy::Alg2, Strategy::Optimal] {
+        let plan = plan(
+            &def,
+            &PlanSettings {
+                strategy,
+                ..settings.clone()
+            },
+        )
+        .unwrap();
+        let r = &plan.report;
+        assert_eq!(r.minimum_margin.family, Family::Wrist, "{strategy:?}: {:?}", r.minimum_margin);
+        assert!(r.minimum_margin.margin < 0.02, "{strategy:?}: {:?}", r.minimum_margin);
+        // Near the crossing the arm either flips the wrist branch, or jumps across, or stays on
+        // its branch and turns joints 4 and 6 by about half a turn each to get round.
+        let flipped = r.branch_changes.iter().any(|b| b.from / 2 % 2 != b.to / 2 % 2);
+        let crossed = r
+            .jumps
+            .iter()
+            .any(|j| matches!(j.cause, JumpCause::SingularCrossing { family: Family::Wrist, .. }));
+        let turn = |j: usize| {
+            plan.path.windows(2).map(|w| (w[1].q[j] - w[0].q[j]).abs()).sum::<f64>()
+        };
+        let around = turn(3) > 2.5 && turn(5) > 2.5;
+        assert!(flipped || crossed || around, "{strategy:?}: {r:?}");
+        // The closest approach is in the middle of the move, where the wrist lines up.
+        let middle = plan.path.len() as f64 / 2.0;
+        assert!((r.minimum_margin.sample as f64 - middle).abs() < 0.25 * plan.path.len() as f64);
+    }
+}
+
+#[test]
+fn a_path_that_needs_a_branch_change_or_unwinding_is_refused_with_where_and_why() {
+    let (def, settings) = experiment("plan-wrist3-winding.toml");
+    for (strategy, expected) in [(Strategy::Alg1, "branch"), (Strategy::Optimal, "winding")] {
+        let s = PlanSettings {
+            strategy,
+            ..settings.clone()
+        };
+        match plan(&def, &s) {
+            Err(PlanError::Jumps(report)) => {
+                assert!(!report.jumps.is_empty());
+                let message = PlanError::Jumps(report.clone()).to_string();
+                assert!(message.contains("jump") && message.contains("--allow-jumps"), "{message}");
+                let jump = &report.jumps[0];
+                assert!(jump.joints.contains(&6) && jump.size_rad > 1.0, "{jump:?}");
+                let cause = jump.cause.describe();
+                assert!(cause.contains(expected), "{strategy:?}: {cause}");
+            }
+            Err(other) => panic!("{strategy:?}: expected a jump error, got {other}"),
+            Ok(p) => panic!("{strategy:?}: planned without jumps: {:?}", p.report),
+        }
+        let allowed = plan(
+            &def,
+            &PlanSettings {
+                allow_jumps: true,
+                ..s
+            },
+        )
+        .unwrap();
+        assert!(!allowed.report.jumps.is_empty());
+        assert_limits_by_finite_differences(&allowed);
+    }
+}
+
+fn random_lin(rng: &mut ChaCha8Rng, model: &RobotModel) -> Option<PathDefinition> {
+    let start: Joints = std::array::from_fn(|_| rng.random_range(-PI..PI));
+    let (_, margin) = Margins::of(model, &start).nearest();
+    if margin < 0.1 {
+        return None;
+    }
+    let end_q: Joints = std::array::from_fn(|j| start[j] + rng.random_range(-0.4..0.4));
+    let end = model.forward(&end_q).ok()?;
+    Some(PathDefinition {
+        model: model.clone(),
+        start,
+        segments: vec![Segment {
+            kind: SegmentKind::Lin(end),
+            max_linear_speed: Some(0.25),
+            max_angular_speed: None,
+        }],
+    })
+}
+
+#[test]
+fn optimal_never_travels_more_than_the_greedy_strategies_on_random_lin_paths() {
+    let model = RobotModel::preset("ur10e").unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(2026);
+    let mut compared = 0;
+    let mut attempts = 0;
+    while compared < 12 && attempts < 200 {
+        attempts += 1;
+        let Some(def) = random_lin(&mut rng, &model) else { continue };
+        let settings = PlanSettings::defaults_for(&model);
+        let run = |strategy| {
+            plan(
+                &def,
+                &PlanSettings {
+                    strategy,
+                    ..settings.clone()
+                },
+            )
+        };
+        let (Ok(a1), Ok(a2), Ok(opt)) = (run(Strategy::Alg1), run(Strategy::Alg2), run(Strategy::Optimal))
+        else {
+            continue;
+        };
+        let o = opt.report.selection_travel_rad;
+        assert!(o <= a1.report.selection_travel_rad + 1e-12, "{o} > alg1 {}", a1.report.selection_travel_rad);
+        assert!(o <= a2.report.selection_travel_rad + 1e-12, "{o} > alg2 {}", a2.report.selection_travel_rad);
+        assert_limits_by_finite_differences(&opt);
+        compared += 1;
+    }
+    assert!(compared >= 12, "only {compared} random paths were plannable by all strategies");
+}
+
+#[test]
+fn the_timing_is_time_optimal_at_every_sample_of_a_plan() {
+    let (def, settings) = experiment("plan-clean.toml");
+    let plan = plan(&def, &settings).unwrap();
+    let q: Vec<Joints> = plan.path.iter().map(|p| p.q).collect();
+    let tcp: Vec<Isometry3<f64>> = q.iter().map(|q| plan.model.forward(q).unwrap()).collect();
+    let caps: Vec<CartesianCaps> = plan.path[1..]
+        .iter()
+        .map(|p| CartesianCaps {
+            linear: def.segments[p.segment].max_linear_speed.map(|v| v * plan.report.cap_scale),
+            angular: def.segments[p.segment].max_angular_speed.map(|w| w * plan.report.cap_scale),
+        })
+        .collect();
+    let timed = parameterize(&TimingProblem {
+        q: &q,
+        tcp: &tcp,
+        caps: &caps,
+        max_velocity: plan.model.limits().max_velocity,
+        max_acceleration: settings.max_acceleration,
+    })
+    .unwrap();
+    // The caps were tightened a little so that they hold between grid points too.
+    assert!(plan.report.cap_scale > 0.95 && plan.report.cap_scale <= 1.0);
+    let active = timed.active_constraints();
+    assert_eq!(active.len(), timed.profile().len());
+    for c in active {
+        assert!(c.ratio >= 0.99, "{c:?}");
+    }
+    assert!((timed.duration() - plan.report.duration_s).abs() < settings.controller_period + 1e-9);
+}
+
+#[test]
+fn bad_path_files_are_refused_with_a_reason() {
+    let resolve = |robot: &str| RobotModel::preset(robot).map_err(|e| e.to_string());
+    let cases = [
+        ("robot = \"ur5e\"\nstart = [0,0,0,0,0,0]\nsegments = []\n", "no segments"),
+        ("robot = \"ur7\"\nstart = [0,0,0,0,0,0]\n[[segments]]\ntype = \"ptp\"\njoints = [0,0,0,0,0,0]\n", "ur7"),
+        ("robot = \"ur5e\"\nstart = [0,0,0]\n[[segments]]\ntype = \"ptp\"\njoints = [0,0,0,0,0,0]\n", "start has 3 values"),
+        ("robot = \"ur5e\"\nstart = [0,0,0,0,0,0]\ncolour = 1\n[[segments]]\ntype = \"ptp\"\njoints = [0,0,0,0,0,0]\n", "colour"),
+        ("robot = \"ur5e\"\nstart = [0,0,0,0,0,0]\n[[segments]]\ntype = \"jump\"\n", "unknown type"),
+        ("robot = \"ur5e\"\nstart = [0,0,0,0,0,0]\n[[segments]]\ntype = \"lin\"\n", "pose is missing"),
+        ("robot = \"ur5e\"\nstart = [0,0,0,0,0,0]\n[[segments]]\ntype = \"circ\"\npose = [0.4,0,0.3,0,3.14,0]\n", "via"),
+        ("robot = \"ur5e\"\nstart = [0,0,0,0,0,0]\n[[segments]]\ntype = \"lin\"\npose = [0.4,0,0.3,0,3.14,0]\nmax_linear_speed = -1\n", "positive"),
+        ("robot = \"ur5e\"\nstart = [0,0,0,0,0,0]\n[limits]\njump_limit = [4,4,4,4,4,4]\n[[segments]]\ntype = \"ptp\"\njoints = [0,0,0,0,0,0]\n", "(0, pi)"),
+        ("robot = \"ur5e\"\nstart = [0,0,0,0,0,0]\n[[segments]]\ntype = \"lin\"\npose = [0.4,0,inf,0,3.14,0]\n", "not finite"),
+        ("robot = \"ur5e\"\nstart = [0,0,0,0,0,0]\n[[segments]]\ntype = \"lin\"\npose = { position = [0.4,0,0.3], quaternion = [2,0,0,0] }\n", "norm"),
+        ("not toml at all", "path file"),
+    ];
+    for (text, needle) in cases {
+        let e = parse_path_file(text, resolve).unwrap_err();
+        assert!(e.to_string().contains(needle), "{text:?}: {e}");
+    }
+    // Errors found while planning.
+    let model = RobotModel::preset("ur5e").unwrap();
+    let start = [0.0, -1.9, 1.9, -1.5708, -1.5708, 0.0];
+    let p0 = model.forward(&start).unwrap();
+    let def = |kind| PathDefinition {
+        model: model.clone(),
+        start,
+        segments: vec![Segment {
+            kind,
+            max_linear_speed: None,
+            max_angular_speed: None,
+        }],
+    };
+    let settings = PlanSettings::defaults_for(&model);
+    let collinear = def(SegmentKind::Circ { via: p0, end: p0 });
+    assert!(plan(&collinear, &settings).unwrap_err().to_string().contains("collinear"));
+    let far = urkin_kinematics::pose::pose_from_rotation_vector(&[3.0, 0.0, 0.3, 0.0, 3.14, 0.0]).unwrap();
+    let e = plan(&def(SegmentKind::Lin(far)), &settings).unwrap_err();
+    assert!(matches!(e, PlanError::NoSolution { .. }), "{e}");
+    let mut outside = settings.clone();
+    outside.max_acceleration[2] = 0.0;
+    assert!(plan(&def(SegmentKind::Lin(p0)), &outside).unwrap_err().to_string().contains("max_acceleration"));
+    let mut bad_start = def(SegmentKind::Lin(p0));
+    bad_start.start[0] = 7.0;
+    assert!(plan(&bad_start, &settings).unwrap_err().to_string().contains("outside its limits"));
+}
