@@ -301,13 +301,24 @@ fn plan_reports_and_exports_every_format() {
         ("t.script", "optimal"),
     ] {
         let out = dir.join(file);
-        let r = json(&["plan", &clean, "--out", out.to_str().unwrap(), "--strategy", strategy, "--json"]);
+        let r = json(&[
+            "plan",
+            &clean,
+            "--out",
+            out.to_str().unwrap(),
+            "--strategy",
+            strategy,
+            "--json",
+        ]);
         assert_eq!(r["strategy"], strategy);
         let bytes = std::fs::read(&out).unwrap();
         assert!(bytes.len() > 1000, "{file} is {} bytes", bytes.len());
         if file.ends_with(".csv") {
             let text = String::from_utf8(bytes.clone()).unwrap();
-            assert_eq!(text.lines().count(), r["trajectory_samples"].as_u64().unwrap() as usize + 1);
+            assert_eq!(
+                text.lines().count(),
+                r["trajectory_samples"].as_u64().unwrap() as usize + 1
+            );
             assert!(text.starts_with("t,q1,q2,q3,q4,q5,q6,qd1"));
         }
         if file.ends_with(".script") {
@@ -319,21 +330,40 @@ fn plan_reports_and_exports_every_format() {
     // A path that needs a jump: refused, one line, nothing written.
     let winding = experiment("plan-wrist3-winding.toml");
     let out = dir.join("refused.csv");
-    assert_refused(&["plan", &winding, "--out", out.to_str().unwrap()], "--allow-jumps");
+    assert_refused(
+        &["plan", &winding, "--out", out.to_str().unwrap()],
+        "--allow-jumps",
+    );
     assert!(!out.exists());
-    let allowed = urkin(&["plan", &winding, "--allow-jumps", "--out", out.to_str().unwrap()]);
+    let allowed = urkin(&[
+        "plan",
+        &winding,
+        "--allow-jumps",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     assert!(allowed.status.success());
     assert!(out.exists());
     assert!(String::from_utf8_lossy(&allowed.stderr).contains("warning"));
     // A bad output name fails before any work and writes nothing.
     let bad = dir.join("t.xlsx");
-    assert_refused(&["plan", &clean, "--out", bad.to_str().unwrap()], "unknown extension");
+    assert_refused(
+        &["plan", &clean, "--out", bad.to_str().unwrap()],
+        "unknown extension",
+    );
     assert!(!bad.exists());
     let missing_dir = dir.join("no/such/dir/t.csv");
-    assert_refused(&["plan", &clean, "--out", missing_dir.to_str().unwrap()], "no/such/dir");
+    assert_refused(
+        &["plan", &clean, "--out", missing_dir.to_str().unwrap()],
+        "no/such/dir",
+    );
     assert_refused(&["plan", "no-such-path.toml"], "cannot read");
     let broken = dir.join("broken.toml");
-    std::fs::write(&broken, "robot = \"ur5e\"\nstart = [0,0,0,0,0,0]\nsegments = []\n").unwrap();
+    std::fs::write(
+        &broken,
+        "robot = \"ur5e\"\nstart = [0,0,0,0,0,0]\nsegments = []\n",
+    )
+    .unwrap();
     assert_refused(&["plan", broken.to_str().unwrap()], "no segments");
     std::fs::remove_dir_all(&dir).unwrap();
 }

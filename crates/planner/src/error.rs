@@ -14,7 +14,9 @@ pub enum PlanError {
     #[error(transparent)]
     Kinematics(#[from] urkin_kinematics::KinematicsError),
     /// A sample of the path has no valid IK solution.
-    #[error("sample {sample} (segment {segment}, TCP at [{x:.4}, {y:.4}, {z:.4}] m) has no valid IK solution: {why}")]
+    #[error(
+        "sample {sample} (segment {segment}, TCP at [{x:.4}, {y:.4}, {z:.4}] m) has no valid IK solution: {why}"
+    )]
     NoSolution {
         /// Path sample index.
         sample: usize,

@@ -62,7 +62,8 @@ impl CartesianPath {
             ));
         }
         // Circumcentre of the triangle (a, b, c).
-        let offset = (ab.norm_squared() * ac.cross(&normal) + ac.norm_squared() * normal.cross(&ab))
+        let offset = (ab.norm_squared() * ac.cross(&normal)
+            + ac.norm_squared() * normal.cross(&ab))
             / (2.0 * n2);
         let centre = a + offset;
         let radius = offset.norm();
@@ -72,7 +73,11 @@ impl CartesianPath {
         let angle_of = |p: Vector3<f64>| {
             let d = p - centre;
             let angle = d.dot(&e2).atan2(d.dot(&e1));
-            if angle < 0.0 { angle + std::f64::consts::TAU } else { angle }
+            if angle < 0.0 {
+                angle + std::f64::consts::TAU
+            } else {
+                angle
+            }
         };
         // The normal a->b x a->c orients the circle so that b comes before c.
         let sweep = angle_of(c);
@@ -141,7 +146,9 @@ impl CartesianPath {
     /// Number of equal steps in `u` so that no step exceeds the given TCP translation and rotation.
     pub fn steps(&self, max_linear_step: f64, max_angular_step: f64) -> usize {
         let (length, angle) = self.extent();
-        let n = (length / max_linear_step).ceil().max((angle / max_angular_step).ceil());
+        let n = (length / max_linear_step)
+            .ceil()
+            .max((angle / max_angular_step).ceil());
         (n as usize).max(1)
     }
 

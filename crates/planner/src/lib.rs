@@ -28,8 +28,10 @@ pub mod timing;
 pub mod trajectory;
 
 pub use error::PlanError;
-pub use path::{PathDefinition, PathFileSettings, PtpTarget, Segment, SegmentKind, Strategy, parse_path_file};
-pub use plan::{Plan, PathPoint, plan};
+pub use path::{
+    PathDefinition, PathFileSettings, PtpTarget, Segment, SegmentKind, Strategy, parse_path_file,
+};
+pub use plan::{PathPoint, Plan, plan};
 pub use report::{BranchChange, Jump, JumpCause, MinimumMargin, PlanReport};
 pub use settings::PlanSettings;
 pub use trajectory::{TimedSample, Trajectory};

@@ -210,7 +210,9 @@ fn fixed<const N: usize>(what: &str, values: &[f64]) -> Result<[f64; N], PlanErr
         PlanError::Definition(format!("{what} has {} values, expected {N}", values.len()))
     })?;
     if let Some(bad) = array.iter().find(|v| !v.is_finite()) {
-        return Err(PlanError::Definition(format!("{what} contains {bad}, which is not finite")));
+        return Err(PlanError::Definition(format!(
+            "{what} contains {bad}, which is not finite"
+        )));
     }
     Ok(array)
 }
@@ -268,7 +270,9 @@ fn segment(index: usize, spec: &SegmentSpec) -> Result<Segment, PlanError> {
                 return Err(PlanError::Definition(name("ptp takes no via")));
             }
             match (&spec.joints, &spec.pose) {
-                (Some(j), None) => SegmentKind::Ptp(PtpTarget::Joints(fixed::<6>(&name("joints"), j)?)),
+                (Some(j), None) => {
+                    SegmentKind::Ptp(PtpTarget::Joints(fixed::<6>(&name("joints"), j)?))
+                }
                 (None, Some(p)) => SegmentKind::Ptp(PtpTarget::Pose(pose(&name("pose"), p)?)),
                 _ => {
                     return Err(PlanError::Definition(name(
@@ -279,7 +283,9 @@ fn segment(index: usize, spec: &SegmentSpec) -> Result<Segment, PlanError> {
         }
         "lin" | "circ" => {
             if spec.joints.is_some() {
-                return Err(PlanError::Definition(name("joints are only for ptp segments")));
+                return Err(PlanError::Definition(name(
+                    "joints are only for ptp segments",
+                )));
             }
             let end = pose(
                 &name("pose"),
@@ -342,13 +348,24 @@ pub fn parse_path_file(
         .collect::<Result<Vec<_>, _>>()?;
     let sampling = file.sampling.as_ref();
     let limits = file.limits.as_ref();
-    let six = |what: &str, v: &Option<Vec<f64>>| v.as_ref().map(|v| fixed::<6>(what, v)).transpose();
+    let six =
+        |what: &str, v: &Option<Vec<f64>>| v.as_ref().map(|v| fixed::<6>(what, v)).transpose();
     let settings = PathFileSettings {
-        strategy: file.strategy.as_deref().map(Strategy::from_name).transpose()?,
+        strategy: file
+            .strategy
+            .as_deref()
+            .map(Strategy::from_name)
+            .transpose()?,
         max_linear_step: positive("max_linear_step", sampling.and_then(|s| s.max_linear_step))?,
-        max_angular_step: positive("max_angular_step", sampling.and_then(|s| s.max_angular_step))?,
+        max_angular_step: positive(
+            "max_angular_step",
+            sampling.and_then(|s| s.max_angular_step),
+        )?,
         controller_rate: positive("controller_rate", sampling.and_then(|s| s.controller_rate))?,
-        max_acceleration: six("max_acceleration", &limits.and_then(|l| l.max_acceleration.clone()))?,
+        max_acceleration: six(
+            "max_acceleration",
+            &limits.and_then(|l| l.max_acceleration.clone()),
+        )?,
         jump_limit: six("jump_limit", &limits.and_then(|l| l.jump_limit.clone()))?,
         midpoint_tolerance: positive(
             "midpoint_tolerance",

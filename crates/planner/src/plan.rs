@@ -69,7 +69,10 @@ fn validate(model: &RobotModel, def: &PathDefinition, s: &PlanSettings) -> Resul
     }
     for j in 0..6 {
         if !(s.max_acceleration[j].is_finite() && s.max_acceleration[j] > 0.0) {
-            return bad(&format!("max_acceleration of joint {}", j + 1), s.max_acceleration[j]);
+            return bad(
+                &format!("max_acceleration of joint {}", j + 1),
+                s.max_acceleration[j],
+            );
         }
         if !(s.weights[j].is_finite() && s.weights[j] >= 0.0) {
             return Err(PlanError::Definition(format!(
@@ -118,7 +121,11 @@ fn jump_limit(model: &RobotModel, s: &PlanSettings, segment: &Segment) -> Joints
 fn statuses(solutions: &urkin_kinematics::IkSolutions) -> String {
     let mut names: Vec<&str> = solutions.slots.iter().map(|s| s.status.name()).collect();
     names.dedup();
-    if solutions.slots.iter().all(|s| s.status == SlotStatus::Unreachable) {
+    if solutions
+        .slots
+        .iter()
+        .all(|s| s.status == SlotStatus::Unreachable)
+    {
         return "the pose is out of the robot's reach".into();
     }
     format!("slot statuses {}", names.join(", "))
@@ -206,7 +213,8 @@ impl Step<'_> {
                 // No solution here: the strategy will say so; keep the plain sampling.
                 return base.to_vec();
             };
-            if let Refinement::Resolved(extra) = self.refine(previous.0, &previous.1, u, &choice, 0) {
+            if let Refinement::Resolved(extra) = self.refine(previous.0, &previous.1, u, &choice, 0)
+            {
                 grid.extend(extra.iter().map(|(v, _)| *v));
             }
             grid.push(u);
@@ -391,7 +399,9 @@ pub fn plan(def: &PathDefinition, settings: &PlanSettings) -> Result<Plan, PlanE
                             .q
                     }
                 };
-                let largest = (0..6).map(|j| (goal[j] - from.q[j]).abs()).fold(0.0, f64::max);
+                let largest = (0..6)
+                    .map(|j| (goal[j] - from.q[j]).abs())
+                    .fold(0.0, f64::max);
                 let n = ((largest / settings.max_angular_step).ceil() as usize).max(1);
                 for i in 1..=n {
                     let u = i as f64 / n as f64;
@@ -456,8 +466,14 @@ pub fn plan(def: &PathDefinition, settings: &PlanSettings) -> Result<Plan, PlanE
                 tolerance: settings.midpoint_tolerance,
             };
             let (ca, cb) = (
-                Choice { q: a.q, slot: a.slot },
-                Choice { q: b.q, slot: b.slot },
+                Choice {
+                    q: a.q,
+                    slot: a.slot,
+                },
+                Choice {
+                    q: b.q,
+                    slot: b.slot,
+                },
             );
             match step.refine(u0, &ca, b.u, &cb, 0) {
                 Refinement::Resolved(extra) => {
@@ -475,10 +491,15 @@ pub fn plan(def: &PathDefinition, settings: &PlanSettings) -> Result<Plan, PlanE
                 Refinement::Discontinuity(cause) => {
                     let changes: Vec<f64> = (0..6).map(|j| (b.q[j] - a.q[j]).abs()).collect();
                     let limit = &limits[b.segment];
-                    let mut joints: Vec<usize> =
-                        (0..6).filter(|&j| changes[j] > limit[j]).map(|j| j + 1).collect();
+                    let mut joints: Vec<usize> = (0..6)
+                        .filter(|&j| changes[j] > limit[j])
+                        .map(|j| j + 1)
+                        .collect();
                     if joints.is_empty() {
-                        joints = (0..6).filter(|&j| changes[j] > 0.0).map(|j| j + 1).collect();
+                        joints = (0..6)
+                            .filter(|&j| changes[j] > 0.0)
+                            .map(|j| j + 1)
+                            .collect();
                     }
                     let size_rad = changes.iter().copied().fold(0.0, f64::max);
                     jumps.push(Jump {

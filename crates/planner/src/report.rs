@@ -34,9 +34,14 @@ impl JumpCause {
     /// One phrase for messages.
     pub fn describe(&self) -> String {
         match self {
-            JumpCause::BranchChange { from, to } => format!("branch change from slot {from} to {to}"),
+            JumpCause::BranchChange { from, to } => {
+                format!("branch change from slot {from} to {to}")
+            }
             JumpCause::SingularCrossing { family, margin } => {
-                format!("{} singularity crossed (margin {margin:.1e})", family.name())
+                format!(
+                    "{} singularity crossed (margin {margin:.1e})",
+                    family.name()
+                )
             }
             JumpCause::NoSolution => "no IK solution inside the step".into(),
             JumpCause::Winding => "a joint changes winding (its limit is reached)".into(),

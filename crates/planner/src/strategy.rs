@@ -45,9 +45,13 @@ pub fn greedy(
             let target = model.flange_target(pose)?;
             algorithm2(model, &target, previous, &SETTINGS).selected
         }
-        Strategy::Alg1 | Strategy::Optimal => {
-            algorithm1(model, &solutions, previous, &SETTINGS, &WeightedDistance::UNIT)
-        }
+        Strategy::Alg1 | Strategy::Optimal => algorithm1(
+            model,
+            &solutions,
+            previous,
+            &SETTINGS,
+            &WeightedDistance::UNIT,
+        ),
     };
     Ok((
         choice.map(|c| Choice {

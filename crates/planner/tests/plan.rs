@@ -1,6 +1,6 @@
 //! The planner end to end on the example paths and on seeded random LIN paths.
 
-use std::f64::consts::PI;
+use std::f64::consts::{FRAC_PI_2, PI};
 
 use nalgebra::Isometry3;
 use rand::{RngExt, SeedableRng};
@@ -16,9 +16,10 @@ use urkin_planner::{
 fn experiment(name: &str) -> (PathDefinition, PlanSettings) {
     let path = format!("{}/../../experiments/{name}", env!("CARGO_MANIFEST_DIR"));
     let text = std::fs::read_to_string(&path).expect("example exists");
-    let (def, file) =
-        parse_path_file(&text, |robot| RobotModel::preset(robot).map_err(|e| e.to_string()))
-            .expect("example parses");
+    let (def, file) = parse_path_file(&text, |robot| {
+        RobotModel::preset(robot).map_err(|e| e.to_string())
+    })
+    .expect("example parses");
     let settings = PlanSettings::from_file(&def.model, &file);
     (def, settings)
 }
@@ -30,29 +31,42 @@ fn assert_limits_by_finite_differences(plan: &Plan) {
     let amax = plan.settings.max_acceleration;
     for k in 0..s.len() {
         for j in 0..6 {
-            assert!(plan.model.limits().contains(j, s[k].q[j]), "joint limit at sample {k}");
+            assert!(
+                plan.model.limits().contains(j, s[k].q[j]),
+                "joint limit at sample {k}"
+            );
         }
         if k + 1 < s.len() {
             let dt = s[k + 1].t - s[k].t;
             assert!(dt > 0.0);
-            for j in 0..6 {
+            for (j, limit) in vmax.iter().enumerate() {
                 let v = (s[k + 1].q[j] - s[k].q[j]) / dt;
-                assert!(v.abs() <= vmax[j] * (1.0 + 1e-9), "joint {} speed {v} at {k}", j + 1);
+                assert!(
+                    v.abs() <= limit * (1.0 + 1e-9),
+                    "joint {} speed {v} at {k}",
+                    j + 1
+                );
             }
         }
         if k > 0 && k + 1 < s.len() {
             let (h0, h1) = (s[k].t - s[k - 1].t, s[k + 1].t - s[k].t);
-            for j in 0..6 {
-                let a = 2.0
-                    * ((s[k + 1].q[j] - s[k].q[j]) / h1 - (s[k].q[j] - s[k - 1].q[j]) / h0)
+            for (j, limit) in amax.iter().enumerate() {
+                let a = 2.0 * ((s[k + 1].q[j] - s[k].q[j]) / h1 - (s[k].q[j] - s[k - 1].q[j]) / h0)
                     / (h0 + h1);
-                assert!(a.abs() <= amax[j] * (1.0 + 1e-6), "joint {} accel {a} at {k}", j + 1);
+                assert!(
+                    a.abs() <= limit * (1.0 + 1e-6),
+                    "joint {} accel {a} at {k}",
+                    j + 1
+                );
             }
         }
     }
     let first = &s[0];
     let last = s.last().unwrap();
-    assert!(first.qd.iter().chain(&last.qd).all(|v| *v == 0.0), "starts and ends at rest");
+    assert!(
+        first.qd.iter().chain(&last.qd).all(|v| *v == 0.0),
+        "starts and ends at rest"
+    );
 }
 
 /// Distance from `p` to a segment's geometry, computed in closed form.
@@ -61,10 +75,20 @@ fn distance_to(geometry: &CartesianPath, p: &nalgebra::Vector3<f64>) -> f64 {
         CartesianPath::Line { start, end } => {
             let (a, b) = (start.translation.vector, end.translation.vector);
             let d = b - a;
-            let t = if d.norm_squared() > 0.0 { ((p - a).dot(&d) / d.norm_squared()).clamp(0.0, 1.0) } else { 0.0 };
+            let t = if d.norm_squared() > 0.0 {
+                ((p - a).dot(&d) / d.norm_squared()).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
             (a + d * t - p).norm()
         }
-        CartesianPath::Arc { centre, e1, e2, radius, .. } => {
+        CartesianPath::Arc {
+            centre,
+            e1,
+            e2,
+            radius,
+            ..
+        } => {
             let r = p - centre;
             let axis = e1.cross(e2);
             let height = r.dot(&axis);
@@ -82,7 +106,11 @@ fn assert_on_path(plan: &Plan, def: &PathDefinition, tolerance: f64) {
         let start_q = if index == 0 {
             def.start
         } else {
-            plan.path.iter().rfind(|p| p.segment == index - 1).unwrap().q
+            plan.path
+                .iter()
+                .rfind(|p| p.segment == index - 1)
+                .unwrap()
+                .q
         };
         let start = plan.model.forward(&start_q).unwrap();
         geometries.push(match segment.kind {
@@ -91,7 +119,10 @@ fn assert_on_path(plan: &Plan, def: &PathDefinition, tolerance: f64) {
             SegmentKind::Ptp(_) => continue,
         });
     }
-    let has_ptp = def.segments.iter().any(|s| matches!(s.kind, SegmentKind::Ptp(_)));
+    let has_ptp = def
+        .segments
+        .iter()
+        .any(|s| matches!(s.kind, SegmentKind::Ptp(_)));
     let mut checked = 0;
     for sample in &plan.trajectory.samples {
         let p = sample.tcp.translation.vector;
@@ -102,7 +133,10 @@ fn assert_on_path(plan: &Plan, def: &PathDefinition, tolerance: f64) {
         if nearest > tolerance && has_ptp {
             continue; // on the joint-space segment, which follows no Cartesian geometry
         }
-        assert!(nearest <= tolerance, "TCP {p:?} is {nearest} m off the path");
+        assert!(
+            nearest <= tolerance,
+            "TCP {p:?} is {nearest} m off the path"
+        );
         checked += 1;
     }
     assert!(checked > plan.trajectory.samples.len() / 2);
@@ -119,12 +153,20 @@ fn the_clean_example_plans_without_jumps_on_the_path_and_within_limits() {
         let plan = plan(&def, &settings).unwrap();
         let r = &plan.report;
         assert!(r.jumps.is_empty(), "{strategy:?}: {:?}", r.jumps);
-        assert!(r.branch_changes.is_empty(), "{strategy:?}: {:?}", r.branch_changes);
+        assert!(
+            r.branch_changes.is_empty(),
+            "{strategy:?}: {:?}",
+            r.branch_changes
+        );
         assert!(r.minimum_margin.margin > 0.05, "{:?}", r.minimum_margin);
         assert!(r.duration_s > 1.0);
         assert_eq!(plan.trajectory.period, 0.002, "e-Series: 500 Hz");
         assert!(r.peak_velocity_fraction.iter().all(|f| *f <= 1.0 + 1e-9));
-        assert!(r.peak_acceleration_fraction.iter().all(|f| *f <= 1.0 + 1e-6));
+        assert!(
+            r.peak_acceleration_fraction
+                .iter()
+                .all(|f| *f <= 1.0 + 1e-6)
+        );
         assert_limits_by_finite_differences(&plan);
         assert_on_path(&plan, &def, 1e-3);
         let last = plan.trajectory.samples.last().unwrap();
@@ -145,7 +187,10 @@ fn the_cartesian_caps_hold_on_the_clean_example() {
             continue;
         }
         let v = (b - a).norm() / (s[k + 1].t - s[k].t);
-        assert!(v <= 0.25 * (1.0 + 1e-3), "TCP speed {v} m/s at sample {k} exceeds its cap");
+        assert!(
+            v <= 0.25 * (1.0 + 1e-3),
+            "TCP speed {v} m/s at sample {k} exceeds its cap"
+        );
         checked += 1;
     }
     assert!(checked > 100);
@@ -168,17 +213,37 @@ fn a_wrist_crossing_is_reported_as_such() {
         )
         .unwrap();
         let r = &plan.report;
-        assert_eq!(r.minimum_margin.family, Family::Wrist, "{strategy:?}: {:?}", r.minimum_margin);
-        assert!(r.minimum_margin.margin < 0.02, "{strategy:?}: {:?}", r.minimum_margin);
+        assert_eq!(
+            r.minimum_margin.family,
+            Family::Wrist,
+            "{strategy:?}: {:?}",
+            r.minimum_margin
+        );
+        assert!(
+            r.minimum_margin.margin < 0.02,
+            "{strategy:?}: {:?}",
+            r.minimum_margin
+        );
         // Near the crossing the arm either flips the wrist branch, or jumps across, or stays on
         // its branch and turns joints 4 and 6 by about half a turn each to get round.
-        let flipped = r.branch_changes.iter().any(|b| b.from / 2 % 2 != b.to / 2 % 2);
-        let crossed = r
-            .jumps
+        let flipped = r
+            .branch_changes
             .iter()
-            .any(|j| matches!(j.cause, JumpCause::SingularCrossing { family: Family::Wrist, .. }));
+            .any(|b| b.from / 2 % 2 != b.to / 2 % 2);
+        let crossed = r.jumps.iter().any(|j| {
+            matches!(
+                j.cause,
+                JumpCause::SingularCrossing {
+                    family: Family::Wrist,
+                    ..
+                }
+            )
+        });
         let turn = |j: usize| {
-            plan.path.windows(2).map(|w| (w[1].q[j] - w[0].q[j]).abs()).sum::<f64>()
+            plan.path
+                .windows(2)
+                .map(|w| (w[1].q[j] - w[0].q[j]).abs())
+                .sum::<f64>()
         };
         let around = turn(3) > 2.5 && turn(5) > 2.5;
         assert!(flipped || crossed || around, "{strategy:?}: {r:?}");
@@ -200,7 +265,10 @@ fn a_path_that_needs_a_branch_change_or_unwinding_is_refused_with_where_and_why(
             Err(PlanError::Jumps(report)) => {
                 assert!(!report.jumps.is_empty());
                 let message = PlanError::Jumps(report.clone()).to_string();
-                assert!(message.contains("jump") && message.contains("--allow-jumps"), "{message}");
+                assert!(
+                    message.contains("jump") && message.contains("--allow-jumps"),
+                    "{message}"
+                );
                 let jump = &report.jumps[0];
                 assert!(jump.joints.contains(&6) && jump.size_rad > 1.0, "{jump:?}");
                 let cause = jump.cause.describe();
@@ -249,7 +317,9 @@ fn optimal_never_travels_more_than_the_greedy_strategies_on_random_lin_paths() {
     let mut attempts = 0;
     while compared < 12 && attempts < 200 {
         attempts += 1;
-        let Some(def) = random_lin(&mut rng, &model) else { continue };
+        let Some(def) = random_lin(&mut rng, &model) else {
+            continue;
+        };
         let settings = PlanSettings::defaults_for(&model);
         let run = |strategy| {
             plan(
@@ -260,17 +330,31 @@ fn optimal_never_travels_more_than_the_greedy_strategies_on_random_lin_paths() {
                 },
             )
         };
-        let (Ok(a1), Ok(a2), Ok(opt)) = (run(Strategy::Alg1), run(Strategy::Alg2), run(Strategy::Optimal))
-        else {
+        let (Ok(a1), Ok(a2), Ok(opt)) = (
+            run(Strategy::Alg1),
+            run(Strategy::Alg2),
+            run(Strategy::Optimal),
+        ) else {
             continue;
         };
         let o = opt.report.selection_travel_rad;
-        assert!(o <= a1.report.selection_travel_rad + 1e-12, "{o} > alg1 {}", a1.report.selection_travel_rad);
-        assert!(o <= a2.report.selection_travel_rad + 1e-12, "{o} > alg2 {}", a2.report.selection_travel_rad);
+        assert!(
+            o <= a1.report.selection_travel_rad + 1e-12,
+            "{o} > alg1 {}",
+            a1.report.selection_travel_rad
+        );
+        assert!(
+            o <= a2.report.selection_travel_rad + 1e-12,
+            "{o} > alg2 {}",
+            a2.report.selection_travel_rad
+        );
         assert_limits_by_finite_differences(&opt);
         compared += 1;
     }
-    assert!(compared >= 12, "only {compared} random paths were plannable by all strategies");
+    assert!(
+        compared >= 12,
+        "only {compared} random paths were plannable by all strategies"
+    );
 }
 
 #[test]
@@ -282,8 +366,12 @@ fn the_timing_is_time_optimal_at_every_sample_of_a_plan() {
     let caps: Vec<CartesianCaps> = plan.path[1..]
         .iter()
         .map(|p| CartesianCaps {
-            linear: def.segments[p.segment].max_linear_speed.map(|v| v * plan.report.cap_scale),
-            angular: def.segments[p.segment].max_angular_speed.map(|w| w * plan.report.cap_scale),
+            linear: def.segments[p.segment]
+                .max_linear_speed
+                .map(|v| v * plan.report.cap_scale),
+            angular: def.segments[p.segment]
+                .max_angular_speed
+                .map(|w| w * plan.report.cap_scale),
         })
         .collect();
     let timed = parameterize(&TimingProblem {
@@ -308,17 +396,50 @@ fn the_timing_is_time_optimal_at_every_sample_of_a_plan() {
 fn bad_path_files_are_refused_with_a_reason() {
     let resolve = |robot: &str| RobotModel::preset(robot).map_err(|e| e.to_string());
     let cases = [
-        ("robot = \"ur5e\"\nstart = [0,0,0,0,0,0]\nsegments = []\n", "no segments"),
-        ("robot = \"ur7\"\nstart = [0,0,0,0,0,0]\n[[segments]]\ntype = \"ptp\"\njoints = [0,0,0,0,0,0]\n", "ur7"),
-        ("robot = \"ur5e\"\nstart = [0,0,0]\n[[segments]]\ntype = \"ptp\"\njoints = [0,0,0,0,0,0]\n", "start has 3 values"),
-        ("robot = \"ur5e\"\nstart = [0,0,0,0,0,0]\ncolour = 1\n[[segments]]\ntype = \"ptp\"\njoints = [0,0,0,0,0,0]\n", "colour"),
-        ("robot = \"ur5e\"\nstart = [0,0,0,0,0,0]\n[[segments]]\ntype = \"jump\"\n", "unknown type"),
-        ("robot = \"ur5e\"\nstart = [0,0,0,0,0,0]\n[[segments]]\ntype = \"lin\"\n", "pose is missing"),
-        ("robot = \"ur5e\"\nstart = [0,0,0,0,0,0]\n[[segments]]\ntype = \"circ\"\npose = [0.4,0,0.3,0,3.14,0]\n", "via"),
-        ("robot = \"ur5e\"\nstart = [0,0,0,0,0,0]\n[[segments]]\ntype = \"lin\"\npose = [0.4,0,0.3,0,3.14,0]\nmax_linear_speed = -1\n", "positive"),
-        ("robot = \"ur5e\"\nstart = [0,0,0,0,0,0]\n[limits]\njump_limit = [4,4,4,4,4,4]\n[[segments]]\ntype = \"ptp\"\njoints = [0,0,0,0,0,0]\n", "(0, pi)"),
-        ("robot = \"ur5e\"\nstart = [0,0,0,0,0,0]\n[[segments]]\ntype = \"lin\"\npose = [0.4,0,inf,0,3.14,0]\n", "not finite"),
-        ("robot = \"ur5e\"\nstart = [0,0,0,0,0,0]\n[[segments]]\ntype = \"lin\"\npose = { position = [0.4,0,0.3], quaternion = [2,0,0,0] }\n", "norm"),
+        (
+            "robot = \"ur5e\"\nstart = [0,0,0,0,0,0]\nsegments = []\n",
+            "no segments",
+        ),
+        (
+            "robot = \"ur7\"\nstart = [0,0,0,0,0,0]\n[[segments]]\ntype = \"ptp\"\njoints = [0,0,0,0,0,0]\n",
+            "ur7",
+        ),
+        (
+            "robot = \"ur5e\"\nstart = [0,0,0]\n[[segments]]\ntype = \"ptp\"\njoints = [0,0,0,0,0,0]\n",
+            "start has 3 values",
+        ),
+        (
+            "robot = \"ur5e\"\nstart = [0,0,0,0,0,0]\ncolour = 1\n[[segments]]\ntype = \"ptp\"\njoints = [0,0,0,0,0,0]\n",
+            "colour",
+        ),
+        (
+            "robot = \"ur5e\"\nstart = [0,0,0,0,0,0]\n[[segments]]\ntype = \"jump\"\n",
+            "unknown type",
+        ),
+        (
+            "robot = \"ur5e\"\nstart = [0,0,0,0,0,0]\n[[segments]]\ntype = \"lin\"\n",
+            "pose is missing",
+        ),
+        (
+            "robot = \"ur5e\"\nstart = [0,0,0,0,0,0]\n[[segments]]\ntype = \"circ\"\npose = [0.4,0,0.3,0,3.14,0]\n",
+            "via",
+        ),
+        (
+            "robot = \"ur5e\"\nstart = [0,0,0,0,0,0]\n[[segments]]\ntype = \"lin\"\npose = [0.4,0,0.3,0,3.14,0]\nmax_linear_speed = -1\n",
+            "positive",
+        ),
+        (
+            "robot = \"ur5e\"\nstart = [0,0,0,0,0,0]\n[limits]\njump_limit = [4,4,4,4,4,4]\n[[segments]]\ntype = \"ptp\"\njoints = [0,0,0,0,0,0]\n",
+            "(0, pi)",
+        ),
+        (
+            "robot = \"ur5e\"\nstart = [0,0,0,0,0,0]\n[[segments]]\ntype = \"lin\"\npose = [0.4,0,inf,0,3.14,0]\n",
+            "not finite",
+        ),
+        (
+            "robot = \"ur5e\"\nstart = [0,0,0,0,0,0]\n[[segments]]\ntype = \"lin\"\npose = { position = [0.4,0,0.3], quaternion = [2,0,0,0] }\n",
+            "norm",
+        ),
         ("not toml at all", "path file"),
     ];
     for (text, needle) in cases {
@@ -327,7 +448,7 @@ fn bad_path_files_are_refused_with_a_reason() {
     }
     // Errors found while planning.
     let model = RobotModel::preset("ur5e").unwrap();
-    let start = [0.0, -1.9, 1.9, -1.5708, -1.5708, 0.0];
+    let start = [0.0, -1.9, 1.9, -FRAC_PI_2, -FRAC_PI_2, 0.0];
     let p0 = model.forward(&start).unwrap();
     let def = |kind| PathDefinition {
         model: model.clone(),
@@ -340,14 +461,30 @@ fn bad_path_files_are_refused_with_a_reason() {
     };
     let settings = PlanSettings::defaults_for(&model);
     let collinear = def(SegmentKind::Circ { via: p0, end: p0 });
-    assert!(plan(&collinear, &settings).unwrap_err().to_string().contains("collinear"));
-    let far = urkin_kinematics::pose::pose_from_rotation_vector(&[3.0, 0.0, 0.3, 0.0, 3.14, 0.0]).unwrap();
+    assert!(
+        plan(&collinear, &settings)
+            .unwrap_err()
+            .to_string()
+            .contains("collinear")
+    );
+    let far =
+        urkin_kinematics::pose::pose_from_rotation_vector(&[3.0, 0.0, 0.3, 0.0, PI, 0.0]).unwrap();
     let e = plan(&def(SegmentKind::Lin(far)), &settings).unwrap_err();
     assert!(matches!(e, PlanError::NoSolution { .. }), "{e}");
     let mut outside = settings.clone();
     outside.max_acceleration[2] = 0.0;
-    assert!(plan(&def(SegmentKind::Lin(p0)), &outside).unwrap_err().to_string().contains("max_acceleration"));
+    assert!(
+        plan(&def(SegmentKind::Lin(p0)), &outside)
+            .unwrap_err()
+            .to_string()
+            .contains("max_acceleration")
+    );
     let mut bad_start = def(SegmentKind::Lin(p0));
     bad_start.start[0] = 7.0;
-    assert!(plan(&bad_start, &settings).unwrap_err().to_string().contains("outside its limits"));
+    assert!(
+        plan(&bad_start, &settings)
+            .unwrap_err()
+            .to_string()
+            .contains("outside its limits")
+    );
 }

@@ -13,7 +13,10 @@ use crate::markdown::{table, vector};
 
 pub fn run(args: &PlanArgs) -> Result<String, CliError> {
     let text = std::fs::read_to_string(&args.path).map_err(|e| {
-        CliError::Input(format!("cannot read path file {}: {e}", args.path.display()))
+        CliError::Input(format!(
+            "cannot read path file {}: {e}",
+            args.path.display()
+        ))
     })?;
     let base = args.path.parent().unwrap_or(Path::new(""));
     let (definition, file_settings) = parse_path_file(&text, |name| {
@@ -112,7 +115,10 @@ pub fn markdown(r: &PlanReport) -> String {
             ),
         ],
         vec!["joint travel".into(), format!("{:.4} rad", r.travel_rad)],
-        vec!["largest joint step".into(), format!("{:.4} rad", r.largest_joint_step_rad)],
+        vec![
+            "largest joint step".into(),
+            format!("{:.4} rad", r.largest_joint_step_rad),
+        ],
         vec![
             "peak speed / limit".into(),
             fractions(&r.peak_velocity_fraction),
@@ -138,7 +144,10 @@ pub fn markdown(r: &PlanReport) -> String {
                 ]
             })
             .collect();
-        out += &table(&["samples", "segment", "joints", "size (rad)", "cause"], &rows);
+        out += &table(
+            &["samples", "segment", "joints", "size (rad)", "cause"],
+            &rows,
+        );
     }
     if !r.branch_changes.is_empty() {
         out += "\nBranch changes:\n\n";

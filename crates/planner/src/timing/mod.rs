@@ -5,10 +5,11 @@
 //! produces controller ticks with `t, q, qd, qdd`, starting and ending at rest. The steps, one
 //! file each:
 //!
-//! 1. `spline` — the path `q(s)`: a natural C2 cubic spline per joint through the samples, with
-//!    `s` the cumulative joint-space chord length (rad). Consecutive samples within
-//!    [`MERGE_TOLERANCE`] of each other are one knot, so repeated samples are zero-length
-//!    intervals that take no time.
+//! 1. `spline` — the path `q(s)`: a piecewise cubic per joint through the samples, with `s` the
+//!    cumulative joint-space chord length (rad); a C2 spline along smooth stretches, only C1 at
+//!    kinks (chords turning by more than 0.25 rad, e.g. a corner between two Cartesian moves),
+//!    where a C2 spline would ring. Consecutive samples within [`MERGE_TOLERANCE`] of each
+//!    other are one knot, so repeated samples are zero-length intervals that take no time.
 //! 2. `grid` — a grid in `s` containing every knot, each segment cut into at least two pieces,
 //!    about 2000 intervals over the path.
 //! 3. `profile` — TOPP-RA style backward (controllability) and forward (greedy) passes on

@@ -68,20 +68,58 @@ impl IntervalRows {
         out
     }
 
-    /// Largest `x` (at most `limit`) for which the rows leave some `u`. The feasible set is an
-    /// interval `[0, X]` (the projection of a convex set containing the origin), so when `limit`
-    /// itself is feasible (the common case: velocity limits bind first) one O(rows) test
-    /// suffices; otherwise `X` is the tightest crossing of a lower and an upper bound.
+    /// Largest `x` (at most `limit`) for which the rows leave some `u`.
+    ///
+    /// The gap `g(x) = u_max(x) - u_min(x)` is the minimum of one line per pair of rows, so it is
+    /// concave with `g(0) > 0`, and the feasible set is `[0, X]`. When `limit` is feasible (the
+    /// common case: velocity limits bind first) one O(rows) test suffices. Otherwise the root
+    /// `X` is approached from the right by the roots of the pair lines active at the current
+    /// point: each such line lies above `g`, so its root is still at or right of `X`, and each
+    /// step moves to a different piece of `g`, so a few steps of O(rows) reach it exactly.
     fn x_max(&self, limit: f64) -> f64 {
         let limit = limit.min(self.x_max);
-        if limit.is_finite() {
-            let (lo, hi) = self.u_range(limit);
-            if lo <= hi {
-                return limit;
-            }
-        }
         let rows = &self.rows[..self.n];
+        if rows.is_empty() {
+            return limit;
+        }
+        if !limit.is_finite() {
+            return self.pair_bound();
+        }
         let mut x = limit;
+        for _ in 0..64 {
+            let (mut hi, mut kh) = (f64::INFINITY, 0);
+            let (mut lo, mut kl) = (f64::NEG_INFINITY, 0);
+            for (r, row) in rows.iter().enumerate() {
+                let h = row.alpha - row.beta * x;
+                if h < hi {
+                    (hi, kh) = (h, r);
+                }
+                let l = -row.alpha - row.beta * x;
+                if l > lo {
+                    (lo, kl) = (l, r);
+                }
+            }
+            if hi >= lo {
+                return x;
+            }
+            let slope = rows[kh].beta - rows[kl].beta;
+            if slope.is_nan() || slope <= 0.0 {
+                break;
+            }
+            let next = (rows[kh].alpha + rows[kl].alpha) / slope;
+            if next >= x {
+                return x.min(next);
+            }
+            x = next;
+        }
+        // Not expected; the exhaustive pair scan is exact.
+        limit.min(self.pair_bound())
+    }
+
+    /// The smallest root over all pairs of rows: exactly `X` (O(rows^2)).
+    fn pair_bound(&self) -> f64 {
+        let rows = &self.rows[..self.n];
+        let mut x = f64::INFINITY;
         for (r, p) in rows.iter().enumerate() {
             for q in &rows[r + 1..] {
                 let gap = (p.beta - q.beta).abs();

@@ -8,7 +8,8 @@
 //!   [`CERTIFICATE_TARGET`] (the profile switches inside the interval, or the constraint
 //!   active at its far end is not yet active at its near end);
 //! - otherwise, where the interior exceeds [`ACCEPTED_RATIO`] by a small factor, lowers the
-//!   interval's limit scale by that factor (this costs at most about [`SPLIT_EXCESS`]).
+//!   interval's limit scale by (the cube of) that factor, which costs a fraction of a percent
+//!   of that limit there at most (the excess is below [`SPLIT_EXCESS`]).
 //!
 //! The excess between grid points shrinks with the square of the interval length, so a few
 //! rounds suffice for smooth paths. When rounds or grid growth run out, a uniform time scaling
@@ -34,14 +35,23 @@ const TIGHTEN_TARGET: f64 = ACCEPTED_RATIO - 1e-8;
 /// than having its limits scaled down, so that scaling never costs more than about 0.1 %.
 const SPLIT_EXCESS: f64 = 1e-3;
 
+/// Limit scales are never lowered below this; an excess that would need more (only when the
+/// grid can no longer be refined) is left to the final uniform time scaling.
+const MIN_SCALE: f64 = 0.9;
+
 /// Grid points whose tightest constraint is below this ratio get their intervals split.
 const CERTIFICATE_TARGET: f64 = 0.995;
 
 /// Rounds of check-and-repair before the uniform time scaling backstop.
-const MAX_ROUNDS: usize = 12;
+const MAX_ROUNDS: usize = 10;
 
-/// The grid may grow by splitting to at most this multiple of its initial size.
+/// The grid may grow by splitting to at most this multiple of its initial size, and beyond its
+/// initial size to at most [`MAX_GRID_INTERVALS`] intervals, which bounds the work of a
+/// parameterisation to a few rounds over that many intervals however rough the input.
 const MAX_GRID_GROWTH: usize = 16;
+
+/// See [`MAX_GRID_GROWTH`].
+const MAX_GRID_INTERVALS: usize = 40_000;
 
 /// Most pieces one interval is split into in one round.
 const MAX_PARTS: usize = 32;
@@ -53,9 +63,10 @@ pub(crate) struct Solution {
     pub check: Check,
 }
 
-/// Pieces needed to bring a quantity that shrinks like `len^power` from `have` to `want`.
-fn parts_for(have: f64, want: f64, power: i32) -> usize {
-    let f = (have / want).powf(1.0 / f64::from(power)).ceil();
+/// Pieces needed to bring an excess, which shrinks with the square of the interval length, from
+/// `have` to `want`.
+fn parts_for(have: f64, want: f64) -> usize {
+    let f = (have / want).sqrt().ceil();
     if f.is_finite() {
         (f as usize).clamp(2, MAX_PARTS)
     } else {
@@ -63,6 +74,7 @@ fn parts_for(have: f64, want: f64, power: i32) -> usize {
     }
 }
 
+/// Runs the rounds on the path and returns the accepted profile.
 pub(crate) fn solve(
     spline: &JointSpline,
     caps: &[SegmentCaps],
@@ -70,7 +82,7 @@ pub(crate) fn solve(
     amax: &[f64; 6],
 ) -> Solution {
     let mut pieces = grid::initial_pieces(spline);
-    let max_grid = pieces.len() * MAX_GRID_GROWTH;
+    let max_grid = (pieces.len() * MAX_GRID_GROWTH).min(MAX_GRID_INTERVALS.max(pieces.len()));
     let mut scales = Scales {
         velocity: vec![ROW_SCALE; pieces.len() + 1],
         acceleration: vec![ROW_SCALE; pieces.len()],
@@ -86,7 +98,6 @@ pub(crate) fn solve(
         let check = verify::check(spline, &grid, &profile, vmax, amax, caps);
         round += 1;
         let n = grid.intervals();
-
         let mut parts = vec![1usize; n];
         for (i, &(_, ratio)) in check.points.iter().enumerate() {
             if ratio < CERTIFICATE_TARGET {
@@ -98,7 +109,7 @@ pub(crate) fn solve(
         for (p, r) in parts.iter_mut().zip(&check.intervals) {
             let excess = |all: f64, ends: f64| {
                 if all > ACCEPTED_RATIO && all > ends * (1.0 + SPLIT_EXCESS) {
-                    parts_for(all / ends - 1.0, 0.25 * SPLIT_EXCESS, 2)
+                    parts_for(all / ends - 1.0, 0.25 * SPLIT_EXCESS)
                 } else {
                     1
                 }
@@ -121,18 +132,24 @@ pub(crate) fn solve(
                 continue;
             }
             // The new cap on the end values is below the current ones, so the profile must
-            // change, by the factor the interior exceeds the accepted ratio.
+            // change. The interior does not follow the ends exactly (other constraints move
+            // too), so the correction is cubed to settle in one or two rounds.
             if r.acc > ACCEPTED_RATIO {
-                let s = &mut scales.acceleration[i];
-                *s = s.min(r.acc_ends * (TIGHTEN_TARGET / r.acc).powi(2));
-                changed = true;
+                let cap = r.acc_ends * (TIGHTEN_TARGET / r.acc).powi(3);
+                if cap >= MIN_SCALE {
+                    let s = &mut scales.acceleration[i];
+                    *s = s.min(cap);
+                    changed = true;
+                }
             }
             if r.vel > ACCEPTED_RATIO {
-                let cap = r.vel_ends * (TIGHTEN_TARGET / r.vel).powi(2);
-                for s in &mut scales.velocity[i..=i + 1] {
-                    *s = s.min(cap);
+                let cap = r.vel_ends * (TIGHTEN_TARGET / r.vel).powi(3);
+                if cap >= MIN_SCALE {
+                    for s in &mut scales.velocity[i..=i + 1] {
+                        *s = s.min(cap);
+                    }
+                    changed = true;
                 }
-                changed = true;
             }
         }
         if !changed || round >= MAX_ROUNDS {

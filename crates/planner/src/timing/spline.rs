@@ -181,6 +181,25 @@ impl JointSpline {
         p
     }
 
+    /// First and second derivative of joint `j` only, as [`Self::eval`] computes them.
+    pub(crate) fn derivatives(&self, k: usize, tau: f64, j: usize) -> (f64, f64) {
+        let h = self.segment_length(k);
+        let t = tau / h;
+        let t2 = t * t;
+        let (qa, qb, ma, mb) = (
+            self.q[k][j],
+            self.q[k + 1][j],
+            self.m[k][j],
+            self.m[k + 1][j],
+        );
+        let dq = qa - qb;
+        let d1 = (6.0 * t2 - 6.0 * t) * dq / h
+            + (3.0 * t2 - 4.0 * t + 1.0) * ma
+            + (3.0 * t2 - 2.0 * t) * mb;
+        let d2 = ((12.0 * t - 6.0) * dq / h + (6.0 * t - 4.0) * ma + (6.0 * t - 2.0) * mb) / h;
+        (d1, d2)
+    }
+
     /// Third derivative on segment `k` (constant there).
     pub(crate) fn third(&self, k: usize) -> Joints {
         let h = self.segment_length(k);
@@ -382,10 +401,11 @@ mod tests {
         let (k, tau, e) = (2, 0.2, 1e-6);
         let a = sp.eval(k, tau - e);
         let b = sp.eval(k, tau + e);
-        let d3 = sp.third(k);
-        for j in 0..6 {
-            assert!(((b.d2[j] - a.d2[j]) / (2.0 * e) - d3[j]).abs() < 1e-5);
-            assert!(((b.q[j] - a.q[j]) / (2.0 * e) - sp.eval(k, tau).d1[j]).abs() < 1e-8);
+        let mid = sp.eval(k, tau);
+        for (j, d3) in sp.third(k).iter().enumerate() {
+            assert!(((b.d2[j] - a.d2[j]) / (2.0 * e) - d3).abs() < 1e-5);
+            assert!(((b.q[j] - a.q[j]) / (2.0 * e) - mid.d1[j]).abs() < 1e-8);
+            assert_eq!(sp.derivatives(k, tau, j), (mid.d1[j], mid.d2[j]));
         }
     }
 

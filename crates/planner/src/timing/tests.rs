@@ -726,21 +726,36 @@ proptest! {
     }
 }
 
+/// A 1000-sample curve and a 1000-sample polyline with five corners. Prints the times; run with
+/// `cargo test --release -p urkin-planner thousand -- --nocapture` for the optimised figures.
 #[test]
 fn thousand_samples_is_fast() {
-    let case = sinusoid_case(1000);
-    let start = std::time::Instant::now();
-    let path = case.solve();
-    let elapsed = start.elapsed();
-    eprintln!(
-        "1000 samples: parameterize {:?} ({} grid points), duration {:.3} s",
-        elapsed,
-        path.profile().len(),
-        path.duration()
-    );
-    // Generous: tests run unoptimised; the release figure is far lower.
-    assert!(elapsed.as_secs_f64() < 2.0);
-    check_certificate(&path);
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let corners: Vec<Joints> = (0..6)
+        .map(|_| std::array::from_fn(|_| rng.random_range(-2.0..2.0)))
+        .collect();
+    let mut polyline = vec![corners[0]];
+    for w in corners.windows(2) {
+        polyline.extend((1..=200).map(|k| lerp(&w[0], &w[1], f64::from(k) / 200.0)));
+    }
+    let cases = [
+        ("curve", sinusoid_case(1000)),
+        ("polyline", Case::new(polyline, [2.0; 6], [5.0; 6])),
+    ];
+    for (name, case) in &cases {
+        let start = std::time::Instant::now();
+        let path = case.solve();
+        let elapsed = start.elapsed();
+        eprintln!(
+            "{name}, {} samples: parameterize {elapsed:?} ({} grid points), duration {:.3} s",
+            case.q.len(),
+            path.profile().len(),
+            path.duration()
+        );
+        // Generous: tests run unoptimised; the release figure is far lower.
+        assert!(elapsed.as_secs_f64() < 2.0);
+        check_certificate(&path);
+    }
 }
 
 /// A random-walk path with corners (not smooth), for stress.
@@ -834,139 +849,4 @@ fn single_joint_motion_with_others_still() {
         assert_eq!(s.q[..5], case.q[0][..5]);
         assert!(s.qd[..5].iter().all(|&v| v == 0.0));
     }
-}
-
-#[test]
-#[ignore]
-fn diag_plan_clean() {
-    use crate::{PlanSettings, parse_path_file, plan};
-    use urkin_kinematics::RobotModel;
-    let path = format!(
-        "{}/../../experiments/plan-clean.toml",
-        env!("CARGO_MANIFEST_DIR")
-    );
-    let text = std::fs::read_to_string(&path).unwrap();
-    let (def, file) =
-        parse_path_file(&text, |r| RobotModel::preset(r).map_err(|e| e.to_string())).unwrap();
-    let settings = PlanSettings::from_file(&def.model, &file);
-    let plan = plan(&def, &settings).unwrap();
-    let q: Vec<Joints> = plan.path.iter().map(|p| p.q).collect();
-    let tcp: Vec<Isometry3<f64>> = q.iter().map(|q| plan.model.forward(q).unwrap()).collect();
-    let caps: Vec<CartesianCaps> = plan.path[1..]
-        .iter()
-        .map(|p| CartesianCaps {
-            linear: def.segments[p.segment].max_linear_speed,
-            angular: def.segments[p.segment].max_angular_speed,
-        })
-        .collect();
-    let case = Case {
-        q,
-        tcp,
-        caps,
-        v: plan.model.limits().max_velocity,
-        a: settings.max_acceleration,
-    };
-    let timed = case.solve();
-    let samples = timed.resample(0.002).unwrap();
-    let knots = timed.path_parameter_at_samples();
-    let mut worst = (0.0, 0);
-    for k in 0..samples.len() - 1 {
-        let fa = plan
-            .model
-            .forward(&samples[k].q)
-            .unwrap()
-            .translation
-            .vector;
-        let fb = plan
-            .model
-            .forward(&samples[k + 1].q)
-            .unwrap()
-            .translation
-            .vector;
-        if (fa.z - 0.30).abs() > 1e-4 || (fb.z - 0.30).abs() > 1e-4 {
-            continue;
-        }
-        let cap = case.caps[samples[k].interval]
-            .linear
-            .unwrap_or(f64::INFINITY);
-        let v = (fb - fa).norm() / 0.002 / cap;
-        let (ca, _) = tcp_at(&case.tcp, &knots, samples[k].s);
-        let (cb, _) = tcp_at(&case.tcp, &knots, samples[k + 1].s);
-        let vc = (cb - ca).norm() / 0.002 / cap;
-        if v > worst.0 {
-            worst = (v, k);
-        }
-        let m = timed.motion.as_ref().unwrap();
-        let smid = 0.5 * (samples[k].s + samples[k + 1].s);
-        let seg = (0..m.spline.segments())
-            .rev()
-            .find(|&g| m.spline.knot(g) <= smid)
-            .unwrap();
-        let p = m.spline.eval(seg, smid - m.spline.knot(seg));
-        let dn = p.d1.iter().map(|x| x * x).sum::<f64>().sqrt();
-        if v > 1.0 {
-            eprintln!(
-                "tick {k} s {:.5} interval {} fk ratio {v:.5} chord ratio {vc:.5} |q'| {dn:.5} chord*|q'| {:.5} cap {cap}",
-                samples[k].s,
-                samples[k].interval,
-                vc * dn
-            );
-        }
-    }
-    eprintln!("worst {worst:?} n path {}", case.q.len());
-    for k in 1..case.q.len() - 1 {
-        let a: Joints = std::array::from_fn(|j| case.q[k][j] - case.q[k - 1][j]);
-        let b: Joints = std::array::from_fn(|j| case.q[k + 1][j] - case.q[k][j]);
-        let dot: f64 = (0..6).map(|j| a[j] * b[j]).sum();
-        let na = a.iter().map(|x| x * x).sum::<f64>().sqrt();
-        let nb = b.iter().map(|x| x * x).sum::<f64>().sqrt();
-        let ang = (dot / (na * nb)).clamp(-1.0, 1.0).acos();
-        if ang > 0.03 {
-            eprintln!("turn at {k}: {ang:.4} seg {}", plan.path[k].segment);
-        }
-    }
-    let i = samples[worst.1].interval;
-    for m in i.saturating_sub(3)..(i + 4).min(case.q.len() - 1) {
-        let d = (case.tcp[m + 1].translation.vector - case.tcp[m].translation.vector).norm();
-        let h = knots[m + 1] - knots[m];
-        eprintln!(
-            "interval {m} seg {} dp {d:.6} dq {h:.6} rate {:.5} cap {:?}",
-            plan.path[m + 1].segment,
-            d / h,
-            case.caps[m].linear
-        );
-    }
-}
-
-#[test]
-#[ignore]
-fn tmp_scan() {
-    let n: u64 = std::env::var("SCAN").map_or(300, |v| v.parse().unwrap());
-    let kind = std::env::var("KIND").unwrap_or_default();
-    let mut worst_t = std::time::Duration::ZERO;
-    let mut fails = 0;
-    for seed in 0..n {
-        let case = match kind.as_str() {
-            "rough" => rough_case(seed),
-            "corner" => corner_case(seed),
-            _ => random_case(seed),
-        };
-        let r = std::panic::catch_unwind(|| {
-            let start = std::time::Instant::now();
-            let path = case.solve();
-            let el = start.elapsed();
-            let samples = path.resample(PERIOD).unwrap();
-            check_samples_with(&case, &samples, PERIOD, false);
-            check_certificate(&path);
-            el
-        });
-        match r {
-            Ok(el) => worst_t = worst_t.max(el),
-            Err(_) => {
-                fails += 1;
-                eprintln!("FAILED seed {seed}");
-            }
-        }
-    }
-    eprintln!("{kind}: {fails} failures of {n}, slowest {worst_t:?}");
 }

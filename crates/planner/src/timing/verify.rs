@@ -128,9 +128,9 @@ pub(crate) fn check(
             let c1 = 3.0 * u * pa.d2[j] + d3[j] * xa;
             let c2 = 2.5 * u * d3[j];
             let at = |w: f64| {
-                let p = spline.eval(piece.seg, piece.ta + w);
+                let (d1, d2) = spline.derivatives(piece.seg, piece.ta + w, j);
                 let x = (xa + 2.0 * u * w).max(0.0);
-                (p.d1[j] * u + p.d2[j] * x, p.d1[j].abs() * x.sqrt())
+                (d1 * u + d2 * x, d1.abs() * x.sqrt())
             };
             if c2 != 0.0 {
                 let w = -c1 / (2.0 * c2);
