@@ -147,6 +147,10 @@ pub struct PlanArgs {
     /// Plan despite jumps: report them as warnings instead of refusing.
     #[arg(long)]
     pub allow_jumps: bool,
+    /// Controller rate of the output (Hz), overriding the path file and the robot's default
+    /// (500 Hz e-Series, UR20, UR30; 125 Hz CB3).
+    #[arg(long)]
+    pub rate: Option<f64>,
     #[command(flatten)]
     pub output: OutputArgs,
 }

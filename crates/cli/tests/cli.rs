@@ -358,6 +358,9 @@ fn plan_reports_and_exports_every_format() {
         "no/such/dir",
     );
     assert_refused(&["plan", "no-such-path.toml"], "cannot read");
+    assert_refused(&["plan", &clean, "--rate", "0"], "--rate");
+    let cb3 = json(&["plan", &clean, "--rate", "125", "--json"]);
+    assert_eq!(cb3["controller_period_s"], 0.008);
     let broken = dir.join("broken.toml");
     std::fs::write(
         &broken,

@@ -543,12 +543,27 @@ pub fn plan(def: &PathDefinition, settings: &PlanSettings) -> Result<Plan, PlanE
             largest_joint_step_rad = largest_joint_step_rad.max((b.q[j] - a.q[j]).abs());
         }
         if a.slot != b.slot {
+            let changes: Vec<f64> = (0..6).map(|j| (b.q[j] - a.q[j]).abs()).collect();
+            let (family_a, margin_a) = Margins::of(model, &a.q).nearest();
+            let (family_b, margin_b) = Margins::of(model, &b.q).nearest();
+            let (nearest_family, margin) = if margin_a <= margin_b {
+                (family_a, margin_a)
+            } else {
+                (family_b, margin_b)
+            };
             branch_changes.push(BranchChange {
                 sample: k + 1,
                 segment: b.segment + 1,
                 from: a.slot,
                 to: b.slot,
                 continuous: !jump_samples.contains(&k),
+                joints: (0..6)
+                    .filter(|&j| changes[j] > 1e-9)
+                    .map(|j| j + 1)
+                    .collect(),
+                size_rad: changes.iter().copied().fold(0.0, f64::max),
+                nearest_family,
+                margin,
             });
         }
     }

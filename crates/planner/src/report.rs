@@ -80,6 +80,15 @@ pub struct BranchChange {
     pub to: usize,
     /// Whether the joints stay continuous across it (e.g. moving through a wrist flip smoothly).
     pub continuous: bool,
+    /// Joints (1-based) that change by more than 1e-9 rad across the step.
+    pub joints: Vec<usize>,
+    /// Largest joint change across the step (rad).
+    pub size_rad: f64,
+    /// The singularity family nearest at the change, and its margin: a change of slot while
+    /// the joints stay continuous happens where a branch sign passes through zero.
+    pub nearest_family: urkin_kinematics::Family,
+    /// See `nearest_family`.
+    pub margin: f64,
 }
 
 /// Where the path comes closest to a singularity.

@@ -169,6 +169,15 @@ fn the_clean_example_plans_without_jumps_on_the_path_and_within_limits() {
         );
         assert_limits_by_finite_differences(&plan);
         assert_on_path(&plan, &def, 1e-3);
+        // Every Cartesian segment keeps the gripper pointing straight down: so must every sample
+        // that lies on them.
+        let down = def.model.forward(&def.start).unwrap().rotation;
+        for sample in &plan.trajectory.samples {
+            if (sample.tcp.translation.vector.z - 0.30).abs() < 1e-4 {
+                let angle = sample.tcp.rotation.angle_to(&down);
+                assert!(angle < 1e-3, "orientation {angle} rad off the path");
+            }
+        }
         let last = plan.trajectory.samples.last().unwrap();
         assert_eq!(last.q, def.start, "the last PTP ends exactly at its target");
     }

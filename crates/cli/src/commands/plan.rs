@@ -32,6 +32,14 @@ pub fn run(args: &PlanArgs) -> Result<String, CliError> {
         };
     }
     settings.allow_jumps = args.allow_jumps;
+    if let Some(rate) = args.rate {
+        if !(rate.is_finite() && rate > 0.0) {
+            return Err(CliError::Input(format!(
+                "--rate {rate} must be a positive number of Hz"
+            )));
+        }
+        settings.controller_period = 1.0 / rate;
+    }
     // Choose the export format before planning, so a bad --out fails fast.
     let export = match &args.out {
         Some(out) => Some((out, export_format(out, args.format)?)),
@@ -159,11 +167,25 @@ pub fn markdown(r: &PlanReport) -> String {
                     b.sample.to_string(),
                     b.segment.to_string(),
                     format!("{} -> {}", b.from, b.to),
+                    format!("{:?}", b.joints),
+                    format!("{:.4}", b.size_rad),
+                    format!("{} {:.1e}", b.nearest_family.name(), b.margin),
                     if b.continuous { "yes" } else { "no" }.into(),
                 ]
             })
             .collect();
-        out += &table(&["sample", "segment", "slots", "continuous"], &rows);
+        out += &table(
+            &[
+                "sample",
+                "segment",
+                "slots",
+                "joints",
+                "size (rad)",
+                "nearest singularity",
+                "continuous",
+            ],
+            &rows,
+        );
     }
     out
 }
