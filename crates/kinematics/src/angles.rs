@@ -93,17 +93,20 @@ impl AnglePolicy {
     }
 }
 
-/// The value `angle + 2 pi k` inside `[lower, upper]` nearest `previous` (the lower one on a tie).
-pub fn nearest_winding(angle: f64, previous: f64, lower: f64, upper: f64) -> Option<f64> {
-    // Windings are few (a joint turns at most a couple of times), so walk the admissible ones.
+/// Every value `angle + 2 pi k` inside `[lower, upper]`, lowest first.
+pub fn windings(angle: f64, lower: f64, upper: f64) -> impl Iterator<Item = f64> {
     let k_low = ((lower - angle) / TAU).ceil() as i64;
     let k_high = ((upper - angle) / TAU).floor() as i64;
+    // Rounding in the division can admit a k whose value lands just outside: filter it.
+    (k_low..=k_high)
+        .map(move |k| angle + TAU * k as f64)
+        .filter(move |v| *v >= lower && *v <= upper)
+}
+
+/// The value `angle + 2 pi k` inside `[lower, upper]` nearest `previous` (the lower one on a tie).
+pub fn nearest_winding(angle: f64, previous: f64, lower: f64, upper: f64) -> Option<f64> {
     let mut best: Option<(f64, f64)> = None;
-    for k in k_low..=k_high {
-        let candidate = angle + TAU * k as f64;
-        if candidate < lower || candidate > upper {
-            continue;
-        }
+    for candidate in windings(angle, lower, upper) {
         let distance = (candidate - previous).abs();
         if best.is_none_or(|(_, d)| distance < d) {
             best = Some((candidate, distance));
@@ -132,6 +135,15 @@ mod tests {
         assert_eq!(p.canonical(5e-13), 0.0);
         assert_eq!(p.canonical(-PI + 1e-13), PI);
         assert_eq!(p.canonical(1e-6), 1e-6);
+    }
+
+    #[test]
+    fn windings_cover_the_limits_and_nothing_outside() {
+        let w: Vec<f64> = windings(1.0, -TAU, TAU).collect();
+        assert_eq!(w.len(), 2);
+        assert!((w[0] - (1.0 - TAU)).abs() < 1e-15 && (w[1] - 1.0).abs() < 1e-15);
+        assert_eq!(windings(1.0, -0.5, 0.5).count(), 0);
+        assert_eq!(windings(PI, -TAU, TAU).count(), 2);
     }
 
     #[test]

@@ -3,7 +3,7 @@
 use std::f64::consts::PI;
 
 use nalgebra::Isometry3;
-use urkin_kinematics::{Branch, Joints, Margins, RobotModel, SlotStatus};
+use urkin_kinematics::{Branch, Family, Joints, Margins, RobotModel, SlotStatus};
 
 use crate::error::PlanError;
 use crate::geometry::CartesianPath;
@@ -152,6 +152,13 @@ fn no_solution(
     }
 }
 
+/// The singularity family nearest to either end of a step, and its margin.
+fn nearest_singularity(model: &RobotModel, a: &Joints, b: &Joints) -> (Family, f64) {
+    let (fa, ma) = Margins::of(model, a).nearest();
+    let (fb, mb) = Margins::of(model, b).nearest();
+    if ma <= mb { (fa, ma) } else { (fb, mb) }
+}
+
 struct Step<'a> {
     model: &'a RobotModel,
     geometry: &'a CartesianPath,
@@ -181,9 +188,7 @@ impl Step<'_> {
     }
 
     fn classify(&self, a: &Choice, b: &Choice) -> JumpCause {
-        let (fa, ma) = Margins::of(self.model, &a.q).nearest();
-        let (fb, mb) = Margins::of(self.model, &b.q).nearest();
-        let (family, margin) = if ma <= mb { (fa, ma) } else { (fb, mb) };
+        let (family, margin) = nearest_singularity(self.model, &a.q, &b.q);
         if margin < CROSSING_MARGIN {
             JumpCause::SingularCrossing { family, margin }
         } else if a.slot != b.slot {
@@ -544,13 +549,7 @@ pub fn plan(def: &PathDefinition, settings: &PlanSettings) -> Result<Plan, PlanE
         }
         if a.slot != b.slot {
             let changes: Vec<f64> = (0..6).map(|j| (b.q[j] - a.q[j]).abs()).collect();
-            let (family_a, margin_a) = Margins::of(model, &a.q).nearest();
-            let (family_b, margin_b) = Margins::of(model, &b.q).nearest();
-            let (nearest_family, margin) = if margin_a <= margin_b {
-                (family_a, margin_a)
-            } else {
-                (family_b, margin_b)
-            };
+            let (nearest_family, margin) = nearest_singularity(model, &a.q, &b.q);
             branch_changes.push(BranchChange {
                 sample: k + 1,
                 segment: b.segment + 1,

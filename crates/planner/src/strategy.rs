@@ -1,9 +1,8 @@
 //! Choosing one IK solution per path sample: greedy Algorithm 1, greedy Algorithm 2, or the
 //! least-travel sequence over the layered candidate graph.
 
-use std::f64::consts::TAU;
-
 use nalgebra::Isometry3;
+use urkin_kinematics::angles::windings;
 use urkin_kinematics::{
     IkSolutions, Joints, RobotModel, SolverSettings, WeightedDistance, algorithm1, algorithm2,
 };
@@ -60,16 +59,6 @@ pub fn greedy(
         }),
         solutions,
     ))
-}
-
-/// Every winding of `angle` inside `[lower, upper]`.
-fn windings(angle: f64, lower: f64, upper: f64) -> Vec<f64> {
-    let k_low = ((lower - angle) / TAU).ceil() as i64;
-    let k_high = ((upper - angle) / TAU).floor() as i64;
-    (k_low..=k_high)
-        .map(|k| angle + TAU * k as f64)
-        .filter(|v| *v >= lower && *v <= upper)
-        .collect()
 }
 
 /// The candidates of one valid slot: each joint's admissible windings.
@@ -131,7 +120,7 @@ impl Layer {
         let mut nodes = Vec::new();
         for (slot, q) in solutions.valid() {
             let windings: [Vec<f64>; 6] =
-                std::array::from_fn(|j| windings(q[j], limits.lower[j], limits.upper[j]));
+                std::array::from_fn(|j| windings(q[j], limits.lower[j], limits.upper[j]).collect());
             if windings.iter().any(Vec::is_empty) {
                 continue;
             }
@@ -265,14 +254,6 @@ pub fn optimal(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn windings_cover_the_limits() {
-        let w = windings(1.0, -TAU, TAU);
-        assert_eq!(w.len(), 2);
-        assert!((w[0] - (1.0 - TAU)).abs() < 1e-15 && (w[1] - 1.0).abs() < 1e-15);
-        assert_eq!(windings(1.0, -0.5, 0.5), Vec::<f64>::new());
-    }
 
     #[test]
     fn slot_candidates_index_round_trips() {
