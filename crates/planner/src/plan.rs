@@ -494,6 +494,13 @@ pub fn plan(def: &PathDefinition, settings: &PlanSettings) -> Result<Plan, PlanE
                     }
                 }
                 Refinement::Discontinuity(cause) => {
+                    // A singular crossing or a hole in the solutions is seen inside the step; a
+                    // branch or winding change is a property of the step's own two ends (the
+                    // subdivision's intermediate choices may sit on other branches).
+                    let cause = match cause {
+                        JumpCause::SingularCrossing { .. } | JumpCause::NoSolution => cause,
+                        _ => step.classify(&ca, &cb),
+                    };
                     let changes: Vec<f64> = (0..6).map(|j| (b.q[j] - a.q[j]).abs()).collect();
                     let limit = &limits[b.segment];
                     let mut joints: Vec<usize> = (0..6)
