@@ -170,6 +170,9 @@ pub fn optimal(
     weights: &Joints,
     jump_limits: &[Joints],
 ) -> Result<Vec<Choice>, usize> {
+    if poses.is_empty() {
+        return Ok(Vec::new());
+    }
     let mut layers: Vec<Layer> = Vec::with_capacity(poses.len());
     for (i, pose) in poses.iter().enumerate() {
         let solutions = model.inverse(pose, &SETTINGS).map_err(|_| i)?;
