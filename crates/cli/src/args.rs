@@ -40,7 +40,7 @@ pub struct RobotArgs {
     /// default_kinematics.yaml).
     #[arg(long, default_value = "ur5e")]
     pub robot: String,
-    /// Flange-to-TCP transform as UR's p[x,y,z,rx,ry,rz] (m, rotation vector in rad); replaces
+    /// Flange-to-TCP transform as UR's `p[x,y,z,rx,ry,rz]` (m, rotation vector in rad); replaces
     /// the model file's tool.
     #[arg(long, value_name = "X,Y,Z,RX,RY,RZ", allow_hyphen_values = true)]
     pub tool: Option<String>,
@@ -88,7 +88,7 @@ pub enum Select {
 pub struct IkArgs {
     #[command(flatten)]
     pub robot: RobotArgs,
-    /// Target TCP pose as UR's p[x,y,z,rx,ry,rz]: metres and a rotation vector (rad).
+    /// Target TCP pose as UR's `p[x,y,z,rx,ry,rz]`: metres and a rotation vector (rad).
     #[arg(long, value_name = "X,Y,Z,RX,RY,RZ", allow_hyphen_values = true)]
     pub pose: Option<String>,
     /// Target TCP pose as a 4x4 homogeneous matrix, 16 numbers row by row.
