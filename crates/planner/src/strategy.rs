@@ -187,6 +187,20 @@ pub fn optimal(
     let mut back: Vec<Vec<usize>> = Vec::with_capacity(layers.len());
     for (k, layer) in layers.iter().enumerate() {
         let limit = &jump_limits[k];
+        // The previous layer's best node, the one source of steps with jumps (found once per
+        // layer: scanning it per node would make a layer O(K^2)).
+        let previous_best = (k > 0).then(|| {
+            let previous_costs = &costs[k - 1];
+            (0..previous_costs.len())
+                .reduce(|a, b| {
+                    if previous_costs[b].better_than(&previous_costs[a]) {
+                        b
+                    } else {
+                        a
+                    }
+                })
+                .expect("layers are non-empty")
+        });
         let mut layer_costs = Vec::with_capacity(layer.nodes.len());
         let mut layer_back = Vec::with_capacity(layer.nodes.len());
         for node in &layer.nodes {
@@ -218,16 +232,9 @@ pub fn optimal(
                 for slot in &previous.slots {
                     consider(slot.node(&slot.nearest(&node.q)));
                 }
-                let overall_best = (0..previous_costs.len())
-                    .reduce(|a, b| {
-                        if previous_costs[b].better_than(&previous_costs[a]) {
-                            b
-                        } else {
-                            a
-                        }
-                    })
-                    .expect("layers are non-empty");
-                consider(overall_best);
+                if let Some(best) = previous_best {
+                    consider(best);
+                }
                 best.expect("at least one predecessor was considered")
             };
             layer_costs.push(cost);
