@@ -18,6 +18,21 @@ use crate::trajectory::{TimedSample, Trajectory};
 /// times finer than the sampling (5 um for 5 mm steps).
 pub const MAX_SUBDIVISION_DEPTH: u32 = 10;
 
+/// Most samples one segment may be cut into; beyond this the sampling is refused as impossible
+/// (the optimal search keeps up to 512 candidates per sample in memory).
+pub const MAX_SEGMENT_SAMPLES: usize = 100_000;
+
+fn check_sample_count(segment: usize, n: f64) -> Result<usize, PlanError> {
+    if !(n <= MAX_SEGMENT_SAMPLES as f64) {
+        return Err(PlanError::Definition(format!(
+            "segment {}: the sampling would cut it into {n:.0} samples (at most \
+             {MAX_SEGMENT_SAMPLES}); raise max_linear_step / max_angular_step",
+            segment + 1
+        )));
+    }
+    Ok((n as usize).max(1))
+}
+
 /// Margins below this inside an unresolvable step make its cause a singular crossing.
 pub const CROSSING_MARGIN: f64 = 1e-3;
 
@@ -407,7 +422,7 @@ pub fn plan(def: &PathDefinition, settings: &PlanSettings) -> Result<Plan, PlanE
                 let largest = (0..6)
                     .map(|j| (goal[j] - from.q[j]).abs())
                     .fold(0.0, f64::max);
-                let n = ((largest / settings.max_angular_step).ceil() as usize).max(1);
+                let n = check_sample_count(index, (largest / settings.max_angular_step).ceil())?;
                 for i in 1..=n {
                     let u = i as f64 / n as f64;
                     let q: Joints = std::array::from_fn(|j| from.q[j] + u * (goal[j] - from.q[j]));
@@ -425,6 +440,13 @@ pub fn plan(def: &PathDefinition, settings: &PlanSettings) -> Result<Plan, PlanE
             SegmentKind::Circ { via, end } => Some(CartesianPath::arc(from_pose, via, *end)?),
         };
         if let Some(path) = &geometry {
+            let (length, angle) = path.extent();
+            check_sample_count(
+                index,
+                (length / settings.max_linear_step)
+                    .ceil()
+                    .max((angle / settings.max_angular_step).ceil()),
+            )?;
             let n = path.steps(settings.max_linear_step, settings.max_angular_step);
             let base: Vec<f64> = (1..=n).map(|i| i as f64 / n as f64).collect();
             let step = Step {

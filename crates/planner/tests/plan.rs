@@ -488,6 +488,14 @@ fn bad_path_files_are_refused_with_a_reason() {
             .to_string()
             .contains("max_acceleration")
     );
+    let mut fine = settings.clone();
+    fine.max_linear_step = 1e-9;
+    let away = urkin_kinematics::pose::pose_from_rotation_vector(&[
+        -0.45, -0.133, 0.3, 2.2214, 2.2214, 0.0,
+    ])
+    .unwrap();
+    let e = plan(&def(SegmentKind::Lin(away)), &fine).unwrap_err();
+    assert!(e.to_string().contains("at most 100000"), "{e}");
     let mut bad_start = def(SegmentKind::Lin(p0));
     bad_start.start[0] = 7.0;
     assert!(
