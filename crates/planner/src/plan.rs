@@ -23,7 +23,7 @@ pub const MAX_SUBDIVISION_DEPTH: u32 = 10;
 pub const MAX_SEGMENT_SAMPLES: usize = 100_000;
 
 fn check_sample_count(segment: usize, n: f64) -> Result<usize, PlanError> {
-    if !(n <= MAX_SEGMENT_SAMPLES as f64) {
+    if n.is_nan() || n > MAX_SEGMENT_SAMPLES as f64 {
         return Err(PlanError::Definition(format!(
             "segment {}: the sampling would cut it into {n:.0} samples (at most \
              {MAX_SEGMENT_SAMPLES}); raise max_linear_step / max_angular_step",
