@@ -302,6 +302,9 @@ fn choose_cartesian(
     }
 }
 
+/// Resampled states, the TCP pose (FK) of each, and the cap scale used.
+type TimedStates = (Vec<crate::timing::ResampledState>, Vec<Isometry3<f64>>, f64);
+
 /// How many times the timing is redone with tighter caps when the resampled TCP speed (measured
 /// by finite differences of FK, as a user would) exceeds a cap between the timing's grid points.
 const CAP_ITERATIONS: usize = 8;
@@ -309,15 +312,15 @@ const CAP_ITERATIONS: usize = 8;
 /// Times the path so that the joint limits hold (the timing guarantees those on its output) and
 /// the Cartesian caps hold on the resampled output too: the caps are enforced at the grid points,
 /// and the joint-space spline between them can carry the TCP slightly faster, so the caps are
-/// tightened by the measured excess until the output complies. Returns the states and the final
-/// cap scale (1 when no tightening was needed).
+/// tightened by the measured excess until the output complies. Returns the states, their TCP poses
+/// (kept for the output) and the final cap scale (1 when no tightening was needed).
 fn time_within_caps(
     model: &RobotModel,
     settings: &PlanSettings,
     q: &[Joints],
     tcp: &[Isometry3<f64>],
     caps: &[CartesianCaps],
-) -> Result<(Vec<crate::timing::ResampledState>, f64), PlanError> {
+) -> Result<TimedStates, PlanError> {
     let mut scale = 1.0;
     for _ in 0..CAP_ITERATIONS {
         let scaled: Vec<CartesianCaps> = caps
@@ -363,7 +366,7 @@ fn time_within_caps(
             }
         }
         if excess <= 1.0 {
-            return Ok((states, scale));
+            return Ok((states, poses, scale));
         }
         // The excess is not proportional to the scale (it comes from the spline between grid
         // points, partly in phases that no cap binds), so over-correct to converge in few rounds.
@@ -649,17 +652,17 @@ pub fn plan(def: &PathDefinition, settings: &PlanSettings) -> Result<Plan, PlanE
             }
         })
         .collect();
-    let (states, cap_scale) = time_within_caps(model, settings, &q, &tcp, &caps)?;
+    let (states, poses, cap_scale) = time_within_caps(model, settings, &q, &tcp, &caps)?;
     report.cap_scale = cap_scale;
     let mut samples = Vec::with_capacity(states.len());
-    for state in states {
+    for (state, tcp) in states.into_iter().zip(poses) {
         let slot = points[state.interval.min(points.len() - 1)].slot;
         samples.push(TimedSample {
             t: state.t,
             q: state.q,
             qd: state.qd,
             qdd: state.qdd,
-            tcp: model.forward(&state.q)?,
+            tcp,
             slot,
         });
     }
