@@ -1,7 +1,28 @@
 //! Workspace sweeps for UR/TM-type arms: where the singular regions are, how often Algorithms 1
 //! and 2 agree, and how the planner's strategies behave on random paths.
+//!
+//! An [`Experiment`] (parsed from a TOML file, see [`experiment`]) names a robot, a previous
+//! configuration and one or more sweeps over a [`Region`]. [`run_experiment`] computes every
+//! sample in parallel (rayon; one shared immutable model, scratch per worker) and streams the
+//! rows to Parquet in fixed chunks ([`sweep`]), so memory stays constant and the files are
+//! byte-identical for any thread count. `--shard K/N` style [`Shard`]s split a sweep into
+//! independent jobs; [`merge_shards`] joins them.
 
 pub mod error;
+pub mod experiment;
+pub mod merge;
 pub mod paths;
+pub mod region;
+pub mod run;
+pub mod sample;
+pub mod summary;
+pub mod sweep;
 
 pub use error::{AnalysisError, Result};
+pub use experiment::{Experiment, SweepSpec, parse_experiment};
+pub use merge::merge_shards;
+pub use region::{CartesianGrid, Orientations, Region, Sampler};
+pub use run::{RunManifest, RunOutput, run_experiment};
+pub use sample::{SampleRow, sweep_columns, sweep_schema};
+pub use summary::SweepSummary;
+pub use sweep::{Shard, SweepOptions, SweepRecord};

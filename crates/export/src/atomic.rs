@@ -15,6 +15,21 @@ pub(crate) fn write_atomic<F>(path: &Path, write: F) -> Result<(), ExportError>
 where
     F: FnOnce(&mut File) -> Result<(), ExportError>,
 {
+    write_atomic_with(path, |p, e| ExportError::io(p, e), write)
+}
+
+/// Writes `path` atomically with the caller's error type: `write` fills a fresh temporary file
+/// in the target's directory, which is then synced and renamed over `path`. On any error the
+/// temporary file is removed and `path` is left as it was. `io_error` turns an I/O failure on
+/// `path` into `E`.
+pub fn write_atomic_with<E, F>(
+    path: &Path,
+    io_error: impl Fn(&Path, std::io::Error) -> E,
+    write: F,
+) -> Result<(), E>
+where
+    F: FnOnce(&mut File) -> Result<(), E>,
+{
     let dir = match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => Path::new("."),
@@ -22,7 +37,7 @@ where
     let file_name = path
         .file_name()
         .ok_or_else(|| {
-            ExportError::io(
+            io_error(
                 path,
                 std::io::Error::new(std::io::ErrorKind::InvalidInput, "path has no file name"),
             )
@@ -42,7 +57,7 @@ where
     }
     let mut temp = builder
         .tempfile_in(dir)
-        .map_err(|e| ExportError::io(path, e))?;
+        .map_err(|e| io_error(path, e))?;
 
     // Replacing a file keeps its permissions, as an in-place rewrite would.
     if let Ok(meta) = std::fs::metadata(path)
@@ -50,16 +65,16 @@ where
     {
         temp.as_file()
             .set_permissions(meta.permissions())
-            .map_err(|e| ExportError::io(path, e))?;
+            .map_err(|e| io_error(path, e))?;
     }
 
     write(temp.as_file_mut())?;
 
     let file = temp.as_file_mut();
-    file.flush().map_err(|e| ExportError::io(path, e))?;
-    file.sync_all().map_err(|e| ExportError::io(path, e))?;
+    file.flush().map_err(|e| io_error(path, e))?;
+    file.sync_all().map_err(|e| io_error(path, e))?;
     temp.persist(path)
-        .map_err(|e| ExportError::io(path, e.error))?;
+        .map_err(|e| io_error(path, e.error))?;
 
     // Make the rename itself durable. Best effort: not every platform can open a directory.
     #[cfg(unix)]

@@ -159,12 +159,24 @@ struct PathFile {
     segments: Vec<SegmentSpec>,
 }
 
-#[derive(Debug, Deserialize)]
+/// A `[tool]` table: flange -> TCP as a translation (m) and a rotation vector (rad) or a
+/// quaternion `[w, x, y, z]`. Experiment files use the same table.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
-struct FrameSpec {
-    translation: Option<Vec<f64>>,
-    rotation_vector: Option<Vec<f64>>,
-    quaternion: Option<Vec<f64>>,
+pub struct FrameSpec {
+    /// Translation (m), default zero.
+    pub translation: Option<Vec<f64>>,
+    /// Rotation vector (rad).
+    pub rotation_vector: Option<Vec<f64>>,
+    /// Unit quaternion `[w, x, y, z]`.
+    pub quaternion: Option<Vec<f64>>,
+}
+
+impl FrameSpec {
+    /// The validated transform; errors name the `tool.*` field at fault.
+    pub fn isometry(&self) -> Result<Isometry3<f64>, PlanError> {
+        frame(self)
+    }
 }
 
 #[derive(Debug, Deserialize)]

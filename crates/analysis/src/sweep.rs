@@ -1,0 +1,349 @@
+//! Running a sweep: samples computed in parallel, written in order, in constant memory.
+//!
+//! The sample range is cut into chunks of [`SweepOptions::chunk_rows`] samples. Each chunk is
+//! computed by the rayon pool in blocks of [`BLOCK`] samples (one immutable robot model shared
+//! by reference; per-worker scratch buffers), turned into one data frame and handed to a writer
+//! thread that appends it to the Parquet file as one row group, while the next chunk is
+//! computed. At most two chunks are in memory at once, whatever the sweep's size. Every value
+//! depends only on the sample number and chunks are cut at fixed sample numbers, so the file is
+//! byte-identical for any thread count.
+
+use std::io::{BufWriter, IsTerminal, Write};
+use std::path::{Path, PathBuf};
+use std::sync::mpsc::sync_channel;
+
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use polars::prelude::*;
+use rayon::prelude::*;
+use urkin_kinematics::fk::FlangeFrame;
+use urkin_kinematics::ik::solve_flange;
+use urkin_kinematics::{IkSolutions, Joints, RobotModel, SolverSettings};
+
+use crate::error::{AnalysisError, Result};
+use crate::experiment::SweepSpec;
+use crate::region::{SamplePoint, Sampler};
+use crate::sample::{SampleRow, evaluate, rows_frame, sweep_schema};
+use crate::summary::SweepSummary;
+
+/// Default rows per chunk (one Parquet row group): about 25 MB of rows in memory.
+pub const DEFAULT_CHUNK_ROWS: usize = 32_768;
+
+/// Samples per parallel task.
+pub const BLOCK: usize = 256;
+
+/// Which part of the samples a run computes: shard `index` of `count` (1-based), the contiguous
+/// sample range `[(index - 1) n / count, index n / count)`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct Shard {
+    /// 1-based shard number.
+    pub index: u32,
+    /// Number of shards.
+    pub count: u32,
+}
+
+impl Shard {
+    /// The whole sweep.
+    pub const WHOLE: Shard = Shard { index: 1, count: 1 };
+
+    /// Parses `K/N` with `1 <= K <= N`.
+    pub fn parse(text: &str) -> Result<Shard> {
+        let bad = || {
+            AnalysisError::Experiment(format!(
+                "--shard {text:?}: expected K/N with 1 <= K <= N, e.g. 3/16"
+            ))
+        };
+        let (k, n) = text.split_once('/').ok_or_else(bad)?;
+        let index: u32 = k.trim().parse().map_err(|_| bad())?;
+        let count: u32 = n.trim().parse().map_err(|_| bad())?;
+        if index == 0 || count == 0 || index > count {
+            return Err(bad());
+        }
+        Ok(Shard { index, count })
+    }
+
+    /// The sample range of this shard of `total` samples.
+    pub fn range(&self, total: u64) -> (u64, u64) {
+        let at = |k: u32| (u128::from(total) * u128::from(k) / u128::from(self.count)) as u64;
+        (at(self.index - 1), at(self.index))
+    }
+
+    /// Whether this is the whole sweep.
+    pub fn is_whole(&self) -> bool {
+        self.count == 1
+    }
+
+    /// File-name suffix: empty for the whole sweep, else `.shard-K-of-N`.
+    pub fn suffix(&self) -> String {
+        if self.is_whole() {
+            String::new()
+        } else {
+            format!(".shard-{}-of-{}", self.index, self.count)
+        }
+    }
+}
+
+/// How to run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SweepOptions {
+    /// Worker threads (`None`: rayon's default, one per core).
+    pub threads: Option<usize>,
+    /// The part to compute.
+    pub shard: Shard,
+    /// Show a progress bar if stderr is a terminal.
+    pub progress: bool,
+    /// Rows per chunk / row group.
+    pub chunk_rows: usize,
+}
+
+impl Default for SweepOptions {
+    fn default() -> Self {
+        SweepOptions {
+            threads: None,
+            shard: Shard::WHOLE,
+            progress: false,
+            chunk_rows: DEFAULT_CHUNK_ROWS,
+        }
+    }
+}
+
+impl SweepOptions {
+    /// Checks the settings.
+    pub fn validate(&self) -> Result<()> {
+        if self.threads == Some(0) || self.threads.is_some_and(|t| t > 1024) {
+            return Err(AnalysisError::Experiment(format!(
+                "--threads {}: give 1 to 1024",
+                self.threads.unwrap_or(0)
+            )));
+        }
+        if self.chunk_rows == 0 || self.chunk_rows > 10_000_000 {
+            return Err(AnalysisError::Experiment(format!(
+                "chunk size {} must be 1 to 10,000,000 rows",
+                self.chunk_rows
+            )));
+        }
+        Ok(())
+    }
+
+    /// A rayon pool with the requested threads.
+    pub fn pool(&self) -> Result<rayon::ThreadPool> {
+        let mut builder = rayon::ThreadPoolBuilder::new();
+        if let Some(t) = self.threads {
+            builder = builder.num_threads(t);
+        }
+        builder
+            .build()
+            .map_err(|e| AnalysisError::Experiment(format!("cannot start worker threads: {e}")))
+    }
+}
+
+/// Everything a sweep's rows depend on.
+#[derive(Debug, Clone, Copy)]
+pub struct SweepContext<'a> {
+    /// The robot (shared by every worker).
+    pub model: &'a RobotModel,
+    /// Solver settings.
+    pub settings: &'a SolverSettings,
+    /// Previous configuration of every selection.
+    pub previous: &'a Joints,
+}
+
+/// Per-worker scratch: reused buffers, so the hot loop does not allocate per sample.
+#[derive(Debug, Default)]
+pub struct Scratch {
+    points: Vec<SamplePoint>,
+    targets: Vec<FlangeFrame>,
+    solutions: Vec<IkSolutions>,
+}
+
+/// Computes the rows of samples `start..end` (one block) into `out`.
+pub fn compute_block(
+    ctx: &SweepContext<'_>,
+    sampler: &Sampler<'_>,
+    start: u64,
+    end: u64,
+    scratch: &mut Scratch,
+    out: &mut Vec<SampleRow>,
+) -> Result<()> {
+    scratch.points.clear();
+    scratch.targets.clear();
+    for s in start..end {
+        let point = sampler.at(s)?;
+        scratch.targets.push(ctx.model.flange_target(&point.pose)?);
+        scratch.points.push(point);
+    }
+    scratch.solutions.clear();
+    scratch.solutions.extend(
+        scratch
+            .targets
+            .iter()
+            .map(|t| solve_flange(ctx.model, t, ctx.settings)),
+    );
+    out.extend(
+        scratch
+            .points
+            .iter()
+            .zip(&scratch.targets)
+            .zip(&scratch.solutions)
+            .map(|((p, t), sol)| evaluate(ctx.model, ctx.settings, ctx.previous, p, t, sol)),
+    );
+    Ok(())
+}
+
+/// Computes samples `start..end` in parallel (call inside the pool), in sample order.
+pub fn compute_range(
+    ctx: &SweepContext<'_>,
+    sampler: &Sampler<'_>,
+    start: u64,
+    end: u64,
+) -> Result<Vec<SampleRow>> {
+    let blocks = (end - start).div_ceil(BLOCK as u64);
+    let parts: Vec<Vec<SampleRow>> = (0..blocks)
+        .into_par_iter()
+        .map_init(Scratch::default, |scratch, b| {
+            let a = start + b * BLOCK as u64;
+            let z = (a + BLOCK as u64).min(end);
+            let mut rows = Vec::with_capacity((z - a) as usize);
+            compute_block(ctx, sampler, a, z, scratch, &mut rows).map(|()| rows)
+        })
+        .collect::<Result<_>>()?;
+    Ok(parts.into_iter().flatten().collect())
+}
+
+/// What a finished sweep wrote.
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+pub struct SweepRecord {
+    /// Sweep name.
+    pub sweep: String,
+    /// The Parquet file's name (in the output directory).
+    pub file: PathBuf,
+    /// The shard computed.
+    pub shard: Shard,
+    /// Sample range `[start, end)` of this shard.
+    pub range: (u64, u64),
+    /// Samples in the whole sweep.
+    pub total_samples: u64,
+    /// Rows per row group.
+    pub chunk_rows: usize,
+    /// Fingerprint of the experiment text.
+    pub experiment_hash: u64,
+    /// The counts.
+    pub summary: SweepSummary,
+}
+
+fn progress_bar(show: bool, total: u64, label: &str) -> ProgressBar {
+    if !show || !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr());
+    if let Ok(style) = ProgressStyle::with_template(
+        "{prefix} [{elapsed_precise}] {wide_bar} {human_pos}/{human_len} ({per_sec}, eta {eta})",
+    ) {
+        bar.set_style(style);
+    }
+    bar.set_prefix(label.to_string());
+    bar
+}
+
+/// Opens a Parquet writer with this crate's settings (zstd, statistics, serial encoding so the
+/// bytes do not depend on polars' own thread pool).
+pub fn parquet_writer<W: std::io::Write>(
+    sink: W,
+    schema: &Schema,
+) -> Result<polars::io::parquet::write::BatchedWriter<W>> {
+    ParquetWriter::new(sink)
+        .with_compression(ParquetCompression::Zstd(None))
+        .set_parallel(false)
+        .batched(schema)
+        .map_err(|e| AnalysisError::polars("opening the Parquet writer", e))
+}
+
+/// Runs one sweep (or one shard of it) and writes `<out_dir>/<name>[.shard-K-of-N].parquet`
+/// atomically: a failure leaves no file behind.
+pub fn run_sweep(
+    ctx: &SweepContext<'_>,
+    sweep: &SweepSpec,
+    experiment_hash: u64,
+    out_dir: &Path,
+    options: &SweepOptions,
+) -> Result<SweepRecord> {
+    options.validate()?;
+    let total = sweep.len();
+    let (start, end) = options.shard.range(total);
+    let file_name = format!("{}{}.parquet", sweep.name, options.shard.suffix());
+    let path = out_dir.join(&file_name);
+    let pool = options.pool()?;
+    let sampler = Sampler::new(ctx.model, &sweep.region);
+    let bar = progress_bar(options.progress, end - start, &sweep.name);
+    let mut summary = SweepSummary::default();
+
+    let mut temp = tempfile::Builder::new()
+        .prefix(&format!(".{}.", sweep.name))
+        .suffix(".tmp")
+        .tempfile_in(out_dir)
+        .map_err(|e| AnalysisError::io(out_dir, e))?;
+    let file = temp
+        .as_file()
+        .try_clone()
+        .map_err(|e| AnalysisError::io(&path, e))?;
+    let schema = sweep_schema();
+    let mut buffered = BufWriter::with_capacity(1 << 20, file);
+
+    std::thread::scope(|scope| -> Result<()> {
+        let mut writer = parquet_writer(&mut buffered, &schema)?;
+        let (send, receive) = sync_channel::<DataFrame>(1);
+        let writing = scope.spawn(move || -> Result<()> {
+            for frame in receive {
+                writer
+                    .write_batch(&frame)
+                    .map_err(|e| AnalysisError::polars("writing a row group", e))?;
+            }
+            writer
+                .finish()
+                .map_err(|e| AnalysisError::polars("finishing the Parquet file", e))?;
+            Ok(())
+        });
+        let computing = (|| -> Result<()> {
+            let mut at = start;
+            while at < end {
+                let stop = (at + options.chunk_rows as u64).min(end);
+                let rows = pool.install(|| compute_range(ctx, &sampler, at, stop))?;
+                let frame = rows_frame(&rows)?;
+                drop(rows);
+                summary.add_frame(&frame)?;
+                if send.send(frame).is_err() {
+                    break; // the writer failed; its error is reported below
+                }
+                bar.inc(stop - at);
+                at = stop;
+            }
+            Ok(())
+        })();
+        drop(send);
+        let written = writing.join().unwrap_or_else(|_| {
+            Err(AnalysisError::Experiment(
+                "the writer thread panicked".into(),
+            ))
+        });
+        computing?;
+        written
+    })?;
+    bar.finish_and_clear();
+    buffered.flush().map_err(|e| AnalysisError::io(&path, e))?;
+    drop(buffered);
+
+    temp.as_file_mut()
+        .sync_all()
+        .map_err(|e| AnalysisError::io(&path, e))?;
+    temp.persist(&path)
+        .map_err(|e| AnalysisError::io(&path, e.error))?;
+    Ok(SweepRecord {
+        sweep: sweep.name.clone(),
+        file: file_name.into(),
+        shard: options.shard,
+        range: (start, end),
+        total_samples: total,
+        chunk_rows: options.chunk_rows,
+        experiment_hash,
+        summary,
+    })
+}
