@@ -24,6 +24,10 @@ pub enum Command {
     Paper(PaperArgs),
     /// Plan a path file into a timed joint trajectory, report it, and optionally export it.
     Plan(PlanArgs),
+    /// Run an experiment's workspace sweeps and path statistics into Parquet files and summaries.
+    Sweep(SweepArgs),
+    /// Join the shards of a sharded sweep (all `run.shard-K-of-N.json` in a directory).
+    Merge(MergeArgs),
 }
 
 /// Options every command has.
@@ -151,6 +155,31 @@ pub struct PlanArgs {
     /// (500 Hz e-Series, UR20, UR30; 125 Hz CB3).
     #[arg(long)]
     pub rate: Option<f64>,
+    #[command(flatten)]
+    pub output: OutputArgs,
+}
+
+#[derive(Debug, Args)]
+pub struct SweepArgs {
+    /// The experiment file (TOML).
+    pub experiment: std::path::PathBuf,
+    /// Output directory (created if missing).
+    #[arg(long)]
+    pub out: std::path::PathBuf,
+    /// Worker threads (default: one per core).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Compute only shard K of N (contiguous sample ranges), e.g. `--shard 3/16`.
+    #[arg(long, value_name = "K/N")]
+    pub shard: Option<String>,
+    #[command(flatten)]
+    pub output: OutputArgs,
+}
+
+#[derive(Debug, Args)]
+pub struct MergeArgs {
+    /// The directory the shards wrote into.
+    pub dir: std::path::PathBuf,
     #[command(flatten)]
     pub output: OutputArgs,
 }

@@ -22,6 +22,8 @@ pub enum CliError {
     Plan(#[from] urkin_planner::PlanError),
     #[error(transparent)]
     Export(#[from] urkin_export::ExportError),
+    #[error(transparent)]
+    Analysis(#[from] urkin_analysis::AnalysisError),
     #[error("cannot serialise output: {0}")]
     Json(#[from] serde_json::Error),
 }

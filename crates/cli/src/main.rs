@@ -43,6 +43,8 @@ fn main() -> ExitCode {
         Command::Ik(a) => commands::ik::run(a),
         Command::Paper(a) => commands::paper::run(a),
         Command::Plan(a) => commands::plan::run(a),
+        Command::Sweep(a) => commands::sweep::run(a),
+        Command::Merge(a) => commands::sweep::merge(a),
     };
     match result {
         Ok(text) => {

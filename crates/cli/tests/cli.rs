@@ -370,3 +370,85 @@ fn plan_reports_and_exports_every_format() {
     assert_refused(&["plan", broken.to_str().unwrap()], "no segments");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+fn temp_dir(tag: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("urkin-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+#[test]
+fn sweep_of_the_paper_poses_agrees_with_paper() {
+    let paper = json(&["paper", "--json"]);
+    let expected: Vec<u64> = paper["disagreements"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_u64().unwrap())
+        .collect();
+    assert_eq!(expected, [7, 8, 9]);
+    let dir = temp_dir("sweep-paper");
+    let out = dir.to_str().unwrap();
+    let run = json(&["sweep", &experiment("paper-poses.toml"), "--out", out, "--json"]);
+    assert_eq!(run["manifest"]["sweeps"][0]["total_samples"], 10);
+    let file = std::fs::File::open(dir.join("table2.parquet")).unwrap();
+    use polars::prelude::*;
+    let frame = ParquetReader::new(file).finish().unwrap();
+    let agree: Vec<bool> = frame
+        .column("agree")
+        .unwrap()
+        .bool()
+        .unwrap()
+        .iter()
+        .map(|b| b.unwrap())
+        .collect();
+    let disagree: Vec<u64> = (0..10).filter(|&i| !agree[i]).map(|i| i as u64 + 1).collect();
+    assert_eq!(disagree, expected);
+    // The chosen slots are the paper command's too.
+    let slots = frame.column("alg1_slot").unwrap().u32().unwrap().clone();
+    for (i, test) in paper["tests"].as_array().unwrap().iter().enumerate() {
+        let slot = test["alg1"]["slot"].as_u64().map(|s| s as u32);
+        assert_eq!(slots.get(i), slot, "test {}", i + 1);
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn sweep_shards_merge_and_bad_experiments_write_nothing() {
+    let dir = temp_dir("sweep-shards");
+    let out = dir.to_str().unwrap();
+    let exp = experiment("paper-poses.toml");
+    for shard in ["1/2", "2/2"] {
+        json(&["sweep", &exp, "--out", out, "--shard", shard, "--json"]);
+    }
+    let merged = json(&["merge", out, "--json"]);
+    assert_eq!(merged["manifest"]["shard"]["count"], 1);
+    assert!(dir.join("table2.parquet").exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+
+    let bad = temp_dir("sweep-bad");
+    std::fs::create_dir_all(&bad).unwrap();
+    let file = bad.join("bad.toml");
+    std::fs::write(
+        &file,
+        "name = \"b\"\nrobot = \"ur5e\"\n[[sweep]]\nname = \"s\"\nregion = { type = \"box\", \
+         min = [0, 0, 0], max = [1, 1, 1], resolution = 0 }\norientations = { type = \"fixed\", \
+         rotation_vector = [0, 0, 0] }\n",
+    )
+    .unwrap();
+    let target = bad.join("out");
+    let target_str = target.to_str().unwrap().to_string();
+    assert_refused(
+        &["sweep", file.to_str().unwrap(), "--out", &target_str],
+        "resolution = 0",
+    );
+    assert!(!target.exists(), "a refused experiment created its output directory");
+    assert_refused(
+        &["sweep", &exp, "--out", &target_str, "--shard", "3/2"],
+        "--shard",
+    );
+    assert_refused(&["sweep", &exp, "--out", &target_str, "--threads", "0"], "--threads");
+    assert!(!target.exists());
+    assert_refused(&["merge", bad.to_str().unwrap()], "no shard manifests");
+    std::fs::remove_dir_all(&bad).unwrap();
+}

@@ -5,6 +5,7 @@ pub mod ik;
 pub mod paper;
 pub mod plan;
 pub mod robots;
+pub mod sweep;
 
 use serde::Serialize;
 use urkin_kinematics::{Branch, Joints, Margins, RobotModel, joint_distance};
