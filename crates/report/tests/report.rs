@@ -1,0 +1,270 @@
+//! The report writer: index.md, index.html and manifest.json are written, every link resolves,
+//! and failures leave the previous report intact and no staging directories behind.
+
+mod common;
+
+use std::collections::BTreeMap;
+use std::fs;
+use std::path::Path;
+
+use urkin_report::*;
+
+fn provenance(experiment: &str) -> Provenance {
+    Provenance {
+        experiment: experiment.into(),
+        robots: vec!["ur5e".into(), "tm5".into()],
+        seed: Some(42),
+        urkin_version: "9.9.9".into(),
+    }
+}
+
+/// A full report of every plot kind, plus a data file and a table.
+fn build(out: &Path, experiment: &str) -> Result<Manifest> {
+    let mut w = ReportWriter::create(out, provenance(experiment))?;
+    let plots = common::all_plots(w.dir(), experiment)?;
+    let mut doc = Document::new(format!("Report <{experiment}> & co"));
+    doc.paragraph("Synthetic data; \"quotes\" & <tags> are escaped.");
+    doc.table(
+        ["plot", "files"],
+        plots
+            .iter()
+            .map(|(k, f)| vec![k.to_string(), format!("{} | {}", f.png, f.svg)]),
+    )?;
+    for (kind, files) in &plots {
+        w.describe_plot(files, kind, None);
+        doc.heading(2, *kind)
+            .figure(format!("{kind} of {experiment}"), files);
+    }
+    w.write_file(
+        "data.csv",
+        b"x,y\n1,2\n",
+        "the data",
+        Some(provenance("other")),
+    )?;
+    doc.link("data (CSV)", "data.csv");
+    doc.preformatted("urkin paper --json\n");
+    w.commit(&doc)
+}
+
+/// Every `href="..."` and `src="..."` value in an HTML page.
+fn links(html: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    for attr in ["href=\"", "src=\""] {
+        let mut rest = html;
+        while let Some(i) = rest.find(attr) {
+            rest = &rest[i + attr.len()..];
+            let end = rest.find('"').unwrap();
+            out.push(rest[..end].to_string());
+            rest = &rest[end..];
+        }
+    }
+    out
+}
+
+fn snapshot(dir: &Path) -> BTreeMap<String, Vec<u8>> {
+    fs::read_dir(dir)
+        .unwrap()
+        .map(|e| {
+            let e = e.unwrap();
+            (
+                e.file_name().to_string_lossy().into_owned(),
+                fs::read(e.path()).unwrap(),
+            )
+        })
+        .collect()
+}
+
+fn leftovers(parent: &Path) -> Vec<String> {
+    fs::read_dir(parent)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.contains(".tmp-") || n.contains(".old-"))
+        .collect()
+}
+
+#[test]
+fn report_has_index_files_and_a_complete_manifest() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("nested").join("report");
+    let manifest = build(&out, "sweep").unwrap();
+
+    let html = fs::read_to_string(out.join("index.html")).unwrap();
+    assert!(html.starts_with("<!DOCTYPE html>"));
+    assert!(html.contains("<title>Report &lt;sweep&gt; &amp; co</title>"));
+    assert!(html.contains("&quot;quotes&quot; &amp; &lt;tags&gt;"));
+    assert!(html.contains("<nav class=\"toc\">"));
+    let links = links(&html);
+    assert!(links.len() > 2 * 7);
+    for l in &links {
+        if let Some(id) = l.strip_prefix('#') {
+            assert!(
+                html.contains(&format!("id=\"{id}\"")),
+                "dangling anchor {l}"
+            );
+        } else {
+            assert!(out.join(l).is_file(), "index.html links to missing {l}");
+        }
+    }
+
+    let md = fs::read_to_string(out.join("index.md")).unwrap();
+    assert!(md.starts_with("# Report <sweep> & co\n"));
+    for (kind, _) in common::all_plots(tmp.path(), "x").unwrap() {
+        assert!(md.contains(&format!("## {kind}")));
+    }
+    let mut rest = md.as_str();
+    let mut md_links = 0;
+    while let Some(i) = rest.find("](") {
+        rest = &rest[i + 2..];
+        let end = rest.find(')').unwrap();
+        assert!(
+            out.join(&rest[..end]).is_file(),
+            "index.md links to missing {}",
+            &rest[..end]
+        );
+        md_links += 1;
+    }
+    assert_eq!(md_links, 2 * 7 + 1);
+
+    // The manifest on disk matches the returned one and lists every other file exactly.
+    let on_disk: serde_json::Value =
+        serde_json::from_slice(&fs::read(out.join("manifest.json")).unwrap()).unwrap();
+    assert_eq!(on_disk, serde_json::to_value(&manifest).unwrap());
+    assert_eq!(manifest.generator, "urkin-report");
+    assert_eq!(manifest.provenance, provenance("sweep"));
+    let mut files: Vec<String> = snapshot(&out).into_keys().collect();
+    files.retain(|f| f != "manifest.json");
+    let listed: Vec<String> = manifest.files.iter().map(|f| f.path.clone()).collect();
+    assert_eq!(listed, files);
+    for f in &manifest.files {
+        assert_eq!(
+            f.bytes,
+            fs::metadata(out.join(&f.path)).unwrap().len(),
+            "{}",
+            f.path
+        );
+        assert!(!f.description.is_empty(), "{} has no description", f.path);
+        let expected = if f.path == "data.csv" {
+            "other"
+        } else {
+            "sweep"
+        };
+        assert_eq!(f.provenance.experiment, expected);
+        assert_eq!(f.provenance.seed, Some(42));
+        assert_eq!(f.provenance.urkin_version, "9.9.9");
+    }
+    let kind = |p: &str| {
+        manifest
+            .files
+            .iter()
+            .find(|f| f.path == p)
+            .unwrap()
+            .kind
+            .clone()
+    };
+    assert_eq!(kind("index.html"), "html");
+    assert_eq!(kind("index.md"), "markdown");
+    assert_eq!(kind("tcp.png"), "png");
+    assert_eq!(kind("tcp.svg"), "svg");
+    assert_eq!(kind("data.csv"), "csv");
+    assert!(leftovers(out.parent().unwrap()).is_empty());
+}
+
+#[test]
+fn a_second_report_replaces_the_first() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("report");
+    build(&out, "first").unwrap();
+    fs::write(out.join("stale.txt"), "from an earlier run").unwrap();
+    build(&out, "second").unwrap();
+    assert!(!out.join("stale.txt").exists());
+    let html = fs::read_to_string(out.join("index.html")).unwrap();
+    assert!(html.contains("second") && !html.contains("first"));
+    assert!(leftovers(tmp.path()).is_empty());
+}
+
+#[test]
+fn a_failure_midway_leaves_the_previous_report_intact() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("report");
+    build(&out, "good").unwrap();
+    let before = snapshot(&out);
+
+    // A plot fails halfway through building the next report: the writer is dropped.
+    let result: Result<()> = (|| {
+        let w = ReportWriter::create(&out, provenance("bad"))?;
+        common::all_plots(w.dir(), "bad")?;
+        assert_eq!(
+            leftovers(tmp.path()).len(),
+            1,
+            "staging dir exists while building"
+        );
+        tcp_path(w.dir(), "broken", "t", "base", &[[f64::NAN, 0.0, 0.0]])?;
+        unreachable!("the bad plot must fail");
+    })();
+    assert!(matches!(result, Err(ReportError::InvalidData { .. })));
+    assert_eq!(snapshot(&out), before);
+    assert!(
+        leftovers(tmp.path()).is_empty(),
+        "{:?}",
+        leftovers(tmp.path())
+    );
+
+    // The commit itself fails: the document links to a file that was never written.
+    let mut w = ReportWriter::create(&out, provenance("bad")).unwrap();
+    let files = common::all_plots(w.dir(), "bad").unwrap();
+    w.describe_plot(&files[0].1, "x", None);
+    let mut doc = Document::new("bad");
+    doc.figure(
+        "missing",
+        &PlotFiles {
+            png: "missing.png".into(),
+            svg: "missing.svg".into(),
+        },
+    );
+    let err = w.commit(&doc).unwrap_err();
+    assert!(err.to_string().contains("missing.png"), "{err}");
+    assert_eq!(snapshot(&out), before);
+    assert!(leftovers(tmp.path()).is_empty());
+}
+
+#[test]
+fn refuses_to_replace_what_is_not_a_report() {
+    let tmp = tempfile::tempdir().unwrap();
+    let precious = tmp.path().join("precious");
+    fs::create_dir(&precious).unwrap();
+    fs::write(precious.join("thesis.tex"), "years of work").unwrap();
+    let err = ReportWriter::create(&precious, provenance("x")).unwrap_err();
+    assert!(err.to_string().contains("not an urkin report"), "{err}");
+    let file = tmp.path().join("file");
+    fs::write(&file, "data").unwrap();
+    assert!(ReportWriter::create(&file, provenance("x")).is_err());
+    assert_eq!(
+        fs::read_to_string(precious.join("thesis.tex")).unwrap(),
+        "years of work"
+    );
+    // An empty directory is fine.
+    let empty = tmp.path().join("empty");
+    fs::create_dir(&empty).unwrap();
+    let w = ReportWriter::create(&empty, provenance("x")).unwrap();
+    w.commit(&Document::new("empty report")).unwrap();
+    assert!(empty.join("manifest.json").is_file());
+    assert!(leftovers(tmp.path()).is_empty());
+}
+
+#[test]
+fn dropping_an_uncommitted_writer_removes_its_staging_dir() {
+    let tmp = tempfile::tempdir().unwrap();
+    let w = ReportWriter::create(tmp.path().join("r"), provenance("x")).unwrap();
+    let staging = w.dir().to_path_buf();
+    assert!(staging.is_dir());
+    assert!(
+        staging
+            .file_name()
+            .unwrap()
+            .to_string_lossy()
+            .starts_with("r.tmp-")
+    );
+    drop(w);
+    assert!(!staging.exists());
+    assert!(!tmp.path().join("r").exists());
+}
