@@ -423,7 +423,7 @@ fn region(model: &RobotModel, sweep: &SweepFile) -> Result<Region> {
         } => {
             joints_only()?;
             let (lower, upper) = joint_box(&format!("sweep {name:?}: region"), lower, upper)?;
-            if counts.len() != 6 || counts.iter().any(|&c| c == 0) {
+            if counts.len() != 6 || counts.contains(&0) {
                 return Err(bad(format!("{} needs six counts >= 1", field("counts"))));
             }
             Ok(Region::JointGrid {
@@ -494,8 +494,8 @@ pub fn parse_experiment(
     text: &str,
     resolve_robot: impl FnOnce(&str) -> std::result::Result<RobotModel, String>,
 ) -> Result<Experiment> {
-    let file: ExperimentFile = toml::from_str(text)
-        .map_err(|e| bad(format!("{}", e.to_string().trim().replace('\n', " "))))?;
+    let file: ExperimentFile =
+        toml::from_str(text).map_err(|e| bad(e.to_string().trim().replace('\n', " ")))?;
     valid_name("name", &file.name)?;
     let mut model = resolve_robot(&file.robot).map_err(bad)?;
     if let Some(tool) = &file.tool {

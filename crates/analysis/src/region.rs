@@ -267,7 +267,7 @@ impl<'a> Sampler<'a> {
         }
     }
 
-    fn from_joints(&self, sample: u64, q: Joints) -> Result<SamplePoint> {
+    fn joint_sample(&self, sample: u64, q: Joints) -> Result<SamplePoint> {
         let pose = self.model.forward(&q)?;
         let t = pose.translation.vector;
         Ok(SamplePoint {
@@ -318,7 +318,7 @@ impl<'a> Sampler<'a> {
                         lower[i] + (upper[i] - lower[i]) * k as f64 / (counts[i] - 1) as f64
                     };
                 }
-                self.from_joints(sample, q)
+                self.joint_sample(sample, q)
             }
             Region::JointRandom {
                 seed, lower, upper, ..
@@ -328,9 +328,9 @@ impl<'a> Sampler<'a> {
                     let u: f64 = rng.random();
                     lower[i] + (upper[i] - lower[i]) * u
                 });
-                self.from_joints(sample, q)
+                self.joint_sample(sample, q)
             }
-            Region::Joints(list) => self.from_joints(sample, list[sample as usize]),
+            Region::Joints(list) => self.joint_sample(sample, list[sample as usize]),
         }
     }
 }

@@ -257,6 +257,58 @@ pub fn parquet_writer<W: std::io::Write>(
         .map_err(|e| AnalysisError::polars("opening the Parquet writer", e))
 }
 
+/// Streams the chunks `make(at, stop)` for `start..end` into a Parquet file on `sink`: the next
+/// chunk is computed while a writer thread encodes the previous one, and at most two chunks are
+/// alive at once.
+fn stream_chunks<W, F>(
+    options: &SweepOptions,
+    start: u64,
+    end: u64,
+    sink: W,
+    schema: &Schema,
+    mut make: F,
+) -> Result<()>
+where
+    W: std::io::Write + Send,
+    F: FnMut(u64, u64) -> Result<DataFrame>,
+{
+    let mut writer = parquet_writer(sink, schema)?;
+    std::thread::scope(|scope| -> Result<()> {
+        let (send, receive) = sync_channel::<DataFrame>(1);
+        let writing = scope.spawn(move || -> Result<()> {
+            for frame in receive {
+                writer
+                    .write_batch(&frame)
+                    .map_err(|e| AnalysisError::polars("writing a row group", e))?;
+            }
+            writer
+                .finish()
+                .map_err(|e| AnalysisError::polars("finishing the Parquet file", e))?;
+            Ok(())
+        });
+        let computing = (|| -> Result<()> {
+            let mut at = start;
+            while at < end {
+                let stop = (at + options.chunk_rows as u64).min(end);
+                let frame = make(at, stop)?;
+                if send.send(frame).is_err() {
+                    break; // the writer failed; its error is reported below
+                }
+                at = stop;
+            }
+            Ok(())
+        })();
+        drop(send);
+        let written = writing.join().unwrap_or_else(|_| {
+            Err(AnalysisError::Experiment(
+                "the Parquet writer thread panicked".into(),
+            ))
+        });
+        computing?;
+        written
+    })
+}
+
 /// Runs one sweep (or one shard of it) and writes `<out_dir>/<name>[.shard-K-of-N].parquet`
 /// atomically: a failure leaves no file behind.
 pub fn run_sweep(
@@ -276,66 +328,23 @@ pub fn run_sweep(
     let bar = progress_bar(options.progress, end - start, &sweep.name);
     let mut summary = SweepSummary::default();
 
-    let mut temp = tempfile::Builder::new()
-        .prefix(&format!(".{}.", sweep.name))
-        .suffix(".tmp")
-        .tempfile_in(out_dir)
-        .map_err(|e| AnalysisError::io(out_dir, e))?;
-    let file = temp
-        .as_file()
-        .try_clone()
-        .map_err(|e| AnalysisError::io(&path, e))?;
     let schema = sweep_schema();
-    let mut buffered = BufWriter::with_capacity(1 << 20, file);
-
-    std::thread::scope(|scope| -> Result<()> {
-        let mut writer = parquet_writer(&mut buffered, &schema)?;
-        let (send, receive) = sync_channel::<DataFrame>(1);
-        let writing = scope.spawn(move || -> Result<()> {
-            for frame in receive {
-                writer
-                    .write_batch(&frame)
-                    .map_err(|e| AnalysisError::polars("writing a row group", e))?;
-            }
-            writer
-                .finish()
-                .map_err(|e| AnalysisError::polars("finishing the Parquet file", e))?;
-            Ok(())
-        });
-        let computing = (|| -> Result<()> {
-            let mut at = start;
-            while at < end {
-                let stop = (at + options.chunk_rows as u64).min(end);
+    urkin_export::write_atomic_with(
+        &path,
+        |p, e| AnalysisError::io(p, e),
+        |file| {
+            let mut buffered = BufWriter::with_capacity(1 << 20, file);
+            stream_chunks(options, start, end, &mut buffered, &schema, |at, stop| {
                 let rows = pool.install(|| compute_range(ctx, &sampler, at, stop))?;
                 let frame = rows_frame(&rows)?;
-                drop(rows);
                 summary.add_frame(&frame)?;
-                if send.send(frame).is_err() {
-                    break; // the writer failed; its error is reported below
-                }
                 bar.inc(stop - at);
-                at = stop;
-            }
-            Ok(())
-        })();
-        drop(send);
-        let written = writing.join().unwrap_or_else(|_| {
-            Err(AnalysisError::Experiment(
-                "the writer thread panicked".into(),
-            ))
-        });
-        computing?;
-        written
-    })?;
+                Ok(frame)
+            })?;
+            buffered.flush().map_err(|e| AnalysisError::io(&path, e))
+        },
+    )?;
     bar.finish_and_clear();
-    buffered.flush().map_err(|e| AnalysisError::io(&path, e))?;
-    drop(buffered);
-
-    temp.as_file_mut()
-        .sync_all()
-        .map_err(|e| AnalysisError::io(&path, e))?;
-    temp.persist(&path)
-        .map_err(|e| AnalysisError::io(&path, e.error))?;
     Ok(SweepRecord {
         sweep: sweep.name.clone(),
         file: file_name.into(),

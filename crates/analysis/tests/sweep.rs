@@ -279,12 +279,12 @@ fn wrist_singular_samples_have_small_sin_q5() {
     let status: Vec<Vec<String>> = (0..8)
         .map(|s| strs(&frame, &format!("status_{s}")))
         .collect();
-    let sources = [0.0, 1e-12, 1e-9, 3e-8, 1e-6, 1e-3, 0.3, 1.2];
+    let sources: [f64; 8] = [0.0, 1e-12, 1e-9, 3e-8, 1e-6, 1e-3, 0.3, 1.2];
     let threshold = urkin_kinematics::SolverSettings::DEFAULT
         .thresholds
         .wrist_sin;
     for i in 0..frame.height() {
-        let s5 = (sources[i / 2] as f64).sin().abs();
+        let s5 = sources[i / 2].sin().abs();
         let singular = (0..8).filter(|&s| status[s][i] == "wrist-singular").count();
         if s5 <= threshold / 2.0 {
             assert!(

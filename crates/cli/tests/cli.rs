@@ -389,7 +389,13 @@ fn sweep_of_the_paper_poses_agrees_with_paper() {
     assert_eq!(expected, [7, 8, 9]);
     let dir = temp_dir("sweep-paper");
     let out = dir.to_str().unwrap();
-    let run = json(&["sweep", &experiment("paper-poses.toml"), "--out", out, "--json"]);
+    let run = json(&[
+        "sweep",
+        &experiment("paper-poses.toml"),
+        "--out",
+        out,
+        "--json",
+    ]);
     assert_eq!(run["manifest"]["sweeps"][0]["total_samples"], 10);
     let file = std::fs::File::open(dir.join("table2.parquet")).unwrap();
     use polars::prelude::*;
@@ -402,7 +408,10 @@ fn sweep_of_the_paper_poses_agrees_with_paper() {
         .iter()
         .map(|b| b.unwrap())
         .collect();
-    let disagree: Vec<u64> = (0..10).filter(|&i| !agree[i]).map(|i| i as u64 + 1).collect();
+    let disagree: Vec<u64> = (0..10)
+        .filter(|&i| !agree[i])
+        .map(|i| i as u64 + 1)
+        .collect();
     assert_eq!(disagree, expected);
     // The chosen slots are the paper command's too.
     let slots = frame.column("alg1_slot").unwrap().u32().unwrap().clone();
@@ -442,12 +451,18 @@ fn sweep_shards_merge_and_bad_experiments_write_nothing() {
         &["sweep", file.to_str().unwrap(), "--out", &target_str],
         "resolution = 0",
     );
-    assert!(!target.exists(), "a refused experiment created its output directory");
+    assert!(
+        !target.exists(),
+        "a refused experiment created its output directory"
+    );
     assert_refused(
         &["sweep", &exp, "--out", &target_str, "--shard", "3/2"],
         "--shard",
     );
-    assert_refused(&["sweep", &exp, "--out", &target_str, "--threads", "0"], "--threads");
+    assert_refused(
+        &["sweep", &exp, "--out", &target_str, "--threads", "0"],
+        "--threads",
+    );
     assert!(!target.exists());
     assert_refused(&["merge", bad.to_str().unwrap()], "no shard manifests");
     std::fs::remove_dir_all(&bad).unwrap();
