@@ -169,53 +169,10 @@ impl ColumnKind {
 /// | `alg2_slot`, `alg2_q1..q6`, `alg2_diff`, `alg2_trace`, `alg2_trace_len`, `alg2_angles_computed` | Algorithm 2 |
 /// | `agree` | same slot and angles, or both none |
 pub fn sweep_columns() -> Vec<(String, ColumnKind)> {
-    use ColumnKind::*;
-    let mut c: Vec<(String, ColumnKind)> = Vec::with_capacity(80);
-    let mut add = |name: &str, kind| c.push((name.to_string(), kind));
-    for n in ["sample", "position_id"] {
-        add(n, U64);
-    }
-    for n in ["orientation_id", "grid_i", "grid_j", "grid_k"] {
-        add(n, U32);
-    }
-    for n in [
-        "coord_u", "coord_v", "coord_w", "x", "y", "z", "qw", "qx", "qy", "qz",
-    ] {
-        add(n, F64);
-    }
-    add("reachable", Bool);
-    add("valid_count", U32);
-    for s in 0..SLOT_COUNT {
-        add(&format!("status_{s}"), Str);
-    }
-    for prefix in ["det_j", "margin_wrist", "margin_elbow", "margin_shoulder"] {
-        for s in 0..SLOT_COUNT {
-            add(&format!("{prefix}_{s}"), F64);
-        }
-    }
-    add("min_margin", F64);
-    add("min_margin_family", Str);
-    for n in [
-        "min_margin_wrist",
-        "min_margin_elbow",
-        "min_margin_shoulder",
-    ] {
-        add(n, F64);
-    }
-    for alg in ["alg1", "alg2"] {
-        add(&format!("{alg}_slot"), U32);
-        for j in 1..=6 {
-            add(&format!("{alg}_q{j}"), F64);
-        }
-        add(&format!("{alg}_diff"), F64);
-        if alg == "alg2" {
-            add("alg2_trace", Str);
-            add("alg2_trace_len", U32);
-        }
-        add(&format!("{alg}_angles_computed"), U32);
-    }
-    add("agree", Bool);
-    c
+    column_specs()
+        .iter()
+        .map(|c| (c.name(), c.kind()))
+        .collect()
 }
 
 /// The schema of [`sweep_columns`].
@@ -226,6 +183,174 @@ pub fn sweep_schema() -> Schema {
         .collect()
 }
 
+/// Which algorithm a column describes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Alg {
+    One,
+    Two,
+}
+
+impl Alg {
+    fn tag(self) -> &'static str {
+        match self {
+            Alg::One => "alg1",
+            Alg::Two => "alg2",
+        }
+    }
+
+    fn pick(self, r: &SampleRow) -> Option<Selected> {
+        match self {
+            Alg::One => r.alg1,
+            Alg::Two => r.alg2,
+        }
+    }
+}
+
+/// One column: its name, kind and how it is read off a row. The schema and the frame are both
+/// built from this one list, so they cannot disagree.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum ColumnSpec {
+    Sample,
+    PositionId,
+    OrientationId,
+    Grid(usize),
+    Coordinate(usize),
+    Position(usize),
+    Quaternion(usize),
+    Reachable,
+    ValidCount,
+    Status(usize),
+    Det(usize),
+    Margin(usize, usize),
+    MinMargin,
+    MinMarginFamily,
+    MinFamilyMargin(usize),
+    Slot(Alg),
+    Joint(Alg, usize),
+    Diff(Alg),
+    Trace,
+    TraceLen,
+    AnglesComputed(Alg),
+    Agree,
+}
+
+const FAMILY_NAMES: [&str; 3] = ["wrist", "elbow", "shoulder"];
+
+fn column_specs() -> Vec<ColumnSpec> {
+    use ColumnSpec::*;
+    let mut c = vec![Sample, PositionId, OrientationId];
+    c.extend((0..3).map(Grid));
+    c.extend((0..3).map(Coordinate));
+    c.extend((0..3).map(Position));
+    c.extend((0..4).map(Quaternion));
+    c.extend([Reachable, ValidCount]);
+    c.extend((0..SLOT_COUNT).map(Status));
+    c.extend((0..SLOT_COUNT).map(Det));
+    for f in 0..3 {
+        c.extend((0..SLOT_COUNT).map(|s| Margin(f, s)));
+    }
+    c.extend([MinMargin, MinMarginFamily]);
+    c.extend((0..3).map(MinFamilyMargin));
+    for alg in [Alg::One, Alg::Two] {
+        c.push(Slot(alg));
+        c.extend((0..6).map(|j| Joint(alg, j)));
+        c.push(Diff(alg));
+        if alg == Alg::Two {
+            c.extend([Trace, TraceLen]);
+        }
+        c.push(AnglesComputed(alg));
+    }
+    c.push(Agree);
+    c
+}
+
+impl ColumnSpec {
+    fn name(self) -> String {
+        use ColumnSpec::*;
+        match self {
+            Sample => "sample".into(),
+            PositionId => "position_id".into(),
+            OrientationId => "orientation_id".into(),
+            Grid(a) => format!("grid_{}", ["i", "j", "k"][a]),
+            Coordinate(a) => format!("coord_{}", ["u", "v", "w"][a]),
+            Position(a) => ["x", "y", "z"][a].into(),
+            Quaternion(a) => ["qw", "qx", "qy", "qz"][a].into(),
+            Reachable => "reachable".into(),
+            ValidCount => "valid_count".into(),
+            Status(s) => format!("status_{s}"),
+            Det(s) => format!("det_j_{s}"),
+            Margin(f, s) => format!("margin_{}_{s}", FAMILY_NAMES[f]),
+            MinMargin => "min_margin".into(),
+            MinMarginFamily => "min_margin_family".into(),
+            MinFamilyMargin(f) => format!("min_margin_{}", FAMILY_NAMES[f]),
+            Slot(alg) => format!("{}_slot", alg.tag()),
+            Joint(alg, j) => format!("{}_q{}", alg.tag(), j + 1),
+            Diff(alg) => format!("{}_diff", alg.tag()),
+            Trace => "alg2_trace".into(),
+            TraceLen => "alg2_trace_len".into(),
+            AnglesComputed(alg) => format!("{}_angles_computed", alg.tag()),
+            Agree => "agree".into(),
+        }
+    }
+
+    fn kind(self) -> ColumnKind {
+        use ColumnSpec::*;
+        match self {
+            Sample | PositionId => ColumnKind::U64,
+            OrientationId | Grid(_) | ValidCount | Slot(_) | TraceLen | AnglesComputed(_) => {
+                ColumnKind::U32
+            }
+            Coordinate(_) | Position(_) | Quaternion(_) | Det(_) | Margin(..) | MinMargin
+            | MinFamilyMargin(_) | Joint(..) | Diff(_) => ColumnKind::F64,
+            Reachable | Agree => ColumnKind::Bool,
+            Status(_) | MinMarginFamily | Trace => ColumnKind::Str,
+        }
+    }
+
+    fn build(self, rows: &[SampleRow]) -> Column {
+        use ColumnSpec::*;
+        let name = self.name();
+        match self {
+            Sample => col(&name, rows, |r| r.point.sample),
+            PositionId => col(&name, rows, |r| r.point.position_id),
+            OrientationId => col(&name, rows, |r| r.point.orientation_id),
+            Grid(a) => col(&name, rows, |r| r.point.grid[a] as u32),
+            Coordinate(a) => col(&name, rows, |r| r.point.coordinates[a]),
+            Position(a) => col(&name, rows, |r| r.point.pose.translation.vector[a]),
+            Quaternion(a) => col(&name, rows, |r| {
+                let q = r.point.pose.rotation;
+                [q.w, q.i, q.j, q.k][a]
+            }),
+            Reachable => col(&name, rows, |r| r.reachable),
+            ValidCount => col(&name, rows, |r| r.valid_count),
+            Status(s) => col(&name, rows, |r| r.statuses[s].name()),
+            Det(s) => col(&name, rows, |r| r.det[s]),
+            Margin(f, s) => col(&name, rows, |r| {
+                r.margins[s].map(|m| [m.wrist, m.elbow, m.shoulder][f])
+            }),
+            MinMargin => col(&name, rows, |r| r.min_margin.map(|m| m.1)),
+            MinMarginFamily => col(&name, rows, |r| r.min_margin.map(|m| m.0.name())),
+            MinFamilyMargin(f) => col(&name, rows, |r| r.min_family_margin[f]),
+            Slot(alg) => col(&name, rows, |r| alg.pick(r).map(|s| s.slot as u32)),
+            Joint(alg, j) => col(&name, rows, |r| alg.pick(r).map(|s| s.joints[j])),
+            Diff(alg) => col(&name, rows, |r| match alg {
+                Alg::One => r.alg1_diff,
+                Alg::Two => r.alg2_diff,
+            }),
+            Trace => {
+                let traces: Vec<&str> = rows.iter().map(|r| r.alg2_trace.as_str()).collect();
+                Column::new(name.into(), traces)
+            }
+            TraceLen => col(&name, rows, |r| r.alg2_trace_len),
+            AnglesComputed(alg) => col(&name, rows, |r| match alg {
+                Alg::One => r.alg1_angles_computed,
+                Alg::Two => r.alg2_angles_computed,
+            }),
+            Agree => col(&name, rows, |r| r.agree),
+        }
+    }
+}
+
 fn col<T, F>(name: &str, rows: &[SampleRow], f: F) -> Column
 where
     F: Fn(&SampleRow) -> T,
@@ -234,83 +359,13 @@ where
     Column::new(name.into(), rows.iter().map(f).collect::<Vec<T>>())
 }
 
-/// The rows as a data frame with exactly the [`sweep_columns`] schema.
+/// The rows as a data frame with exactly the [`sweep_columns`] schema. Columns are built in
+/// parallel on the current rayon pool.
 pub fn rows_frame(rows: &[SampleRow]) -> Result<DataFrame> {
-    let mut c: Vec<Column> = Vec::with_capacity(80);
-    c.push(col("sample", rows, |r| r.point.sample));
-    c.push(col("position_id", rows, |r| r.point.position_id));
-    c.push(col("orientation_id", rows, |r| r.point.orientation_id));
-    for (a, name) in ["grid_i", "grid_j", "grid_k"].iter().enumerate() {
-        c.push(col(name, rows, |r| r.point.grid[a] as u32));
-    }
-    for (a, name) in ["coord_u", "coord_v", "coord_w"].iter().enumerate() {
-        c.push(col(name, rows, |r| r.point.coordinates[a]));
-    }
-    for (a, name) in ["x", "y", "z"].iter().enumerate() {
-        c.push(col(name, rows, |r| r.point.pose.translation.vector[a]));
-    }
-    c.push(col("qw", rows, |r| r.point.pose.rotation.w));
-    c.push(col("qx", rows, |r| r.point.pose.rotation.i));
-    c.push(col("qy", rows, |r| r.point.pose.rotation.j));
-    c.push(col("qz", rows, |r| r.point.pose.rotation.k));
-    c.push(col("reachable", rows, |r| r.reachable));
-    c.push(col("valid_count", rows, |r| r.valid_count));
-    for s in 0..SLOT_COUNT {
-        c.push(col(&format!("status_{s}"), rows, |r| r.statuses[s].name()));
-    }
-    for s in 0..SLOT_COUNT {
-        c.push(col(&format!("det_j_{s}"), rows, |r| r.det[s]));
-    }
-    for (f, prefix) in ["margin_wrist", "margin_elbow", "margin_shoulder"]
-        .iter()
-        .enumerate()
-    {
-        for s in 0..SLOT_COUNT {
-            c.push(col(&format!("{prefix}_{s}"), rows, |r| {
-                r.margins[s].map(|m| [m.wrist, m.elbow, m.shoulder][f])
-            }));
-        }
-    }
-    c.push(col("min_margin", rows, |r| r.min_margin.map(|m| m.1)));
-    c.push(col("min_margin_family", rows, |r| {
-        r.min_margin.map(|m| m.0.name())
-    }));
-    for (f, name) in [
-        "min_margin_wrist",
-        "min_margin_elbow",
-        "min_margin_shoulder",
-    ]
-    .iter()
-    .enumerate()
-    {
-        c.push(col(name, rows, |r| r.min_family_margin[f]));
-    }
-    for alg in [1, 2] {
-        let pick = |r: &SampleRow| if alg == 1 { r.alg1 } else { r.alg2 };
-        c.push(col(&format!("alg{alg}_slot"), rows, |r| {
-            pick(r).map(|s| s.slot as u32)
-        }));
-        for j in 0..6 {
-            c.push(col(&format!("alg{alg}_q{}", j + 1), rows, |r| {
-                pick(r).map(|s| s.joints[j])
-            }));
-        }
-        c.push(col(&format!("alg{alg}_diff"), rows, |r| {
-            if alg == 1 { r.alg1_diff } else { r.alg2_diff }
-        }));
-        if alg == 2 {
-            let traces: Vec<&str> = rows.iter().map(|r| r.alg2_trace.as_str()).collect();
-            c.push(Column::new("alg2_trace".into(), traces));
-            c.push(col("alg2_trace_len", rows, |r| r.alg2_trace_len));
-        }
-        c.push(col(&format!("alg{alg}_angles_computed"), rows, |r| {
-            if alg == 1 {
-                r.alg1_angles_computed
-            } else {
-                r.alg2_angles_computed
-            }
-        }));
-    }
-    c.push(col("agree", rows, |r| r.agree));
-    DataFrame::new(rows.len(), c).map_err(|e| AnalysisError::polars("building sweep rows", e))
+    use rayon::prelude::*;
+    let columns: Vec<Column> = column_specs()
+        .par_iter()
+        .map(|spec| spec.build(rows))
+        .collect();
+    DataFrame::new(rows.len(), columns).map_err(|e| AnalysisError::polars("building sweep rows", e))
 }

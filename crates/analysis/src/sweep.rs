@@ -2,9 +2,11 @@
 //!
 //! The sample range is cut into chunks of [`SweepOptions::chunk_rows`] samples. Each chunk is
 //! computed by the rayon pool in blocks of [`BLOCK`] samples (one immutable robot model shared
-//! by reference; per-worker scratch buffers), turned into one data frame and handed to a writer
-//! thread that appends it to the Parquet file as one row group, while the next chunk is
-//! computed. At most two chunks are in memory at once, whatever the sweep's size. Every value
+//! by reference; per-worker scratch buffers) and turned into one data frame (columns built in
+//! parallel), which becomes one Parquet row group. With two or more threads a writer thread
+//! encodes a chunk while the pool computes the next (at most two chunks in memory); with one
+//! thread the same thread does both in turn (one chunk in memory), so `--threads 1` really uses
+//! one core. Memory does not grow with the sweep's size. Every value
 //! depends only on the sample number and chunks are cut at fixed sample numbers, so the file is
 //! byte-identical for any thread count.
 
@@ -257,11 +259,12 @@ pub fn parquet_writer<W: std::io::Write>(
         .map_err(|e| AnalysisError::polars("opening the Parquet writer", e))
 }
 
-/// Streams the chunks `make(at, stop)` for `start..end` into a Parquet file on `sink`: the next
-/// chunk is computed while a writer thread encodes the previous one, and at most two chunks are
-/// alive at once.
+/// Streams the chunks `make(at, stop)` for `start..end` into a Parquet file on `sink`. With
+/// `overlap`, the next chunk is computed while a writer thread encodes the previous one (at most
+/// two chunks alive); without, one thread does both in turn (one chunk alive).
 fn stream_chunks<W, F>(
     options: &SweepOptions,
+    overlap: bool,
     start: u64,
     end: u64,
     sink: W,
@@ -273,6 +276,20 @@ where
     F: FnMut(u64, u64) -> Result<DataFrame>,
 {
     let mut writer = parquet_writer(sink, schema)?;
+    if !overlap {
+        let mut at = start;
+        while at < end {
+            let stop = (at + options.chunk_rows as u64).min(end);
+            writer
+                .write_batch(&make(at, stop)?)
+                .map_err(|e| AnalysisError::polars("writing a row group", e))?;
+            at = stop;
+        }
+        writer
+            .finish()
+            .map_err(|e| AnalysisError::polars("finishing the Parquet file", e))?;
+        return Ok(());
+    }
     std::thread::scope(|scope| -> Result<()> {
         let (send, receive) = sync_channel::<DataFrame>(1);
         let writing = scope.spawn(move || -> Result<()> {
@@ -334,13 +351,23 @@ pub fn run_sweep(
         |p, e| AnalysisError::io(p, e),
         |file| {
             let mut buffered = BufWriter::with_capacity(1 << 20, file);
-            stream_chunks(options, start, end, &mut buffered, &schema, |at, stop| {
-                let rows = pool.install(|| compute_range(ctx, &sampler, at, stop))?;
-                let frame = rows_frame(&rows)?;
-                summary.add_frame(&frame)?;
-                bar.inc(stop - at);
-                Ok(frame)
-            })?;
+            let overlap = pool.current_num_threads() > 1;
+            stream_chunks(
+                options,
+                overlap,
+                start,
+                end,
+                &mut buffered,
+                &schema,
+                |at, stop| {
+                    let frame = pool.install(|| {
+                        compute_range(ctx, &sampler, at, stop).and_then(|rows| rows_frame(&rows))
+                    })?;
+                    summary.add_frame(&frame)?;
+                    bar.inc(stop - at);
+                    Ok(frame)
+                },
+            )?;
             buffered.flush().map_err(|e| AnalysisError::io(&path, e))
         },
     )?;
