@@ -28,6 +28,9 @@ pub enum Command {
     Sweep(SweepArgs),
     /// Join the shards of a sharded sweep (all `run.shard-K-of-N.json` in a directory).
     Merge(MergeArgs),
+    /// Build the report (plots, tables, index.md/html, manifest.json) of a report set; with no
+    /// set, the built-in default set, written to reports/default/.
+    Report(ReportArgs),
 }
 
 /// Options every command has.
@@ -180,6 +183,25 @@ pub struct SweepArgs {
 pub struct MergeArgs {
     /// The directory the shards wrote into.
     pub dir: std::path::PathBuf,
+    #[command(flatten)]
+    pub output: OutputArgs,
+}
+
+#[derive(Debug, Args)]
+pub struct ReportArgs {
+    /// The report set file (TOML; experiment and path files relative to it). Default: the
+    /// built-in set (experiments/default.toml, embedded).
+    pub set: Option<std::path::PathBuf>,
+    /// Report directory, replaced atomically (default: reports/<set name>).
+    #[arg(long)]
+    pub out: Option<std::path::PathBuf>,
+    /// Build from stored results in DIR/<experiment name>/ (e.g. reports/default/data) instead
+    /// of running the experiments.
+    #[arg(long, value_name = "DIR")]
+    pub from: Option<std::path::PathBuf>,
+    /// Worker threads for the sweeps (default: one per core).
+    #[arg(long)]
+    pub threads: Option<usize>,
     #[command(flatten)]
     pub output: OutputArgs,
 }

@@ -24,6 +24,8 @@ pub enum CliError {
     Export(#[from] urkin_export::ExportError),
     #[error(transparent)]
     Analysis(#[from] urkin_analysis::AnalysisError),
+    #[error(transparent)]
+    Report(#[from] urkin_report::ReportError),
     #[error("cannot serialise output: {0}")]
     Json(#[from] serde_json::Error),
 }

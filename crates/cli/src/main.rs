@@ -45,6 +45,7 @@ fn main() -> ExitCode {
         Command::Plan(a) => commands::plan::run(a),
         Command::Sweep(a) => commands::sweep::run(a),
         Command::Merge(a) => commands::sweep::merge(a),
+        Command::Report(a) => commands::report::run(a),
     };
     match result {
         Ok(text) => {

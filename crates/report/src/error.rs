@@ -49,6 +49,24 @@ pub enum ReportError {
         /// What is wrong.
         reason: String,
     },
+    /// A report set, experiment or path file (or a results directory given with `--from`) is
+    /// invalid; nothing has been computed or written.
+    #[error("{file}: {reason}")]
+    Input {
+        /// The file (or directory) at fault, as the user named it.
+        file: String,
+        /// What is wrong, naming the field where possible.
+        reason: String,
+    },
+    /// A stage of building a report failed (running an experiment, reading its results,
+    /// planning or exporting the trajectory).
+    #[error("{stage}: {reason}")]
+    Stage {
+        /// The stage, e.g. `experiment report-ur5e`.
+        stage: String,
+        /// The underlying error's message.
+        reason: String,
+    },
     /// The manifest could not be serialised.
     #[error("manifest {}: {source}", path.display())]
     Json {

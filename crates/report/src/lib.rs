@@ -6,6 +6,11 @@
 //! with units, and writes `<stem>.png` and `<stem>.svg` into a directory. Text is drawn with an
 //! embedded DejaVu Sans ([`fonts`]), so PNGs render on machines with no fonts installed.
 //!
+//! On top of the rendering layer, [`set`] and [`build`] turn a report set (experiment files and
+//! an example path file, see [`set`]) into the full urkin report that `urkin report` writes:
+//! [`load_set`] validates everything first, [`build_report`] runs the experiments with
+//! urkin-analysis, plans and exports the trajectory, draws every plot and commits atomically.
+//!
 //! A report is built in a [`ReportWriter`]'s staging directory and swapped into place on
 //! [`ReportWriter::commit`]:
 //!
@@ -41,6 +46,7 @@
 
 #![warn(missing_docs)]
 
+pub mod build;
 pub mod document;
 pub mod error;
 pub mod fonts;
@@ -49,8 +55,10 @@ pub mod html;
 pub mod output;
 pub mod plots;
 mod render;
+pub mod set;
 pub mod style;
 
+pub use build::{BuildOptions, BuildOutcome, StageTime, build_report};
 pub use document::{Block, Document, FigureRef, Table};
 pub use error::{ReportError, Result};
 pub use grid::Grid2;
@@ -64,4 +72,5 @@ pub use plots::histogram::{
 pub use plots::joints::{JointSeries, joint_panels};
 pub use plots::lines::{LineChartOptions, Series, line_chart};
 pub use plots::tcp_path::tcp_path;
+pub use set::{ReportSet, SetSource, load_set, preset_robot};
 pub use style::{Labels, PlotFiles, Rgb};

@@ -4,6 +4,7 @@ pub mod fk;
 pub mod ik;
 pub mod paper;
 pub mod plan;
+pub mod report;
 pub mod robots;
 pub mod sweep;
 

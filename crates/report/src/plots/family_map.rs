@@ -77,6 +77,10 @@ pub struct FamilyMapOptions {
     pub near_singular: Option<f64>,
     /// One metre is the same length on both axes (default `true`).
     pub equal_aspect: bool,
+    /// Legend text of unreachable cells (default `"unreachable"`).
+    pub unreachable_label: String,
+    /// Legend text of "no data" cells (default `"no data"`), e.g. `"no valid solution"`.
+    pub no_data_label: String,
 }
 
 impl Default for FamilyMapOptions {
@@ -86,6 +90,8 @@ impl Default for FamilyMapOptions {
             log10_range: None,
             near_singular: None,
             equal_aspect: true,
+            unreachable_label: "unreachable".to_string(),
+            no_data_label: "no data".to_string(),
         }
     }
 }
@@ -190,10 +196,13 @@ impl Figure for FamilyFig<'_> {
             .map(|f| (f.name().to_string(), Swatch::Fill(f.colour(0.45))))
             .collect();
         if self.has_unreachable {
-            items.push(("unreachable".into(), Swatch::Fill(Rgb::UNREACHABLE)));
+            items.push((
+                self.opts.unreachable_label.clone(),
+                Swatch::Fill(Rgb::UNREACHABLE),
+            ));
         }
         if self.has_no_data {
-            items.push(("no data".into(), Swatch::Fill(Rgb::NO_DATA)));
+            items.push((self.opts.no_data_label.clone(), Swatch::Fill(Rgb::NO_DATA)));
         }
         if let Some(th) = self.opts.near_singular {
             items.push((

@@ -20,6 +20,10 @@ pub struct HeatmapOptions {
     pub range: Option<(f64, f64)>,
     /// One metre is the same length on both axes (default `true`).
     pub equal_aspect: bool,
+    /// Legend text of unreachable cells (default `"unreachable"`).
+    pub unreachable_label: String,
+    /// Legend text of "no data" cells (default `"no data"`), e.g. `"no valid solution"`.
+    pub no_data_label: String,
 }
 
 impl Default for HeatmapOptions {
@@ -28,6 +32,8 @@ impl Default for HeatmapOptions {
             colorbar_label: "value".to_string(),
             range: None,
             equal_aspect: true,
+            unreachable_label: "unreachable".to_string(),
+            no_data_label: "no data".to_string(),
         }
     }
 }
@@ -102,10 +108,13 @@ impl Figure for HeatFig<'_> {
         let body = render::title(root, &self.labels.title)?;
         let mut items = Vec::new();
         if self.has_unreachable {
-            items.push(("unreachable".to_string(), Swatch::Fill(Rgb::UNREACHABLE)));
+            items.push((
+                self.opts.unreachable_label.clone(),
+                Swatch::Fill(Rgb::UNREACHABLE),
+            ));
         }
         if self.has_no_data {
-            items.push(("no data".to_string(), Swatch::Fill(Rgb::NO_DATA)));
+            items.push((self.opts.no_data_label.clone(), Swatch::Fill(Rgb::NO_DATA)));
         }
         let texts: Vec<&str> = items.iter().map(|(t, _)| t.as_str()).collect();
         let side_w = render::side_width(root, &texts, 150)?;

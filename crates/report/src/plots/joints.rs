@@ -160,6 +160,15 @@ impl JointFig<'_> {
             hi = hi.max(b);
         }
         let (lo, hi) = if lo.is_finite() {
+            // A (nearly) constant joint gets a span of 1 % of its magnitude (at least 0.01), so
+            // the ticks do not all print the same rounded number.
+            let min_span = 0.01 * lo.abs().max(hi.abs()).max(1.0);
+            let (lo, hi) = if hi - lo < min_span {
+                let mid = 0.5 * (lo + hi);
+                (mid - 0.5 * min_span, mid + 0.5 * min_span)
+            } else {
+                (lo, hi)
+            };
             render::pad(lo, hi, 0.08)
         } else {
             (-1.0, 1.0)

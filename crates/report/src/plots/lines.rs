@@ -157,6 +157,17 @@ impl Figure for LineFig<'_> {
     }
 }
 
+/// On a log axis only ticks with mantissa 1, 2 or 5 are labelled (the others would overlap).
+fn log_label(v: f64) -> bool {
+    if !(v.is_finite() && v > 0.0) {
+        return false;
+    }
+    let m = v / 10f64.powf(v.log10().floor());
+    [1.0, 2.0, 5.0, 10.0]
+        .iter()
+        .any(|k| (m - k).abs() < 1e-6 * k)
+}
+
 impl LineFig<'_> {
     fn draw_on<DB: DrawingBackend, X>(
         &self,
@@ -173,9 +184,16 @@ impl LineFig<'_> {
             .y_label_area_size(render::Y_LABEL_AREA)
             .build_cartesian_2d(xc, y)
             .d()?;
+        let log_x = self.opts.log_x;
         chart
             .configure_mesh()
-            .x_label_formatter(&|v| style::fmt_num(*v))
+            .x_label_formatter(&|v| {
+                if log_x && !log_label(*v) {
+                    String::new()
+                } else {
+                    style::fmt_num(*v)
+                }
+            })
             .y_label_formatter(&|v| style::fmt_num(*v))
             .x_desc(self.labels.x.as_str())
             .y_desc(self.labels.y.as_str())

@@ -1,0 +1,590 @@
+//! Workspace maps of every slice sweep (a Cartesian region one cell thick): the nearest
+//! singularity family and its margin, log10 |det J|, the number of valid IK solutions, and
+//! Algorithm 1 vs 2 agreement; read back from the sweep's Parquet file.
+
+use nalgebra::Vector3;
+use urkin_analysis::{CartesianGrid, Region};
+
+use super::data::{Frame, read_parquet};
+use super::{Ctx, ExperimentData, stem_part};
+use crate::error::Result;
+use crate::grid::Grid2;
+use crate::plots::discrete::{Category, discrete_heatmap};
+use crate::plots::family_map::{Family, FamilyCell, FamilyMapOptions, family_map};
+use crate::plots::heatmap::{HeatmapOptions, scalar_heatmap};
+use crate::style::{Labels, PlotFiles, Rgb};
+
+/// Legend text of cells where q1 has no real solution.
+pub const UNREACHABLE: &str = "unreachable: q1 not real";
+/// Legend text of cells where q1 is real but no slot is valid.
+pub const NO_SOLUTION: &str = "unreachable: no valid solution";
+
+/// One cell of a slice.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Cell {
+    pub reachable: bool,
+    pub valid: u32,
+    pub min_margin: Option<f64>,
+    pub family: String,
+    pub alg1: Option<u32>,
+    pub alg2: Option<u32>,
+    pub agree: bool,
+    pub det: Option<f64>,
+}
+
+/// A slice sweep read back: cell centres in world coordinates and one [`Cell`] each.
+#[derive(Debug, Clone)]
+pub(crate) struct Slice {
+    pub sweep: String,
+    pub xs: Vec<f64>,
+    pub ys: Vec<f64>,
+    pub x_label: String,
+    pub y_label: String,
+    /// `z = 0.05 m`, `y = 0 m, through the base axis`, ...
+    pub plane: String,
+    /// The orientation used, in words.
+    pub orientation: String,
+    /// A short tag of the orientation for titles, e.g. `tool down`.
+    pub tag: String,
+    pub cells: Vec<Cell>,
+}
+
+impl Slice {
+    fn grid<T>(&self, f: impl Fn(&Cell) -> T) -> Grid2<T> {
+        Grid2 {
+            xs: self.xs.clone(),
+            ys: self.ys.clone(),
+            values: self.cells.iter().map(f).collect(),
+        }
+    }
+}
+
+const AXES: [&str; 3] = ["x", "y", "z"];
+
+/// `Some(k)` when `a` is the k-th unit vector.
+fn unit_axis(a: &Vector3<f64>) -> Option<usize> {
+    (0..3).find(|&k| (a - Vector3::ith(k, 1.0)).norm() < 1e-9)
+}
+
+fn fmt_m(v: f64) -> String {
+    let v = if v.abs() < 5e-13 { 0.0 } else { v };
+    let s = format!("{v:.3}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s.is_empty() || s == "-" {
+        "0".into()
+    } else {
+        s.to_string()
+    }
+}
+
+/// The slices of an experiment: its Cartesian sweeps one cell thick.
+fn slice_sweeps(e: &ExperimentData) -> Vec<(usize, &CartesianGrid, &urkin_analysis::Orientations)> {
+    e.experiment
+        .sweeps
+        .iter()
+        .enumerate()
+        .filter_map(|(i, s)| match &s.region {
+            Region::Cartesian { grid, orientations }
+                if grid.counts[2] == 1 && grid.counts[0] >= 2 && grid.counts[1] >= 2 =>
+            {
+                Some((i, grid, orientations))
+            }
+            _ => None,
+        })
+        .collect()
+}
+
+/// Reads slice sweep `index` of `e` (orientation 0 only).
+pub(crate) fn read_slice(
+    e: &ExperimentData,
+    index: usize,
+    grid: &CartesianGrid,
+    orientations: &urkin_analysis::Orientations,
+) -> Result<Slice> {
+    let record = &e.manifest.sweeps[index];
+    let path = e.dir.join(&record.file);
+    let mut cols: Vec<String> = [
+        "orientation_id",
+        "grid_i",
+        "grid_j",
+        "reachable",
+        "valid_count",
+        "min_margin",
+        "min_margin_family",
+        "alg1_slot",
+        "alg2_slot",
+        "agree",
+    ]
+    .map(String::from)
+    .to_vec();
+    cols.extend((0..8).map(|s| format!("det_j_{s}")));
+    let df = read_parquet(&path, &cols)?;
+    let f = Frame {
+        frame: &df,
+        file: &path,
+    };
+    let (nx, ny) = (grid.counts[0] as usize, grid.counts[1] as usize);
+    let orientation = f.u32("orientation_id")?;
+    let gi = f.u32("grid_i")?;
+    let gj = f.u32("grid_j")?;
+    let reachable = f.bool("reachable")?;
+    let valid = f.u32("valid_count")?;
+    let margin = f.f64("min_margin")?;
+    let family = f.str("min_margin_family")?;
+    let alg1 = f.u32("alg1_slot")?;
+    let alg2 = f.u32("alg2_slot")?;
+    let agree = f.bool("agree")?;
+    let dets: Vec<Vec<Option<f64>>> = (0..8)
+        .map(|s| f.f64(&format!("det_j_{s}")))
+        .collect::<Result<_>>()?;
+    let mut cells = vec![Cell::default(); nx * ny];
+    for r in 0..df.height() {
+        if orientation[r] != Some(0) {
+            continue;
+        }
+        let (Some(i), Some(j)) = (gi[r], gj[r]) else {
+            continue;
+        };
+        let (i, j) = (i as usize, j as usize);
+        if i >= nx || j >= ny {
+            continue;
+        }
+        cells[j * nx + i] = Cell {
+            reachable: reachable[r],
+            valid: valid[r].unwrap_or(0),
+            min_margin: margin[r],
+            family: family[r].clone(),
+            alg1: alg1[r],
+            alg2: alg2[r],
+            agree: agree[r],
+            det: alg1[r].and_then(|s| dets.get(s as usize).and_then(|d| d[r])),
+        };
+    }
+    // World coordinates along the slice axes where they are coordinate axes.
+    let axis = |a: usize| -> (Vec<f64>, String) {
+        let n = grid.counts[a] as usize;
+        let local: Vec<f64> = (0..n)
+            .map(|k| grid.ranges[a][0] + k as f64 * grid.step)
+            .collect();
+        match unit_axis(&grid.axes[a]) {
+            Some(k) => (
+                local.iter().map(|v| v + grid.origin[k]).collect(),
+                format!("{} (m)", AXES[k]),
+            ),
+            None => (
+                local,
+                format!(
+                    "u along [{}, {}, {}] (m)",
+                    fmt_m(grid.axes[a][0]),
+                    fmt_m(grid.axes[a][1]),
+                    fmt_m(grid.axes[a][2])
+                ),
+            ),
+        }
+    };
+    let (xs, x_label) = axis(0);
+    let (ys, y_label) = axis(1);
+    let normal = grid.axes[2];
+    let offset = normal.dot(&grid.origin);
+    let plane = match unit_axis(&normal).or_else(|| unit_axis(&-normal)) {
+        Some(k) => {
+            let mut p = format!("{} = {} m", AXES[k], fmt_m(grid.origin[k]));
+            if k != 2 && offset.abs() < 1e-9 {
+                p.push_str(", through the base axis");
+            }
+            p
+        }
+        None => format!(
+            "plane with normal [{}, {}, {}] at {} m",
+            fmt_m(normal[0]),
+            fmt_m(normal[1]),
+            fmt_m(normal[2]),
+            fmt_m(offset)
+        ),
+    };
+    let tag = match orientations {
+        urkin_analysis::Orientations::List(list) if list.len() == 1 => {
+            let z = list[0] * Vector3::z();
+            let dirs = [
+                (Vector3::x(), "tool along +x"),
+                (-Vector3::x(), "tool along -x"),
+                (Vector3::y(), "tool along +y"),
+                (-Vector3::y(), "tool along -y"),
+                (Vector3::z(), "tool up"),
+                (-Vector3::z(), "tool down"),
+            ];
+            dirs.iter()
+                .find(|(d, _)| (z - d).norm() < 1e-6)
+                .map_or("fixed orientation", |(_, t)| *t)
+                .to_string()
+        }
+        _ => "orientation 0".to_string(),
+    };
+    let orientation = match orientations {
+        urkin_analysis::Orientations::List(list) => {
+            let q = list[0];
+            let rv = q.scaled_axis();
+            let z = q * Vector3::z();
+            let mut s = format!(
+                "TCP rotation vector [{}, {}, {}]",
+                fmt_m(rv[0]),
+                fmt_m(rv[1]),
+                fmt_m(rv[2])
+            );
+            if z[2] < -1.0 + 1e-9 {
+                s.push_str(" (tool z axis pointing down)");
+            }
+            if list.len() > 1 {
+                s.push_str(&format!("; orientation 0 of {}", list.len()));
+            }
+            s
+        }
+        urkin_analysis::Orientations::Random { count, seed } => {
+            format!("random orientation 0 of {count} (seed {seed})")
+        }
+    };
+    Ok(Slice {
+        sweep: e.experiment.sweeps[index].name.clone(),
+        xs,
+        ys,
+        x_label,
+        y_label,
+        plane,
+        orientation,
+        tag,
+        cells,
+    })
+}
+
+fn family_of(name: &str) -> Option<Family> {
+    match name {
+        "wrist" => Some(Family::Wrist),
+        "elbow" => Some(Family::Elbow),
+        "shoulder" => Some(Family::Shoulder),
+        _ => None,
+    }
+}
+
+/// Colour of "no valid solution" cells in the discrete maps.
+const NONE_COLOUR: Rgb = Rgb(255, 255, 255);
+
+/// The slices of every experiment, read once (the agreement section uses them too).
+pub(crate) struct SliceSet<'a> {
+    pub experiment: &'a ExperimentData,
+    pub slices: Vec<Slice>,
+}
+
+/// Reads the slices of every experiment.
+pub(crate) fn read_all(experiments: &[ExperimentData]) -> Result<Vec<SliceSet<'_>>> {
+    let mut out = Vec::new();
+    for e in experiments {
+        let mut slices = Vec::new();
+        for (i, grid, o) in slice_sweeps(e) {
+            slices.push(read_slice(e, i, grid, o)?);
+        }
+        if !slices.is_empty() {
+            out.push(SliceSet {
+                experiment: e,
+                slices,
+            });
+        }
+    }
+    Ok(out)
+}
+
+/// Appends the singularity-map and solution-count sections.
+pub(crate) fn section(ctx: &mut Ctx, sets: &[SliceSet]) -> Result<()> {
+    if sets.is_empty() {
+        return Ok(());
+    }
+    let maps = ctx.set.maps.clone();
+    let range = maps.margin_log10_range.unwrap_or((-3.0, 0.0));
+    ctx.doc.heading(2, "Singularity maps");
+    ctx.doc.paragraph(format!(
+        "Each map is one slice of the workspace, every cell one target pose (the position of \
+         the cell centre with the sweep's fixed TCP orientation), solved for all eight IK \
+         solutions. With the flange axis vertical (tool pointing down, no tool rotation) axis 6 \
+         can never line up with the always horizontal axis 4, so s5 never vanishes and such \
+         slices show no wrist singularity; slices with the tool horizontal show all three \
+         families. The colour gives the nearest singularity over all valid solutions: hue \
+         tells the family apart (wrist: s5 = 0; elbow: s3 = 0, arm stretched or folded; \
+         shoulder: wrist centre on the base axis), lightness the margin on a log10 scale from \
+         {} (dark, at the singularity) to {} (light, far). Light grey cells are unreachable \
+         because q1 has no real solution (too close to the base axis); white cells have a real \
+         q1 but no valid solution (out of reach or rejected).{}",
+        range.0,
+        range.1,
+        match maps.near_singular {
+            Some(t) => format!(" Crossed cells have a margin of at most {t}."),
+            None => String::new(),
+        }
+    ));
+    for set in sets {
+        let e = set.experiment;
+        ctx.doc.heading(
+            3,
+            format!("{} ({})", e.manifest.robot, e.manifest.experiment),
+        );
+        for s in &set.slices {
+            let files = margin_map(ctx, e, s, range, maps.near_singular)?;
+            ctx.doc.figure(
+                format!(
+                    "{}, slice {} ({}): nearest singularity family (hue) and log10 of its \
+                     margin (lightness; dark = near-singular). {}.",
+                    e.manifest.robot, s.sweep, s.plane, s.orientation
+                ),
+                &files,
+            );
+            let files = det_map(ctx, e, s)?;
+            ctx.doc.figure(
+                format!(
+                    "{}, slice {} ({}): log10 |det J| (m^3) of Algorithm 1's choice; det J \
+                     vanishes at every singularity, so the dark valleys trace the singular \
+                     surfaces.",
+                    e.manifest.robot, s.sweep, s.plane
+                ),
+                &files,
+            );
+        }
+    }
+    ctx.timer.stage("singularity maps");
+    ctx.doc.heading(2, "Number of valid IK solutions");
+    ctx.doc.paragraph(
+        "The same slices, coloured by how many of the eight IK slots hold a valid solution \
+         (a UR/TM-type arm has 8 in general position; pairs merge or vanish at singularities \
+         and at the reach limits).",
+    );
+    for set in sets {
+        let e = set.experiment;
+        ctx.doc.heading(
+            3,
+            format!("{} ({})", e.manifest.robot, e.manifest.experiment),
+        );
+        for s in &set.slices {
+            let files = count_map(ctx, e, s)?;
+            ctx.doc.figure(
+                format!(
+                    "{}, slice {} ({}): number of valid IK solutions per cell.",
+                    e.manifest.robot, s.sweep, s.plane
+                ),
+                &files,
+            );
+        }
+    }
+    ctx.timer.stage("solution-count maps");
+    Ok(())
+}
+
+fn stem(e: &ExperimentData, s: &Slice, what: &str) -> String {
+    format!(
+        "{}-{}-{what}",
+        stem_part(&e.manifest.experiment),
+        stem_part(&s.sweep)
+    )
+}
+
+fn labels(e: &ExperimentData, s: &Slice, what: &str) -> Labels {
+    Labels::new(
+        format!("{}: {what}, {}, {}", e.manifest.robot, s.plane, s.tag),
+        s.x_label.clone(),
+        s.y_label.clone(),
+    )
+}
+
+fn margin_map(
+    ctx: &mut Ctx,
+    e: &ExperimentData,
+    s: &Slice,
+    range: (f64, f64),
+    near: Option<f64>,
+) -> Result<PlotFiles> {
+    let grid = s.grid(|c| {
+        if !c.reachable {
+            return FamilyCell::Unreachable;
+        }
+        match (c.min_margin, family_of(&c.family)) {
+            (Some(m), Some(family)) if c.valid > 0 => FamilyCell::Reachable { family, margin: m },
+            _ => FamilyCell::Reachable {
+                family: Family::Wrist,
+                margin: f64::NAN,
+            },
+        }
+    });
+    let files = family_map(
+        &ctx.dir(),
+        &stem(e, s, "margin"),
+        &labels(e, s, "nearest singularity"),
+        &grid,
+        &FamilyMapOptions {
+            colorbar_label: "log10 margin (-)".into(),
+            log10_range: Some(range),
+            near_singular: near,
+            equal_aspect: true,
+            unreachable_label: UNREACHABLE.into(),
+            no_data_label: NO_SOLUTION.into(),
+        },
+    )?;
+    ctx.writer.describe_plot(
+        &files,
+        &format!("singularity family map, {} {}", e.manifest.robot, s.sweep),
+        Some(e.provenance.clone()),
+    );
+    Ok(files)
+}
+
+fn det_map(ctx: &mut Ctx, e: &ExperimentData, s: &Slice) -> Result<PlotFiles> {
+    let grid = s.grid(|c| {
+        if !c.reachable {
+            None
+        } else {
+            Some(match c.det {
+                Some(d) if c.valid > 0 => {
+                    if d == 0.0 {
+                        f64::NEG_INFINITY
+                    } else {
+                        d.abs().log10()
+                    }
+                }
+                _ => f64::NAN,
+            })
+        }
+    });
+    let files = scalar_heatmap(
+        &ctx.dir(),
+        &stem(e, s, "detj"),
+        &labels(e, s, "log10 |det J|"),
+        &grid,
+        &HeatmapOptions {
+            colorbar_label: "log10 |det J| (m^3)".into(),
+            range: None,
+            equal_aspect: true,
+            unreachable_label: UNREACHABLE.into(),
+            no_data_label: NO_SOLUTION.into(),
+        },
+    )?;
+    ctx.writer.describe_plot(
+        &files,
+        &format!("log10 |det J| map, {} {}", e.manifest.robot, s.sweep),
+        Some(e.provenance.clone()),
+    );
+    Ok(files)
+}
+
+fn count_map(ctx: &mut Ctx, e: &ExperimentData, s: &Slice) -> Result<PlotFiles> {
+    // Categories in legend order, only those present.
+    let mut present = [false; 10]; // 0..=8 valid, 9 = unreachable
+    for c in &s.cells {
+        present[if c.reachable {
+            c.valid.min(8) as usize
+        } else {
+            9
+        }] = true;
+    }
+    let mut categories = Vec::new();
+    let mut index = [usize::MAX; 10];
+    for k in (1..=8).rev() {
+        if present[k] {
+            index[k] = categories.len();
+            let label = if k == 1 {
+                "1 solution".to_string()
+            } else {
+                format!("{k} solutions")
+            };
+            categories.push(Category::new(
+                label,
+                Rgb::viridis(0.15 + 0.85 * (k as f64 - 1.0) / 7.0),
+            ));
+        }
+    }
+    if present[0] {
+        index[0] = categories.len();
+        categories.push(Category::new("0 (no valid solution)", NONE_COLOUR));
+    }
+    if present[9] {
+        index[9] = categories.len();
+        categories.push(Category::new("0 (q1 not real)", Rgb::UNREACHABLE));
+    }
+    let grid = s.grid(|c| {
+        Some(
+            index[if c.reachable {
+                c.valid.min(8) as usize
+            } else {
+                9
+            }],
+        )
+    });
+    let files = discrete_heatmap(
+        &ctx.dir(),
+        &stem(e, s, "solutions"),
+        &labels(e, s, "valid IK solutions"),
+        &grid,
+        &categories,
+        "valid solutions",
+        true,
+    )?;
+    ctx.writer.describe_plot(
+        &files,
+        &format!("valid-solution count map, {} {}", e.manifest.robot, s.sweep),
+        Some(e.provenance.clone()),
+    );
+    Ok(files)
+}
+
+/// Agreement categories of a cell: index into [`AGREEMENT`].
+pub(crate) fn agreement_class(c: &Cell) -> usize {
+    if !c.reachable {
+        return 5;
+    }
+    match (c.alg1, c.alg2) {
+        (Some(_), Some(_)) if c.agree => 0,
+        (Some(_), Some(_)) => 1,
+        (Some(_), None) => 2,
+        (None, Some(_)) => 3,
+        (None, None) => 4,
+    }
+}
+
+/// Agreement map categories: label and colour.
+pub(crate) const AGREEMENT: [(&str, Rgb); 6] = [
+    ("same choice", Rgb(0, 158, 115)),
+    ("different choices", Rgb(213, 94, 0)),
+    ("only Alg 1 found one", Rgb(0, 114, 178)),
+    ("only Alg 2 found one", Rgb(204, 121, 167)),
+    (NO_SOLUTION, NONE_COLOUR),
+    (UNREACHABLE, Rgb::UNREACHABLE),
+];
+
+/// Draws the agreement map of a slice.
+pub(crate) fn agreement_map(ctx: &mut Ctx, e: &ExperimentData, s: &Slice) -> Result<PlotFiles> {
+    let mut present = [false; 6];
+    for c in &s.cells {
+        present[agreement_class(c)] = true;
+    }
+    let mut categories = Vec::new();
+    let mut index = [usize::MAX; 6];
+    for (k, (label, colour)) in AGREEMENT.iter().enumerate() {
+        if present[k] {
+            index[k] = categories.len();
+            categories.push(Category::new(*label, *colour));
+        }
+    }
+    let grid = s.grid(|c| Some(index[agreement_class(c)]));
+    let files = discrete_heatmap(
+        &ctx.dir(),
+        &stem(e, s, "agreement"),
+        &labels(e, s, "Algorithm 1 vs 2"),
+        &grid,
+        &categories,
+        "Alg 1 vs Alg 2",
+        true,
+    )?;
+    ctx.writer.describe_plot(
+        &files,
+        &format!(
+            "Algorithm 1 vs 2 agreement map, {} {}",
+            e.manifest.robot, s.sweep
+        ),
+        Some(e.provenance.clone()),
+    );
+    Ok(files)
+}

@@ -1,0 +1,247 @@
+//! The example trajectory: the set's path file planned with its own settings, exported as CSV,
+//! MCAP and URScript into `trajectory/`, with joint position, velocity and acceleration against
+//! their limits over time and the TCP path.
+
+use urkin_export::{ExportInput, Format, write_trajectory};
+use urkin_planner::{PlanSettings, plan};
+
+use super::data::fmt_q;
+use super::{Ctx, stage_err};
+use crate::error::{ReportError, Result};
+use crate::output::Provenance;
+use crate::plots::joints::{JointSeries, joint_panels};
+use crate::plots::tcp_path::tcp_path;
+use crate::set::SetTrajectory;
+use crate::style::Labels;
+
+/// Joint-panel plots draw at most this many samples per joint (evenly thinned, ends kept;
+/// the limit-violation markers use every sample's value at the drawn times).
+pub const MAX_PLOTTED_SAMPLES: usize = 3000;
+
+/// Appends the section.
+pub(crate) fn section(ctx: &mut Ctx, t: &SetTrajectory) -> Result<()> {
+    let settings = PlanSettings::from_file(&t.definition.model, &t.settings);
+    let planned =
+        plan(&t.definition, &settings).map_err(|e| stage_err(format!("planning {}", t.file), e))?;
+    ctx.timer.stage(format!("plan {}", t.stem));
+    let model = &planned.model;
+    let report_json = serde_json::to_value(&planned.report).map_err(|e| ReportError::Json {
+        path: ctx.dir().join("trajectory"),
+        source: e,
+    })?;
+    let provenance = Provenance {
+        experiment: format!("trajectory {}", t.stem),
+        robots: vec![model.name().to_string()],
+        seed: None,
+        urkin_version: urkin_analysis::run::URKIN_VERSION.to_string(),
+    };
+    let dir = ctx.dir().join("trajectory");
+    std::fs::create_dir_all(&dir).map_err(|e| ReportError::io(&dir, e))?;
+    let mut exported = Vec::new();
+    for (format, what) in [
+        (Format::Csv, "CSV (one row per controller sample)"),
+        (Format::Mcap, "MCAP (Foxglove JSON schemas)"),
+        (Format::UrScript, "URScript (servoj replay)"),
+    ] {
+        let name = format!("{}.{}", t.stem, format.extension());
+        write_trajectory(
+            &dir.join(&name),
+            format,
+            &ExportInput {
+                model,
+                trajectory: &planned.trajectory,
+                strategy: settings.strategy.name(),
+                acceleration_limits: settings.max_acceleration,
+                report: &report_json,
+            },
+        )
+        .map_err(|e| stage_err(format!("exporting {name}"), e))?;
+        let rel = format!("trajectory/{name}");
+        ctx.writer.describe(
+            rel.clone(),
+            format!("example trajectory {}: {what}", t.stem),
+            Some(provenance.clone()),
+        );
+        exported.push((rel, what));
+    }
+    ctx.timer
+        .stage(format!("export {} (CSV, MCAP, URScript)", t.stem));
+
+    let r = &planned.report;
+    ctx.doc.heading(2, "Example trajectory");
+    ctx.doc.paragraph(format!(
+        "{} planned on {} with strategy {} (start q = {} rad) into a time-optimal trajectory at \
+         the controller period of {} s, then exported.",
+        t.file,
+        r.robot,
+        r.strategy,
+        fmt_q(&t.definition.start, 4),
+        r.controller_period_s
+    ));
+    let mm = &r.minimum_margin;
+    ctx.doc.table(
+        ["", "value"],
+        vec![
+            vec!["duration".into(), format!("{:.3} s", r.duration_s)],
+            vec![
+                "samples".into(),
+                format!(
+                    "{} path samples ({} inserted by refinement), {} trajectory samples",
+                    r.path_samples, r.refined_samples, r.trajectory_samples
+                ),
+            ],
+            vec!["jumps".into(), r.jumps.len().to_string()],
+            vec!["branch changes".into(), r.branch_changes.len().to_string()],
+            vec![
+                "minimum singularity margin".into(),
+                format!(
+                    "{:.3e} ({}) at sample {} (segment {})",
+                    mm.margin,
+                    mm.family.name(),
+                    mm.sample,
+                    mm.segment
+                ),
+            ],
+            vec!["joint travel".into(), format!("{:.4} rad", r.travel_rad)],
+            vec![
+                "largest joint step".into(),
+                format!("{:.4} rad", r.largest_joint_step_rad),
+            ],
+            vec![
+                "peak speed / limit".into(),
+                fmt_q(&r.peak_velocity_fraction, 3),
+            ],
+            vec![
+                "peak acceleration / limit".into(),
+                fmt_q(&r.peak_acceleration_fraction, 3),
+            ],
+        ],
+    )?;
+    for (rel, what) in &exported {
+        ctx.doc.link(format!("{}: {what}", rel), rel.clone());
+    }
+
+    // Thinned samples for the plots.
+    let samples = &planned.trajectory.samples;
+    let n = samples.len();
+    let stride = n.div_ceil(MAX_PLOTTED_SAMPLES).max(1);
+    let mut idx: Vec<usize> = (0..n).step_by(stride).collect();
+    if idx.last() != Some(&(n - 1)) {
+        idx.push(n - 1);
+    }
+    let times: Vec<f64> = idx.iter().map(|&i| samples[i].t).collect();
+    let names = model.joint_names().clone();
+    let limits = model.limits();
+    let stem = super::stem_part(&t.stem);
+    let panels: [(&str, &str, String, String); 3] = [
+        (
+            "q",
+            "position (rad)",
+            "joint positions".to_string(),
+            "Joint positions over time against the model's position limits (dashed red); a \
+             limit farther than 1 rad and twice the joint's range of motion from the motion \
+             (UR arms turn +-2 pi) is given in the panel title instead, so the motion stays \
+             readable."
+                .to_string(),
+        ),
+        (
+            "qd",
+            "velocity (rad/s)",
+            "joint velocities".to_string(),
+            "Joint velocities over time against the velocity limits the plan was timed with \
+             (dashed red)."
+                .to_string(),
+        ),
+        (
+            "qdd",
+            "acceleration (rad/s^2)",
+            "joint accelerations".to_string(),
+            "Joint accelerations over time against the acceleration limits the plan was timed \
+             with (dashed red); the profile is bang-coast-bang per segment."
+                .to_string(),
+        ),
+    ];
+    for (k, (what, unit, title, caption)) in panels.iter().enumerate() {
+        let joints: Vec<JointSeries> = (0..6)
+            .map(|j| {
+                let values: Vec<f64> = idx
+                    .iter()
+                    .map(|&i| match k {
+                        0 => samples[i].q[j],
+                        1 => samples[i].qd[j],
+                        _ => samples[i].qdd[j],
+                    })
+                    .collect();
+                let lim = match k {
+                    0 => (limits.lower[j], limits.upper[j]),
+                    1 => (-r.max_velocity[j], r.max_velocity[j]),
+                    _ => (-r.max_acceleration[j], r.max_acceleration[j]),
+                };
+                let name = format!("joint {} ({})", j + 1, names[j]);
+                if k == 0 && off_scale(&values, lim) {
+                    JointSeries {
+                        name: format!("{name}, limits [{:.2}, {:.2}] rad off scale", lim.0, lim.1),
+                        values,
+                        limits: None,
+                    }
+                } else {
+                    JointSeries {
+                        name,
+                        values,
+                        limits: Some(lim),
+                    }
+                }
+            })
+            .collect();
+        let files = joint_panels(
+            &ctx.dir(),
+            &format!("{stem}-{what}"),
+            &Labels::new(
+                format!("{} on {}: {title}", t.stem, r.robot),
+                "time (s)",
+                *unit,
+            ),
+            &times,
+            &joints,
+        )?;
+        ctx.writer.describe_plot(
+            &files,
+            &format!("example trajectory {}: {title} against limits", t.stem),
+            Some(provenance.clone()),
+        );
+        ctx.doc.figure(caption.clone(), &files);
+    }
+    let points: Vec<[f64; 3]> = idx
+        .iter()
+        .map(|&i| {
+            let p = samples[i].tcp.translation.vector;
+            [p[0], p[1], p[2]]
+        })
+        .collect();
+    let files = tcp_path(
+        &ctx.dir(),
+        &format!("{stem}-tcp"),
+        &format!("{} on {}: TCP path", t.stem, r.robot),
+        "world",
+        &points,
+    )?;
+    ctx.writer.describe_plot(
+        &files,
+        &format!("example trajectory {}: TCP path", t.stem),
+        Some(provenance),
+    );
+    ctx.doc.figure(
+        "The TCP path seen from above (x-y) and from the side (x-z), start and end marked.",
+        &files,
+    );
+    ctx.timer.stage(format!("trajectory plots {}", t.stem));
+    Ok(())
+}
+
+/// Whether both position limits are far from the motion: more than `max(1 rad, 2 x range)`.
+fn off_scale(values: &[f64], (lo, hi): (f64, f64)) -> bool {
+    let min = values.iter().copied().fold(f64::INFINITY, f64::min);
+    let max = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let margin = (2.0 * (max - min)).max(1.0);
+    min - lo > margin && hi - max > margin
+}

@@ -1,0 +1,376 @@
+//! Report sets: which experiments and which example trajectory a report is built from.
+//!
+//! A report set is a small TOML file:
+//!
+//! ```toml
+//! name = "default"                    # names the output directory (reports/<name>)
+//! title = "urkin report"              # the report's title
+//! description = "..."                 # optional: a paragraph under the title
+//! experiments = ["paper-poses.toml", "report-ur5e.toml"]   # experiment files, relative to this file
+//! trajectory = "plan-clean.toml"      # optional: a path file, planned and exported
+//!
+//! [maps]                              # optional
+//! margin_log10_range = [-3.0, 0.0]    # colour scale of the singularity maps (log10 margin)
+//! near_singular = 0.001               # cross out cells with a margin at most this
+//! ```
+//!
+//! The built-in default set ([`SetSource::Default`], `experiments/default.toml`) is embedded in
+//! the binary with every file it names ([`EMBEDDED`]), so it needs no files on disk.
+//!
+//! [`load_set`] reads and validates everything (the set, every experiment, the path file) before
+//! anything is computed or written, so a bad file fails with an error naming the file and field.
+
+use std::path::{Path, PathBuf};
+
+use serde::Deserialize;
+use urkin_analysis::{Experiment, parse_experiment};
+use urkin_kinematics::RobotModel;
+use urkin_planner::{PathDefinition, PathFileSettings, parse_path_file};
+
+use crate::error::{ReportError, Result};
+
+/// The built-in default set and every file it names: `(file name, text)`.
+pub const EMBEDDED: &[(&str, &str)] = &[
+    (
+        "default.toml",
+        include_str!("../../../experiments/default.toml"),
+    ),
+    (
+        "paper-poses.toml",
+        include_str!("../../../experiments/paper-poses.toml"),
+    ),
+    (
+        "report-ur5-paper.toml",
+        include_str!("../../../experiments/report-ur5-paper.toml"),
+    ),
+    (
+        "report-ur5e.toml",
+        include_str!("../../../experiments/report-ur5e.toml"),
+    ),
+    (
+        "plan-clean.toml",
+        include_str!("../../../experiments/plan-clean.toml"),
+    ),
+];
+
+/// Resolves an experiment's or path file's `robot` entry (a preset name or a model file,
+/// relative to the directory given) to a model; the error is a one-line message.
+pub type RobotResolver<'a> = &'a dyn Fn(&str, &Path) -> std::result::Result<RobotModel, String>;
+
+/// A resolver that knows the presets only (enough for the built-in set).
+pub fn preset_robot(name: &str, _base: &Path) -> std::result::Result<RobotModel, String> {
+    RobotModel::preset(name).map_err(|e| e.to_string())
+}
+
+/// Where a report set comes from.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum SetSource {
+    /// The built-in `experiments/default.toml`, read from [`EMBEDDED`].
+    Default,
+    /// A set file on disk; the files it names are read relative to its directory.
+    File(PathBuf),
+}
+
+/// Options of the singularity maps.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MapSettings {
+    /// log10 range of the margin colour scale (`None`: from the data of each map).
+    pub margin_log10_range: Option<(f64, f64)>,
+    /// Cells with a margin at most this are crossed out.
+    pub near_singular: Option<f64>,
+}
+
+/// One experiment of a set, parsed and validated.
+#[derive(Debug, Clone)]
+pub struct SetExperiment {
+    /// The file as named in the set, for messages (e.g. `experiments/report-ur5e.toml`).
+    pub file: String,
+    /// The file's text.
+    pub text: String,
+    /// The parsed experiment.
+    pub experiment: Experiment,
+}
+
+/// The example trajectory of a set, parsed and validated.
+#[derive(Debug, Clone)]
+pub struct SetTrajectory {
+    /// The file as named in the set, for messages.
+    pub file: String,
+    /// Its file stem (names the exported files).
+    pub stem: String,
+    /// The path definition.
+    pub definition: PathDefinition,
+    /// The settings the path file gives.
+    pub settings: PathFileSettings,
+}
+
+/// A loaded, validated report set.
+#[derive(Debug, Clone)]
+pub struct ReportSet {
+    /// File-name-safe name (the default output directory is `reports/<name>`).
+    pub name: String,
+    /// Report title.
+    pub title: String,
+    /// Optional paragraph under the title.
+    pub description: Option<String>,
+    /// Where it came from, for the report (`built-in default set` or the file's path).
+    pub source: String,
+    /// The directory the set's files are relative to (empty for the built-in set).
+    pub base: PathBuf,
+    /// The experiments, in set order; their names are unique.
+    pub experiments: Vec<SetExperiment>,
+    /// The example trajectory, if any.
+    pub trajectory: Option<SetTrajectory>,
+    /// Map options.
+    pub maps: MapSettings,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SetFile {
+    name: String,
+    title: String,
+    description: Option<String>,
+    experiments: Vec<String>,
+    trajectory: Option<String>,
+    #[serde(default)]
+    maps: MapsFile,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct MapsFile {
+    margin_log10_range: Option<[f64; 2]>,
+    near_singular: Option<f64>,
+}
+
+/// A name usable as a file or directory name: ASCII letters, digits, `-`, `_`, `.`; not
+/// starting with `.`.
+pub fn is_safe_name(name: &str) -> bool {
+    !name.is_empty()
+        && name.len() <= 100
+        && !name.starts_with('.')
+        && name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.'))
+}
+
+struct Reader<'a> {
+    source: &'a SetSource,
+    base: PathBuf,
+}
+
+impl Reader<'_> {
+    /// The label of a file in messages.
+    fn label(&self, name: &str) -> String {
+        match self.source {
+            SetSource::Default => format!("built-in {name}"),
+            SetSource::File(_) => self.base.join(name).display().to_string(),
+        }
+    }
+
+    fn read(&self, name: &str) -> Result<String> {
+        match self.source {
+            SetSource::Default => EMBEDDED
+                .iter()
+                .find(|(n, _)| *n == name)
+                .map(|(_, t)| t.to_string())
+                .ok_or_else(|| ReportError::Input {
+                    file: self.label(name),
+                    reason: "not one of the embedded files".into(),
+                }),
+            SetSource::File(_) => {
+                let path = self.base.join(name);
+                std::fs::read_to_string(&path).map_err(|e| ReportError::Input {
+                    file: path.display().to_string(),
+                    reason: format!("cannot read: {e}"),
+                })
+            }
+        }
+    }
+}
+
+/// Reads and validates a report set: the set file, every experiment (parsed with
+/// [`parse_experiment`]) and the path file (parsed with [`parse_path_file`]). Nothing is
+/// computed or written. Errors name the file and what is wrong.
+pub fn load_set(source: &SetSource, resolve_robot: RobotResolver) -> Result<ReportSet> {
+    let (set_label, text, base) = match source {
+        SetSource::Default => {
+            let r = Reader {
+                source,
+                base: PathBuf::new(),
+            };
+            (
+                r.label("default.toml"),
+                r.read("default.toml")?,
+                PathBuf::new(),
+            )
+        }
+        SetSource::File(path) => {
+            let text = std::fs::read_to_string(path).map_err(|e| ReportError::Input {
+                file: path.display().to_string(),
+                reason: format!("cannot read the report set: {e}"),
+            })?;
+            let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
+            (path.display().to_string(), text, base)
+        }
+    };
+    let bad = |reason: String| ReportError::Input {
+        file: set_label.clone(),
+        reason,
+    };
+    let file: SetFile = toml::from_str(&text).map_err(|e| {
+        bad(format!(
+            "not a valid report set: {}",
+            e.to_string().trim().replace('\n', " ")
+        ))
+    })?;
+    if !is_safe_name(&file.name) {
+        return Err(bad(format!(
+            "name = {:?}: use ASCII letters, digits, '-', '_' and '.' (it names the output directory)",
+            file.name
+        )));
+    }
+    if file.title.trim().is_empty() {
+        return Err(bad("title is empty".into()));
+    }
+    if file.experiments.is_empty() && file.trajectory.is_none() {
+        return Err(bad(
+            "experiments is empty and there is no trajectory: nothing to report".into(),
+        ));
+    }
+    let maps = MapSettings {
+        margin_log10_range: match file.maps.margin_log10_range {
+            Some([lo, hi]) if lo.is_finite() && hi.is_finite() && lo < hi => Some((lo, hi)),
+            Some(r) => {
+                return Err(bad(format!(
+                    "maps.margin_log10_range = {r:?}: give two finite numbers, low < high"
+                )));
+            }
+            None => None,
+        },
+        near_singular: match file.maps.near_singular {
+            Some(v) if v.is_finite() && v >= 0.0 => Some(v),
+            Some(v) => {
+                return Err(bad(format!(
+                    "maps.near_singular = {v}: give a finite number >= 0"
+                )));
+            }
+            None => None,
+        },
+    };
+    let reader = Reader {
+        source,
+        base: base.clone(),
+    };
+    let mut experiments: Vec<SetExperiment> = Vec::new();
+    for name in &file.experiments {
+        let label = reader.label(name);
+        let text = reader.read(name)?;
+        let experiment =
+            parse_experiment(&text, |robot| resolve_robot(robot, &base)).map_err(|e| {
+                ReportError::Input {
+                    file: label.clone(),
+                    reason: e.to_string(),
+                }
+            })?;
+        if let Some(other) = experiments
+            .iter()
+            .find(|o| o.experiment.name == experiment.name)
+        {
+            return Err(bad(format!(
+                "experiments {} and {} have the same name {:?} (it names their data directory)",
+                other.file, label, experiment.name
+            )));
+        }
+        experiments.push(SetExperiment {
+            file: label,
+            text,
+            experiment,
+        });
+    }
+    let trajectory = match &file.trajectory {
+        None => None,
+        Some(name) => {
+            let label = reader.label(name);
+            let text = reader.read(name)?;
+            let (definition, settings) = parse_path_file(&text, |robot| {
+                resolve_robot(robot, &base)
+            })
+            .map_err(|e| ReportError::Input {
+                file: label.clone(),
+                reason: e.to_string(),
+            })?;
+            let stem: String = Path::new(name)
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_default()
+                .chars()
+                .map(|c| {
+                    if c.is_ascii_alphanumeric() || matches!(c, '-' | '_') {
+                        c
+                    } else {
+                        '_'
+                    }
+                })
+                .collect();
+            Some(SetTrajectory {
+                file: label,
+                stem: if stem.is_empty() {
+                    "trajectory".into()
+                } else {
+                    stem
+                },
+                definition,
+                settings,
+            })
+        }
+    };
+    Ok(ReportSet {
+        name: file.name,
+        title: file.title,
+        description: file.description,
+        source: match source {
+            SetSource::Default => "the built-in default set (experiments/default.toml)".into(),
+            SetSource::File(p) => p.display().to_string(),
+        },
+        base,
+        experiments,
+        trajectory,
+        maps,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_default_set_loads() {
+        let set = load_set(&SetSource::Default, &preset_robot).unwrap();
+        assert_eq!(set.name, "default");
+        assert_eq!(set.experiments.len(), 3);
+        assert!(set.trajectory.is_some());
+        assert_eq!(set.maps.near_singular, Some(0.001));
+    }
+
+    #[test]
+    fn bad_sets_name_the_file() {
+        let tmp = tempfile::tempdir().unwrap();
+        let p = tmp.path().join("s.toml");
+        std::fs::write(
+            &p,
+            "name = \"x\"\ntitle = \"t\"\nexperiments = [\"e.toml\"]\n",
+        )
+        .unwrap();
+        let e = load_set(&SetSource::File(p.clone()), &preset_robot)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("e.toml") && e.contains("cannot read"), "{e}");
+        std::fs::write(&p, "name = \"x\"\ntitle = \"t\"\nexperiment = []\n").unwrap();
+        let e = load_set(&SetSource::File(p), &preset_robot)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("s.toml") && e.contains("experiment"), "{e}");
+    }
+}

@@ -1,0 +1,393 @@
+//! The whole report on a tiny set: every image valid, non-blank and with text, every link of the
+//! HTML resolving, a complete manifest with provenance, `--from` rebuilding the same figures, and
+//! bad inputs failing before anything is written.
+
+use std::collections::BTreeMap;
+use std::fs;
+use std::path::{Path, PathBuf};
+
+use urkin_report::{BuildOptions, ReportSet, SetSource, build_report, load_set, preset_robot};
+
+const TINY_EXPERIMENT: &str = r#"
+name = "tiny-ur5e"
+robot = "ur5e"
+previous = "ur-home"
+
+[[sweep]]
+name = "z0.4"
+region = { type = "slice", origin = [0.0, 0.0, 0.4], u_axis = [1.0, 0.0, 0.0], v_axis = [0.0, 1.0, 0.0], u_range = [-1.0, 1.0], v_range = [-1.0, 1.0], resolution = 0.1 }
+orientations = { type = "fixed", rotation_vector = [0.0, 1.5707963267948966, 0.0] }
+
+[[sweep]]
+name = "xz"
+region = { type = "slice", origin = [0.0, 0.0, 0.0], u_axis = [1.0, 0.0, 0.0], v_axis = [0.0, 0.0, 1.0], u_range = [-1.0, 1.0], v_range = [-0.6, 1.2], resolution = 0.1 }
+orientations = { type = "fixed", rotation_vector = [0.0, 3.141592653589793, 0.0] }
+
+[paths]
+count = 4
+seed = 3
+length_m = [0.1, 0.3]
+rotation_rad = [0.0, 0.3]
+"#;
+
+/// Writes a tiny set (a coarse map experiment, the paper's poses, the clean path) into `dir`.
+fn write_set(dir: &Path) -> PathBuf {
+    fs::write(dir.join("tiny.toml"), TINY_EXPERIMENT).unwrap();
+    fs::write(
+        dir.join("poses.toml"),
+        include_str!("../../../experiments/paper-poses.toml"),
+    )
+    .unwrap();
+    fs::write(
+        dir.join("path.toml"),
+        include_str!("../../../experiments/plan-clean.toml"),
+    )
+    .unwrap();
+    let set = dir.join("set.toml");
+    fs::write(
+        &set,
+        "name = \"tiny\"\ntitle = \"Tiny report\"\nexperiments = [\"poses.toml\", \"tiny.toml\"]\n\
+         trajectory = \"path.toml\"\n[maps]\nnear_singular = 0.01\n",
+    )
+    .unwrap();
+    set
+}
+
+fn load(set: &Path) -> ReportSet {
+    load_set(&SetSource::File(set.to_path_buf()), &preset_robot).unwrap()
+}
+
+fn options(out: &Path, from: Option<PathBuf>) -> BuildOptions<'static> {
+    BuildOptions {
+        out: out.to_path_buf(),
+        from,
+        threads: Some(2),
+        resolve_robot: &preset_robot,
+        command: None,
+    }
+}
+
+/// Every file under `dir`, relative, `/`-separated, with its bytes.
+fn tree(dir: &Path) -> BTreeMap<String, Vec<u8>> {
+    fn walk(dir: &Path, prefix: &str, out: &mut BTreeMap<String, Vec<u8>>) {
+        for e in fs::read_dir(dir).unwrap() {
+            let e = e.unwrap();
+            let name = e.file_name().to_string_lossy().into_owned();
+            let rel = if prefix.is_empty() {
+                name
+            } else {
+                format!("{prefix}/{name}")
+            };
+            if e.path().is_dir() {
+                walk(&e.path(), &rel, out);
+            } else {
+                out.insert(rel, fs::read(e.path()).unwrap());
+            }
+        }
+    }
+    let mut out = BTreeMap::new();
+    walk(dir, "", &mut out);
+    out
+}
+
+fn leftovers(parent: &Path) -> Vec<String> {
+    fs::read_dir(parent)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.contains(".tmp-") || n.contains(".old-"))
+        .collect()
+}
+
+/// Decodes a PNG to RGB(A) bytes, checks it is non-blank and has dark (text) pixels in the title
+/// strip.
+fn check_png(name: &str, bytes: &[u8]) {
+    let decoder = png::Decoder::new(std::io::Cursor::new(bytes));
+    let mut reader = decoder
+        .read_info()
+        .unwrap_or_else(|e| panic!("{name}: {e}"));
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let info = reader
+        .next_frame(&mut buf)
+        .unwrap_or_else(|e| panic!("{name}: {e}"));
+    assert!(
+        info.width >= 400 && info.height >= 300,
+        "{name}: tiny image"
+    );
+    let channels = info.color_type.samples();
+    assert!(channels >= 3, "{name}: not RGB");
+    let px = |x: u32, y: u32| {
+        let i = ((y * info.width + x) as usize) * channels;
+        (buf[i], buf[i + 1], buf[i + 2])
+    };
+    let mut colours = std::collections::HashSet::new();
+    for y in (0..info.height).step_by(3) {
+        for x in (0..info.width).step_by(3) {
+            colours.insert(px(x, y));
+        }
+    }
+    assert!(
+        colours.len() > 5,
+        "{name}: blank image ({} colours)",
+        colours.len()
+    );
+    let mut dark_in_title = 0;
+    for y in 0..40.min(info.height) {
+        for x in 0..info.width {
+            let (r, g, b) = px(x, y);
+            if r < 80 && g < 80 && b < 80 {
+                dark_in_title += 1;
+            }
+        }
+    }
+    assert!(dark_in_title > 200, "{name}: no title text drawn");
+}
+
+/// Every `href="..."` and `src="..."` value in an HTML page.
+fn html_links(html: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    for attr in ["href=\"", "src=\""] {
+        let mut rest = html;
+        while let Some(i) = rest.find(attr) {
+            rest = &rest[i + attr.len()..];
+            let end = rest.find('"').unwrap();
+            out.push(rest[..end].to_string());
+            rest = &rest[end..];
+        }
+    }
+    out
+}
+
+#[test]
+fn tiny_report_is_complete_and_rebuilds_from_its_data() {
+    let tmp = tempfile::tempdir().unwrap();
+    let set = load(&write_set(tmp.path()));
+    let out = tmp.path().join("reports").join("tiny");
+    let outcome = build_report(&set, &options(&out, None)).unwrap();
+    assert_eq!(outcome.index_html, out.join("index.html"));
+    let files = tree(&out);
+
+    // Every figure kind is there, and the data and trajectory files.
+    for f in [
+        "tiny-ur5e-z0.4-margin.png",
+        "tiny-ur5e-z0.4-detj.svg",
+        "tiny-ur5e-xz-solutions.png",
+        "tiny-ur5e-xz-agreement.png",
+        "tiny-ur5e-agreement-rate.png",
+        "tiny-ur5e-paths-travel.png",
+        "tiny-ur5e-paths-largest-step.png",
+        "path-q.png",
+        "path-qd.png",
+        "path-qdd.png",
+        "path-tcp.png",
+        "data/tiny-ur5e/z0.4.parquet",
+        "data/tiny-ur5e/paths.parquet",
+        "data/tiny-ur5e/run.json",
+        "data/paper-poses/table2.parquet",
+        "trajectory/path.csv",
+        "trajectory/path.mcap",
+        "trajectory/path.script",
+        "index.md",
+        "index.html",
+        "manifest.json",
+    ] {
+        assert!(files.contains_key(f), "missing {f}");
+    }
+    let pngs: Vec<&String> = files.keys().filter(|f| f.ends_with(".png")).collect();
+    let svgs: Vec<&String> = files.keys().filter(|f| f.ends_with(".svg")).collect();
+    assert!(pngs.len() >= 13, "{pngs:?}");
+    assert_eq!(pngs.len(), svgs.len());
+    for f in &pngs {
+        check_png(f, &files[*f]);
+    }
+    for f in &svgs {
+        let text = String::from_utf8(files[*f].clone()).unwrap();
+        assert!(text.starts_with("<svg") || text.contains("<svg"), "{f}");
+        assert!(text.contains("<text"), "{f}: no text");
+        // Every title names the robot (maps, charts) or the trajectory on it.
+        assert!(
+            text.contains("ur5e") || text.contains("ur5-paper"),
+            "{f}: no title"
+        );
+        assert!(
+            text.contains("(m)") || text.contains("(rad") || text.contains("(-"),
+            "{f}: no axis label with a unit"
+        );
+    }
+
+    // Every link of the HTML and the Markdown resolves.
+    let html = String::from_utf8(files["index.html"].clone()).unwrap();
+    let links = html_links(&html);
+    assert!(links.len() > 30);
+    for l in &links {
+        if let Some(id) = l.strip_prefix('#') {
+            assert!(
+                html.contains(&format!("id=\"{id}\"")),
+                "dangling anchor {l}"
+            );
+        } else {
+            assert!(out.join(l).is_file(), "index.html links to missing {l}");
+        }
+    }
+    assert!(links.iter().any(|l| l == "trajectory/path.mcap"));
+    let md = String::from_utf8(files["index.md"].clone()).unwrap();
+    for section in [
+        "## The paper's experiment: pose by pose",
+        "## Singularity maps",
+        "## Number of valid IK solutions",
+        "## Algorithm 1 vs 2 agreement",
+        "## Path statistics per strategy",
+        "## Example trajectory",
+        "## Run time",
+    ] {
+        assert!(md.contains(section), "index.md lacks {section}");
+    }
+    assert!(md.contains("The algorithms disagree on tests 7, 8, 9."));
+
+    // The manifest lists every other file, with provenance.
+    let manifest: serde_json::Value = serde_json::from_slice(&files["manifest.json"]).unwrap();
+    let listed: Vec<&str> = manifest["files"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f["path"].as_str().unwrap())
+        .collect();
+    let on_disk: Vec<&str> = files
+        .keys()
+        .map(String::as_str)
+        .filter(|f| *f != "manifest.json")
+        .collect();
+    assert_eq!(listed, on_disk);
+    for f in manifest["files"].as_array().unwrap() {
+        let p = &f["provenance"];
+        assert!(!p["urkin_version"].as_str().unwrap().is_empty(), "{f}");
+        assert!(!p["experiment"].as_str().unwrap().is_empty(), "{f}");
+        assert!(!p["robots"].as_array().unwrap().is_empty(), "{f}");
+        assert!(!f["description"].as_str().unwrap().is_empty(), "{f}");
+    }
+    let entry = |path: &str| {
+        manifest["files"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|f| f["path"] == path)
+            .unwrap()
+            .clone()
+    };
+    let travel = entry("tiny-ur5e-paths-travel.png");
+    assert_eq!(travel["provenance"]["experiment"], "tiny-ur5e");
+    assert_eq!(travel["provenance"]["seed"], 3);
+    assert_eq!(travel["provenance"]["robots"][0], "ur5e");
+    let table = entry("data/paper-poses/table2.parquet");
+    assert_eq!(table["provenance"]["robots"][0], "ur5-paper");
+    assert_eq!(entry("trajectory/path.csv")["kind"], "csv");
+
+    // Rebuilding from the report's own data recomputes nothing and draws the same figures.
+    let out2 = tmp.path().join("rebuilt");
+    build_report(&set, &options(&out2, Some(out.join("data")))).unwrap();
+    let files2 = tree(&out2);
+    let a: Vec<&String> = files.keys().collect();
+    let b: Vec<&String> = files2.keys().collect();
+    assert_eq!(a, b);
+    for (name, bytes) in &files {
+        if name.ends_with(".png") || name.ends_with(".svg") || name.starts_with("data/") {
+            assert!(files2[name] == *bytes, "{name} differs after --from");
+        }
+    }
+    let md2 = String::from_utf8(files2["index.md"].clone()).unwrap();
+    assert!(md2.contains("stored results"));
+    assert!(md2.contains("read stored results"));
+
+    // Building again in place replaces the report, from its own data.
+    build_report(&set, &options(&out, Some(out.join("data")))).unwrap();
+    assert!(out.join("index.html").is_file());
+    assert!(leftovers(out.parent().unwrap()).is_empty());
+}
+
+#[test]
+fn bad_inputs_fail_before_anything_is_written() {
+    let tmp = tempfile::tempdir().unwrap();
+    let set_path = write_set(tmp.path());
+
+    // A previous report to keep intact: a minimal one built from the paper's poses only.
+    let small = tmp.path().join("small.toml");
+    fs::write(
+        &small,
+        "name = \"small\"\ntitle = \"Small\"\nexperiments = [\"poses.toml\"]\n",
+    )
+    .unwrap();
+    let out = tmp.path().join("out").join("report");
+    build_report(&load(&small), &options(&out, None)).unwrap();
+    let before = tree(&out);
+
+    // A bad experiment: an unknown field. The error names the file and the field; loading
+    // fails before any computation.
+    fs::write(
+        tmp.path().join("tiny.toml"),
+        TINY_EXPERIMENT.replace(
+            "previous = \"ur-home\"",
+            "previous = \"ur-home\"\nrobto = 1",
+        ),
+    )
+    .unwrap();
+    let err = load_set(&SetSource::File(set_path.clone()), &preset_robot)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("tiny.toml") && err.contains("robto"), "{err}");
+    assert!(!err.contains('\n'));
+
+    // A bad value deeper in: a negative resolution.
+    fs::write(
+        tmp.path().join("tiny.toml"),
+        TINY_EXPERIMENT.replace("resolution = 0.1 }", "resolution = -0.1 }"),
+    )
+    .unwrap();
+    let err = load_set(&SetSource::File(set_path.clone()), &preset_robot)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("tiny.toml") && err.contains("resolution"),
+        "{err}"
+    );
+
+    // A bad path file.
+    fs::write(tmp.path().join("tiny.toml"), TINY_EXPERIMENT).unwrap();
+    fs::write(
+        tmp.path().join("path.toml"),
+        "robot = \"ur5e\"\nstrat = 1\n",
+    )
+    .unwrap();
+    let err = load_set(&SetSource::File(set_path.clone()), &preset_robot)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("path.toml"), "{err}");
+
+    // --from a directory without results: nothing is written, the previous report stays.
+    fs::write(
+        tmp.path().join("path.toml"),
+        include_str!("../../../experiments/plan-clean.toml"),
+    )
+    .unwrap();
+    let set = load(&set_path);
+    let empty = tmp.path().join("no-results");
+    fs::create_dir(&empty).unwrap();
+    let err = build_report(&set, &options(&out, Some(empty)))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("run.json") && err.contains("without --from"),
+        "{err}"
+    );
+    assert_eq!(tree(&out), before, "the previous report changed");
+    assert!(leftovers(out.parent().unwrap()).is_empty());
+
+    // A target that is not a report is never replaced.
+    let foreign = tmp.path().join("foreign");
+    fs::create_dir(&foreign).unwrap();
+    fs::write(foreign.join("notes.txt"), "mine").unwrap();
+    assert!(build_report(&load(&small), &options(&foreign, None)).is_err());
+    assert_eq!(
+        fs::read_to_string(foreign.join("notes.txt")).unwrap(),
+        "mine"
+    );
+    assert!(leftovers(tmp.path()).is_empty());
+}
