@@ -8,6 +8,7 @@
 //! byte-identical for any thread count. `--shard K/N` style [`Shard`]s split a sweep into
 //! independent jobs; [`merge_shards`] joins them.
 
+mod columns;
 pub mod error;
 pub mod experiment;
 pub mod merge;

@@ -13,9 +13,9 @@ use std::path::Path;
 use polars::prelude::*;
 
 use crate::error::{AnalysisError, Result};
-use crate::run::{RunManifest, RunOutput, finish_run};
+use crate::run::{RunManifest, RunOutput, finish_run, record_tables};
 use crate::sample::sweep_schema;
-use crate::summary::{SweepSummary, sweep_tables};
+use crate::summary::SweepSummary;
 use crate::sweep::{Shard, SweepRecord, parquet_writer};
 
 fn bad(message: String) -> AnalysisError {
@@ -230,12 +230,7 @@ pub fn merge_shards(dir: &Path) -> Result<RunOutput> {
         files.push(record.file.clone());
         records.push(record);
     }
-    let mut tables = sweep_tables(
-        &records
-            .iter()
-            .map(|r| (r.sweep.clone(), r.summary.clone()))
-            .collect::<Vec<_>>(),
-    );
+    let mut tables = record_tables(&records);
     let paths_file = manifests.iter().find_map(|m| m.paths_file.clone());
     if let Some(p) = &paths_file {
         let path = dir.join(p);

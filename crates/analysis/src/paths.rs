@@ -25,6 +25,7 @@ use urkin_kinematics::{Joints, Margins, RobotModel};
 use urkin_planner::plan::MAX_SEGMENT_SAMPLES;
 use urkin_planner::{PathDefinition, PlanSettings, Segment, SegmentKind, Strategy, plan};
 
+use crate::columns::{bools, counts, floats, strings};
 use crate::error::{AnalysisError, Result};
 
 /// The strategies in the order rows are sorted by, with their names.
@@ -703,24 +704,6 @@ impl PathSummary {
     }
 }
 
-fn column<'a>(frame: &'a DataFrame, name: &str) -> Result<&'a Column> {
-    frame
-        .column(name)
-        .map_err(|e| AnalysisError::polars(format!("path summary: column {name}"), e))
-}
-
-fn f64_column<'a>(frame: &'a DataFrame, name: &str) -> Result<&'a Float64Chunked> {
-    column(frame, name)?
-        .f64()
-        .map_err(|e| AnalysisError::polars(format!("path summary: column {name}"), e))
-}
-
-fn u32_column<'a>(frame: &'a DataFrame, name: &str) -> Result<&'a UInt32Chunked> {
-    column(frame, name)?
-        .u32()
-        .map_err(|e| AnalysisError::polars(format!("path summary: column {name}"), e))
-}
-
 fn cell(value: Option<f64>, decimals: usize) -> String {
     match value {
         Some(v) if v.is_finite() => format!("{v:.decimals$}"),
@@ -734,12 +717,8 @@ fn cell(value: Option<f64>, decimals: usize) -> String {
 /// median travel, mean branch changes, the smallest margin and the mean duration. Rows that
 /// were not planned count only towards `paths`.
 pub fn path_summary(frame: &DataFrame) -> Result<PathSummary> {
-    let strategy = column(frame, "strategy")?
-        .str()
-        .map_err(|e| AnalysisError::polars("path summary: column strategy", e))?;
-    let planned = column(frame, "planned")?
-        .bool()
-        .map_err(|e| AnalysisError::polars("path summary: column planned", e))?;
+    let strategy = strings(frame, "strategy")?;
+    let planned = bools(frame, "planned")?;
     let mut names: Vec<String> = Vec::new();
     for name in strategy.iter().flatten() {
         if !names.iter().any(|n| n == name) {
@@ -754,13 +733,13 @@ pub fn path_summary(frame: &DataFrame) -> Result<PathSummary> {
         let sub = frame
             .filter(&mask)
             .map_err(|e| AnalysisError::polars(format!("path summary: filtering {name}"), e))?;
-        let jumps = u32_column(&sub, "jumps")?;
-        let step = f64_column(&sub, "largest_joint_step_rad")?;
-        let jump_size = f64_column(&sub, "largest_jump_rad")?;
-        let travel = f64_column(&sub, "travel_rad")?;
-        let branch = u32_column(&sub, "branch_changes")?;
-        let margin = f64_column(&sub, "min_margin")?;
-        let duration = f64_column(&sub, "duration_s")?;
+        let jumps = counts(&sub, "jumps")?;
+        let step = floats(&sub, "largest_joint_step_rad")?;
+        let jump_size = floats(&sub, "largest_jump_rad")?;
+        let travel = floats(&sub, "travel_rad")?;
+        let branch = counts(&sub, "branch_changes")?;
+        let margin = floats(&sub, "min_margin")?;
+        let duration = floats(&sub, "duration_s")?;
         strategies.push(StrategySummary {
             paths: paths as u32,
             planned: sub.height() as u32,

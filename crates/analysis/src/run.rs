@@ -125,12 +125,7 @@ pub fn run_experiment(
         files.push(record.file.clone());
         records.push(record);
     }
-    let mut tables = sweep_tables(
-        &records
-            .iter()
-            .map(|r| (r.sweep.clone(), r.summary.clone()))
-            .collect::<Vec<_>>(),
-    );
+    let mut tables = record_tables(&records);
     let mut paths_file = None;
     if let Some(spec) = &experiment.paths
         && options.shard.index == 1
@@ -156,6 +151,16 @@ pub fn run_experiment(
         paths_file,
     };
     finish_run(out_dir, &suffix, text, manifest, tables, files)
+}
+
+/// The summary tables of the sweeps in `records`.
+pub fn record_tables(records: &[SweepRecord]) -> Vec<SummaryTable> {
+    sweep_tables(
+        &records
+            .iter()
+            .map(|r| (r.sweep.clone(), r.summary.clone()))
+            .collect::<Vec<_>>(),
+    )
 }
 
 /// Writes the summary, manifest and experiment text of a run.

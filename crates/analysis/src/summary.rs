@@ -4,7 +4,8 @@
 use polars::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::error::{AnalysisError, Result};
+use crate::columns::{bools, column, counts, floats};
+use crate::error::Result;
 use crate::paths::SummaryTable;
 
 /// Edges of the distance-to-singularity bins (dimensionless margins); the last bin is open.
@@ -55,35 +56,18 @@ fn trues(mask: &BooleanChunked) -> u64 {
 }
 
 fn sum_u32(frame: &DataFrame, name: &str) -> Result<u64> {
-    let c = column(frame, name)?;
-    let values = c
-        .u32()
-        .map_err(|e| AnalysisError::polars(format!("column {name}"), e))?;
-    Ok(u64::from(values.sum().unwrap_or(0)))
-}
-
-fn column<'a>(frame: &'a DataFrame, name: &str) -> Result<&'a Column> {
-    frame
-        .column(name)
-        .map_err(|e| AnalysisError::polars(format!("column {name}"), e))
-}
-
-fn bools<'a>(frame: &'a DataFrame, name: &str) -> Result<&'a BooleanChunked> {
-    column(frame, name)?
-        .bool()
-        .map_err(|e| AnalysisError::polars(format!("column {name}"), e))
+    Ok(u64::from(counts(frame, name)?.sum().unwrap_or(0)))
 }
 
 impl SweepSummary {
     /// Adds the rows of one chunk (a frame with the sweep schema).
     pub fn add_frame(&mut self, frame: &DataFrame) -> Result<()> {
-        let ctx = |e| AnalysisError::polars("summarising a chunk", e);
         let reachable = bools(frame, "reachable")?;
         let agree = bools(frame, "agree")?;
         let alg1 = column(frame, "alg1_slot")?.is_not_null();
         let alg2 = column(frame, "alg2_slot")?.is_not_null();
         let compared = &alg1 | &alg2;
-        let valid = column(frame, "valid_count")?.u32().map_err(ctx)?;
+        let valid = counts(frame, "valid_count")?;
 
         self.samples += frame.height() as u64;
         self.reachable += trues(reachable);
@@ -97,7 +81,7 @@ impl SweepSummary {
         self.agree += trues(&agreeing);
         for (f, family) in FAMILIES.iter().enumerate() {
             let name = format!("min_margin_{family}");
-            let margin = column(frame, &name)?.f64().map_err(ctx)?;
+            let margin = floats(frame, &name)?;
             for (b, lo) in MARGIN_BIN_EDGES.iter().enumerate() {
                 let mut in_bin = margin.gt_eq(*lo);
                 if let Some(hi) = MARGIN_BIN_EDGES.get(b + 1) {
