@@ -55,9 +55,7 @@ where
         use std::os::unix::fs::PermissionsExt;
         builder.permissions(std::fs::Permissions::from_mode(0o666));
     }
-    let mut temp = builder
-        .tempfile_in(dir)
-        .map_err(|e| io_error(path, e))?;
+    let mut temp = builder.tempfile_in(dir).map_err(|e| io_error(path, e))?;
 
     // Replacing a file keeps its permissions, as an in-place rewrite would.
     if let Ok(meta) = std::fs::metadata(path)
@@ -73,8 +71,7 @@ where
     let file = temp.as_file_mut();
     file.flush().map_err(|e| io_error(path, e))?;
     file.sync_all().map_err(|e| io_error(path, e))?;
-    temp.persist(path)
-        .map_err(|e| io_error(path, e.error))?;
+    temp.persist(path).map_err(|e| io_error(path, e.error))?;
 
     // Make the rename itself durable. Best effort: not every platform can open a directory.
     #[cfg(unix)]

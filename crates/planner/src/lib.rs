@@ -29,7 +29,8 @@ pub mod trajectory;
 
 pub use error::PlanError;
 pub use path::{
-    FrameSpec, PathDefinition, PathFileSettings, PtpTarget, Segment, SegmentKind, Strategy, parse_path_file,
+    FrameSpec, PathDefinition, PathFileSettings, PtpTarget, Segment, SegmentKind, Strategy,
+    parse_path_file,
 };
 pub use plan::{PathPoint, Plan, plan};
 pub use report::{BranchChange, Jump, JumpCause, MinimumMargin, PlanReport};
