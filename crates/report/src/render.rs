@@ -3,7 +3,10 @@
 
 use std::path::Path;
 
+use plotters::chart::{ChartContext, MeshStyle};
 use plotters::coord::Shift;
+use plotters::coord::cartesian::Cartesian2d;
+use plotters::coord::ranged1d::{Ranged, ValueFormatter};
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, VPos};
 
@@ -70,24 +73,20 @@ pub(crate) fn render<F: Figure>(dir: &Path, stem: &str, fig: &F) -> Result<PlotF
         reason,
     };
 
-    let png_result = (|| -> DrawResult {
-        let root = BitMapBackend::new(&png_path, (w, h)).into_drawing_area();
-        root.fill(&WHITE).d()?;
-        fig.draw(&root)?;
-        root.present().d()
-    })();
+    let png_result = paint(
+        BitMapBackend::new(&png_path, (w, h)).into_drawing_area(),
+        fig,
+    );
     if let Err(reason) = png_result {
         let _ = std::fs::remove_file(&png_path);
         return Err(draw_err(&png, reason));
     }
 
     let mut text = String::new();
-    let svg_result = (|| -> DrawResult {
-        let root = SVGBackend::with_string(&mut text, (w, h)).into_drawing_area();
-        root.fill(&WHITE).d()?;
-        fig.draw(&root)?;
-        root.present().d()
-    })();
+    let svg_result = paint(
+        SVGBackend::with_string(&mut text, (w, h)).into_drawing_area(),
+        fig,
+    );
     if let Err(reason) = svg_result {
         let _ = std::fs::remove_file(&png_path);
         return Err(draw_err(&svg, reason));
@@ -98,6 +97,14 @@ pub(crate) fn render<F: Figure>(dir: &Path, stem: &str, fig: &F) -> Result<PlotF
         return Err(ReportError::io(svg_path, e));
     }
     Ok(PlotFiles { png, svg })
+}
+
+/// Draws `fig` on a white `root` and flushes it. Takes the area by value so that the backend, and
+/// with it the SVG backend's borrow of the output string, ends here.
+fn paint<DB: DrawingBackend, F: Figure>(root: DrawingArea<DB, Shift>, fig: &F) -> DrawResult {
+    root.fill(&WHITE).d()?;
+    fig.draw(&root)?;
+    root.present().d()
 }
 
 /// Height of the title strip.
@@ -181,16 +188,26 @@ pub(crate) fn legend<DB: DrawingBackend>(
     }
     for (text, swatch) in items {
         let cy = y + row / 2;
-        draw_swatch(area, (x, cy), swatch)?;
-        area.draw(&Text::new(
-            text.clone(),
-            (x + 30, cy),
-            style::anchored(style::LEGEND_SIZE, false, HPos::Left, VPos::Center),
-        ))
-        .d()?;
+        legend_entry(area, (x, cy), text, swatch)?;
         y += row;
     }
     Ok(y)
+}
+
+/// Draws one legend entry: its swatch at `x` and its text to the right, centred on `cy`.
+fn legend_entry<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    (x, cy): (i32, i32),
+    text: &str,
+    swatch: &Swatch,
+) -> DrawResult {
+    draw_swatch(area, (x, cy), swatch)?;
+    area.draw(&Text::new(
+        text.to_string(),
+        (x + 30, cy),
+        style::anchored(style::LEGEND_SIZE, false, HPos::Left, VPos::Center),
+    ))
+    .d()
 }
 
 /// Draws one swatch, 22 px wide, vertically centred on `cy`.
@@ -364,6 +381,41 @@ pub(crate) const X_LABEL_AREA: u32 = 56;
 /// Width of the y label area (ticks plus axis description).
 pub(crate) const Y_LABEL_AREA: u32 = 78;
 
+fn fmt_tick(v: &f64) -> String {
+    style::fmt_num(*v)
+}
+
+/// The mesh of a metric chart: axis descriptions, ticks formatted by [`style::fmt_num`] (a caller
+/// may set its own formatter afterwards), the shared fonts and axis colour, and either the light
+/// grey grid of the line charts (`grid`) or no grid lines at all.
+pub(crate) fn mesh<'a, 'b, X, Y, DB>(
+    chart: &'b mut ChartContext<'a, DB, Cartesian2d<X, Y>>,
+    x_desc: &str,
+    y_desc: &str,
+    grid: bool,
+) -> MeshStyle<'a, 'b, X, Y, DB>
+where
+    X: Ranged<ValueType = f64> + ValueFormatter<f64>,
+    Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
+    DB: DrawingBackend,
+{
+    let mut m = chart.configure_mesh();
+    m.x_label_formatter(&fmt_tick)
+        .y_label_formatter(&fmt_tick)
+        .x_desc(x_desc)
+        .y_desc(y_desc)
+        .label_style(style::font(style::TICK_SIZE, false))
+        .axis_desc_style(style::font(style::LABEL_SIZE, false))
+        .axis_style(style::AXIS_GREY);
+    if grid {
+        m.light_line_style(style::GRID_GREY.mix(0.5))
+            .bold_line_style(style::GRID_GREY);
+    } else {
+        m.disable_mesh();
+    }
+    m
+}
+
 /// Draws legend entries left to right starting at `(x, cy)` (vertical centre `cy`), wrapping
 /// nothing; returns the x after the last entry.
 pub(crate) fn legend_row<DB: DrawingBackend>(
@@ -373,13 +425,7 @@ pub(crate) fn legend_row<DB: DrawingBackend>(
 ) -> DrawResult<i32> {
     let st = style::font(style::LEGEND_SIZE, false);
     for (text, swatch) in items {
-        draw_swatch(area, (x, cy), swatch)?;
-        area.draw(&Text::new(
-            text.clone(),
-            (x + 30, cy),
-            style::anchored(style::LEGEND_SIZE, false, HPos::Left, VPos::Center),
-        ))
-        .d()?;
+        legend_entry(area, (x, cy), text, swatch)?;
         let (tw, _) = area.estimate_text_size(text, &st).d()?;
         x += 30 + tw as i32 + 28;
     }

@@ -2,11 +2,15 @@
 //! HTML resolving, a complete manifest with provenance, `--from` rebuilding the same figures, and
 //! bad inputs failing before anything is written.
 
+mod common;
+
 use std::collections::BTreeMap;
 use std::fs;
 use std::path::{Path, PathBuf};
 
 use urkin_report::{BuildOptions, ReportSet, SetSource, build_report, load_set, preset_robot};
+
+use common::{check_html_links, leftovers};
 
 const TINY_EXPERIMENT: &str = r#"
 name = "tiny-ur5e"
@@ -90,14 +94,6 @@ fn tree(dir: &Path) -> BTreeMap<String, Vec<u8>> {
     out
 }
 
-fn leftovers(parent: &Path) -> Vec<String> {
-    fs::read_dir(parent)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .filter(|n| n.contains(".tmp-") || n.contains(".old-"))
-        .collect()
-}
-
 /// Decodes a PNG to RGB(A) bytes, checks it is non-blank and has dark (text) pixels in the title
 /// strip.
 fn check_png(name: &str, bytes: &[u8]) {
@@ -140,21 +136,6 @@ fn check_png(name: &str, bytes: &[u8]) {
         }
     }
     assert!(dark_in_title > 200, "{name}: no title text drawn");
-}
-
-/// Every `href="..."` and `src="..."` value in an HTML page.
-fn html_links(html: &str) -> Vec<String> {
-    let mut out = Vec::new();
-    for attr in ["href=\"", "src=\""] {
-        let mut rest = html;
-        while let Some(i) = rest.find(attr) {
-            rest = &rest[i + attr.len()..];
-            let end = rest.find('"').unwrap();
-            out.push(rest[..end].to_string());
-            rest = &rest[end..];
-        }
-    }
-    out
 }
 
 #[test]
@@ -216,18 +197,8 @@ fn tiny_report_is_complete_and_rebuilds_from_its_data() {
 
     // Every link of the HTML and the Markdown resolves.
     let html = String::from_utf8(files["index.html"].clone()).unwrap();
-    let links = html_links(&html);
+    let links = check_html_links(&html, &out);
     assert!(links.len() > 30);
-    for l in &links {
-        if let Some(id) = l.strip_prefix('#') {
-            assert!(
-                html.contains(&format!("id=\"{id}\"")),
-                "dangling anchor {l}"
-            );
-        } else {
-            assert!(out.join(l).is_file(), "index.html links to missing {l}");
-        }
-    }
     assert!(links.iter().any(|l| l == "trajectory/path.mcap"));
     let md = String::from_utf8(files["index.md"].clone()).unwrap();
     for section in [

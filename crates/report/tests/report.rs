@@ -9,6 +9,8 @@ use std::path::Path;
 
 use urkin_report::*;
 
+use common::{check_html_links, leftovers};
+
 fn provenance(experiment: &str) -> Provenance {
     Provenance {
         experiment: experiment.into(),
@@ -46,21 +48,6 @@ fn build(out: &Path, experiment: &str) -> Result<Manifest> {
     w.commit(&doc)
 }
 
-/// Every `href="..."` and `src="..."` value in an HTML page.
-fn links(html: &str) -> Vec<String> {
-    let mut out = Vec::new();
-    for attr in ["href=\"", "src=\""] {
-        let mut rest = html;
-        while let Some(i) = rest.find(attr) {
-            rest = &rest[i + attr.len()..];
-            let end = rest.find('"').unwrap();
-            out.push(rest[..end].to_string());
-            rest = &rest[end..];
-        }
-    }
-    out
-}
-
 fn snapshot(dir: &Path) -> BTreeMap<String, Vec<u8>> {
     fs::read_dir(dir)
         .unwrap()
@@ -71,14 +58,6 @@ fn snapshot(dir: &Path) -> BTreeMap<String, Vec<u8>> {
                 fs::read(e.path()).unwrap(),
             )
         })
-        .collect()
-}
-
-fn leftovers(parent: &Path) -> Vec<String> {
-    fs::read_dir(parent)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .filter(|n| n.contains(".tmp-") || n.contains(".old-"))
         .collect()
 }
 
@@ -93,18 +72,8 @@ fn report_has_index_files_and_a_complete_manifest() {
     assert!(html.contains("<title>Report &lt;sweep&gt; &amp; co</title>"));
     assert!(html.contains("&quot;quotes&quot; &amp; &lt;tags&gt;"));
     assert!(html.contains("<nav class=\"toc\">"));
-    let links = links(&html);
+    let links = check_html_links(&html, &out);
     assert!(links.len() > 2 * 7);
-    for l in &links {
-        if let Some(id) = l.strip_prefix('#') {
-            assert!(
-                html.contains(&format!("id=\"{id}\"")),
-                "dangling anchor {l}"
-            );
-        } else {
-            assert!(out.join(l).is_file(), "index.html links to missing {l}");
-        }
-    }
 
     let md = fs::read_to_string(out.join("index.md")).unwrap();
     assert!(md.starts_with("# Report <sweep> & co\n"));

@@ -2,6 +2,8 @@
 //! singularity family and its margin, log10 |det J|, the number of valid IK solutions, and
 //! Algorithm 1 vs 2 agreement; read back from the sweep's Parquet file.
 
+use std::path::Path;
+
 use nalgebra::Vector3;
 use urkin_analysis::{CartesianGrid, Region};
 
@@ -391,6 +393,87 @@ fn labels(e: &ExperimentData, s: &Slice, what: &str) -> Labels {
     )
 }
 
+/// The names of one kind of slice map.
+struct MapKind {
+    /// File stem suffix.
+    stem: &'static str,
+    /// What the title says is shown.
+    title: &'static str,
+    /// What the manifest calls the figure.
+    description: &'static str,
+}
+
+const MARGIN: MapKind = MapKind {
+    stem: "margin",
+    title: "nearest singularity",
+    description: "singularity family map",
+};
+const DET: MapKind = MapKind {
+    stem: "detj",
+    title: "log10 |det J|",
+    description: "log10 |det J| map",
+};
+const COUNT: MapKind = MapKind {
+    stem: "solutions",
+    title: "valid IK solutions",
+    description: "valid-solution count map",
+};
+const AGREEMENT_MAP: MapKind = MapKind {
+    stem: "agreement",
+    title: "Algorithm 1 vs 2",
+    description: "Algorithm 1 vs 2 agreement map",
+};
+
+/// Draws one map of slice `s` with `draw(dir, stem, labels)` and records it in the manifest.
+fn slice_map(
+    ctx: &mut Ctx,
+    e: &ExperimentData,
+    s: &Slice,
+    kind: &MapKind,
+    draw: impl FnOnce(&Path, &str, &Labels) -> Result<PlotFiles>,
+) -> Result<PlotFiles> {
+    let files = draw(
+        &ctx.dir(),
+        &stem(e, s, kind.stem),
+        &labels(e, s, kind.title),
+    )?;
+    ctx.writer.describe_plot(
+        &files,
+        &format!("{}, {} {}", kind.description, e.manifest.robot, s.sweep),
+        Some(e.provenance.clone()),
+    );
+    Ok(files)
+}
+
+/// Draws a categorical map of slice `s`: `class` puts each cell into one of `all` (in legend
+/// order), and only the categories that occur are drawn and listed.
+fn category_map(
+    ctx: &mut Ctx,
+    e: &ExperimentData,
+    s: &Slice,
+    kind: &MapKind,
+    legend_title: &str,
+    all: Vec<Category>,
+    class: impl Fn(&Cell) -> usize,
+) -> Result<PlotFiles> {
+    let mut present = vec![false; all.len()];
+    for c in &s.cells {
+        present[class(c)] = true;
+    }
+    let mut categories = Vec::new();
+    let mut index = vec![usize::MAX; all.len()];
+    for (k, category) in all.into_iter().enumerate() {
+        if present[k] {
+            index[k] = categories.len();
+            categories.push(category);
+        }
+    }
+    let grid = s.grid(|c| Some(index[class(c)]));
+    slice_map(ctx, e, s, kind, |dir, stem, labels| {
+        discrete_heatmap(dir, stem, labels, &grid, &categories, legend_title, true)
+    })
+}
+
 fn margin_map(
     ctx: &mut Ctx,
     e: &ExperimentData,
@@ -410,26 +493,17 @@ fn margin_map(
             },
         }
     });
-    let files = family_map(
-        &ctx.dir(),
-        &stem(e, s, "margin"),
-        &labels(e, s, "nearest singularity"),
-        &grid,
-        &FamilyMapOptions {
-            colorbar_label: "log10 margin (-)".into(),
-            log10_range: Some(range),
-            near_singular: near,
-            equal_aspect: true,
-            unreachable_label: UNREACHABLE.into(),
-            no_data_label: NO_SOLUTION.into(),
-        },
-    )?;
-    ctx.writer.describe_plot(
-        &files,
-        &format!("singularity family map, {} {}", e.manifest.robot, s.sweep),
-        Some(e.provenance.clone()),
-    );
-    Ok(files)
+    let opts = FamilyMapOptions {
+        colorbar_label: "log10 margin (-)".into(),
+        log10_range: Some(range),
+        near_singular: near,
+        unreachable_label: UNREACHABLE.into(),
+        no_data_label: NO_SOLUTION.into(),
+        ..Default::default()
+    };
+    slice_map(ctx, e, s, &MARGIN, |dir, stem, labels| {
+        family_map(dir, stem, labels, &grid, &opts)
+    })
 }
 
 fn det_map(ctx: &mut Ctx, e: &ExperimentData, s: &Slice) -> Result<PlotFiles> {
@@ -449,85 +523,38 @@ fn det_map(ctx: &mut Ctx, e: &ExperimentData, s: &Slice) -> Result<PlotFiles> {
             })
         }
     });
-    let files = scalar_heatmap(
-        &ctx.dir(),
-        &stem(e, s, "detj"),
-        &labels(e, s, "log10 |det J|"),
-        &grid,
-        &HeatmapOptions {
-            colorbar_label: "log10 |det J| (m^3)".into(),
-            range: None,
-            equal_aspect: true,
-            unreachable_label: UNREACHABLE.into(),
-            no_data_label: NO_SOLUTION.into(),
-        },
-    )?;
-    ctx.writer.describe_plot(
-        &files,
-        &format!("log10 |det J| map, {} {}", e.manifest.robot, s.sweep),
-        Some(e.provenance.clone()),
-    );
-    Ok(files)
+    let opts = HeatmapOptions {
+        colorbar_label: "log10 |det J| (m^3)".into(),
+        unreachable_label: UNREACHABLE.into(),
+        no_data_label: NO_SOLUTION.into(),
+        ..Default::default()
+    };
+    slice_map(ctx, e, s, &DET, |dir, stem, labels| {
+        scalar_heatmap(dir, stem, labels, &grid, &opts)
+    })
 }
 
 fn count_map(ctx: &mut Ctx, e: &ExperimentData, s: &Slice) -> Result<PlotFiles> {
-    // Categories in legend order, only those present.
-    let mut present = [false; 10]; // 0..=8 valid, 9 = unreachable
-    for c in &s.cells {
-        present[if c.reachable {
-            c.valid.min(8) as usize
-        } else {
-            9
-        }] = true;
-    }
-    let mut categories = Vec::new();
-    let mut index = [usize::MAX; 10];
-    for k in (1..=8).rev() {
-        if present[k] {
-            index[k] = categories.len();
+    // Legend order: 8 down to 1 solution, then the two kinds of none.
+    let mut all: Vec<Category> = (1..=8usize)
+        .rev()
+        .map(|k| {
             let label = if k == 1 {
                 "1 solution".to_string()
             } else {
                 format!("{k} solutions")
             };
-            categories.push(Category::new(
-                label,
-                Rgb::viridis(0.15 + 0.85 * (k as f64 - 1.0) / 7.0),
-            ));
-        }
-    }
-    if present[0] {
-        index[0] = categories.len();
-        categories.push(Category::new("0 (no valid solution)", NONE_COLOUR));
-    }
-    if present[9] {
-        index[9] = categories.len();
-        categories.push(Category::new("0 (q1 not real)", Rgb::UNREACHABLE));
-    }
-    let grid = s.grid(|c| {
-        Some(
-            index[if c.reachable {
-                c.valid.min(8) as usize
-            } else {
-                9
-            }],
-        )
-    });
-    let files = discrete_heatmap(
-        &ctx.dir(),
-        &stem(e, s, "solutions"),
-        &labels(e, s, "valid IK solutions"),
-        &grid,
-        &categories,
-        "valid solutions",
-        true,
-    )?;
-    ctx.writer.describe_plot(
-        &files,
-        &format!("valid-solution count map, {} {}", e.manifest.robot, s.sweep),
-        Some(e.provenance.clone()),
-    );
-    Ok(files)
+            Category::new(label, Rgb::viridis(0.15 + 0.85 * (k as f64 - 1.0) / 7.0))
+        })
+        .collect();
+    all.push(Category::new("0 (no valid solution)", NONE_COLOUR));
+    all.push(Category::new("0 (q1 not real)", Rgb::UNREACHABLE));
+    let class = |c: &Cell| match (c.reachable, c.valid.min(8) as usize) {
+        (false, _) => 9,
+        (true, 0) => 8,
+        (true, k) => 8 - k,
+    };
+    category_map(ctx, e, s, &COUNT, "valid solutions", all, class)
 }
 
 /// Agreement categories of a cell: index into [`AGREEMENT`].
@@ -556,35 +583,17 @@ pub(crate) const AGREEMENT: [(&str, Rgb); 6] = [
 
 /// Draws the agreement map of a slice.
 pub(crate) fn agreement_map(ctx: &mut Ctx, e: &ExperimentData, s: &Slice) -> Result<PlotFiles> {
-    let mut present = [false; 6];
-    for c in &s.cells {
-        present[agreement_class(c)] = true;
-    }
-    let mut categories = Vec::new();
-    let mut index = [usize::MAX; 6];
-    for (k, (label, colour)) in AGREEMENT.iter().enumerate() {
-        if present[k] {
-            index[k] = categories.len();
-            categories.push(Category::new(*label, *colour));
-        }
-    }
-    let grid = s.grid(|c| Some(index[agreement_class(c)]));
-    let files = discrete_heatmap(
-        &ctx.dir(),
-        &stem(e, s, "agreement"),
-        &labels(e, s, "Algorithm 1 vs 2"),
-        &grid,
-        &categories,
+    let all = AGREEMENT
+        .iter()
+        .map(|(label, colour)| Category::new(*label, *colour))
+        .collect();
+    category_map(
+        ctx,
+        e,
+        s,
+        &AGREEMENT_MAP,
         "Alg 1 vs Alg 2",
-        true,
-    )?;
-    ctx.writer.describe_plot(
-        &files,
-        &format!(
-            "Algorithm 1 vs 2 agreement map, {} {}",
-            e.manifest.robot, s.sweep
-        ),
-        Some(e.provenance.clone()),
-    );
-    Ok(files)
+        all,
+        agreement_class,
+    )
 }

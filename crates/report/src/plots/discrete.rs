@@ -6,9 +6,9 @@ use std::path::Path;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::map::{self, MAP_SIZE};
+use super::map::{self, Cells, MAP_SIZE, Missing};
 use crate::error::{ReportError, Result};
-use crate::grid::{CellGeometry, Grid2};
+use crate::grid::Grid2;
 use crate::render::{self, DrawResult, Figure, Swatch};
 use crate::style::{Labels, PlotFiles, Rgb};
 
@@ -44,10 +44,8 @@ struct DiscreteFig<'a> {
     labels: &'a Labels,
     categories: &'a [Category],
     legend_title: &'a str,
-    geom: CellGeometry,
-    colours: Vec<Option<Rgb>>,
-    has_no_data: bool,
-    equal_aspect: bool,
+    cells: Cells,
+    missing: Missing,
 }
 
 /// Draws `grid` (each cell an index into `categories`, `None` = no data, drawn white) into
@@ -66,14 +64,11 @@ pub fn discrete_heatmap(
     if categories.is_empty() {
         return Err(ReportError::data(stem, "no categories given"));
     }
-    let mut has_no_data = false;
+    let mut missing = Missing::default();
     let mut colours = Vec::with_capacity(grid.values.len());
     for v in &grid.values {
         colours.push(Some(match *v {
-            None => {
-                has_no_data = true;
-                Rgb::NO_DATA
-            }
+            None => missing.no_data(),
             Some(i) => {
                 categories
                     .get(i)
@@ -97,10 +92,13 @@ pub fn discrete_heatmap(
             labels,
             categories,
             legend_title,
-            geom,
-            colours,
-            has_no_data,
-            equal_aspect,
+            cells: Cells {
+                geom,
+                colours,
+                marks: Vec::new(),
+                equal_aspect,
+            },
+            missing,
         },
     )
 }
@@ -111,27 +109,16 @@ impl Figure for DiscreteFig<'_> {
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult {
-        let body = render::title(root, &self.labels.title)?;
         let mut items: Vec<(String, Swatch)> = self
             .categories
             .iter()
             .map(|c| (c.label.clone(), Swatch::Fill(c.colour)))
             .collect();
-        if self.has_no_data {
-            items.push(("no data".into(), Swatch::Fill(Rgb::NO_DATA)));
-        }
+        // Unreachable cells are one of the caller's categories here, never noted as missing.
+        items.extend(self.missing.legend("", "no data"));
         let mut texts: Vec<&str> = items.iter().map(|(t, _)| t.as_str()).collect();
         texts.push(self.legend_title);
-        let side_w = render::side_width(root, &texts, 170)?;
-        let (plot, side) = map::split_side(&body, side_w);
-        map::draw_cells(
-            &plot,
-            &self.geom,
-            self.labels,
-            &self.colours,
-            self.equal_aspect,
-            &[],
-        )?;
+        let side = map::draw_map(root, self.labels, &self.cells, &texts, 170)?;
         let heading = (!self.legend_title.is_empty()).then_some(self.legend_title);
         render::legend(&side, (10, 24), heading, &items)?;
         Ok(())

@@ -5,9 +5,9 @@ use std::path::Path;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::map::{self, MAP_SIZE};
+use super::map::{self, Cells, MAP_SIZE, Missing};
 use crate::error::{ReportError, Result};
-use crate::grid::{CellGeometry, Grid2};
+use crate::grid::Grid2;
 use crate::render::{self, DrawResult, Figure, Swatch};
 use crate::style::{Labels, PlotFiles, Rgb};
 
@@ -98,13 +98,10 @@ impl Default for FamilyMapOptions {
 
 struct FamilyFig<'a> {
     labels: &'a Labels,
-    geom: CellGeometry,
-    colours: Vec<Option<Rgb>>,
-    marks: Vec<(f64, f64)>,
+    cells: Cells,
     range: (f64, f64),
     opts: &'a FamilyMapOptions,
-    has_unreachable: bool,
-    has_no_data: bool,
+    missing: Missing,
 }
 
 /// Draws a singularity family map of `grid` into `<dir>/<stem>.png` and `.svg`.
@@ -125,14 +122,7 @@ pub fn family_map(
         FamilyCell::Reachable { margin, .. } if *margin > 0.0 => Some(margin.log10()),
         _ => None,
     });
-    let range = match opts.log10_range {
-        Some(r) => map::check_range(stem, r)?,
-        None => match map::finite_range(logs) {
-            Some((lo, hi)) if hi > lo => (lo, hi),
-            Some((lo, _)) => (lo - 0.5, lo + 0.5),
-            None => (-3.0, 0.0),
-        },
-    };
+    let range = map::colour_range(stem, opts.log10_range, logs, (-3.0, 0.0))?;
     if let Some(th) = opts.near_singular
         && !(th.is_finite() && th >= 0.0)
     {
@@ -144,17 +134,11 @@ pub fn family_map(
     let nx = grid.xs.len();
     let mut colours = Vec::with_capacity(grid.values.len());
     let mut marks = Vec::new();
-    let (mut has_unreachable, mut has_no_data) = (false, false);
+    let mut missing = Missing::default();
     for (k, cell) in grid.values.iter().enumerate() {
-        colours.push(match *cell {
-            FamilyCell::Unreachable => {
-                has_unreachable = true;
-                Some(Rgb::UNREACHABLE)
-            }
-            FamilyCell::Reachable { margin, .. } if margin.is_nan() => {
-                has_no_data = true;
-                Some(Rgb::NO_DATA)
-            }
+        colours.push(Some(match *cell {
+            FamilyCell::Unreachable => missing.unreachable(),
+            FamilyCell::Reachable { margin, .. } if margin.is_nan() => missing.no_data(),
             FamilyCell::Reachable { family, margin } => {
                 if opts.near_singular.is_some_and(|th| margin <= th) {
                     marks.push((grid.xs[k % nx], grid.ys[k / nx]));
@@ -164,22 +148,24 @@ pub fn family_map(
                 } else {
                     f64::NEG_INFINITY
                 };
-                Some(family.colour(map::normalise(l, range)))
+                family.colour(map::normalise(l, range))
             }
-        });
+        }));
     }
     render::render(
         dir,
         stem,
         &FamilyFig {
             labels,
-            geom,
-            colours,
-            marks,
+            cells: Cells {
+                geom,
+                colours,
+                marks,
+                equal_aspect: opts.equal_aspect,
+            },
             range,
             opts,
-            has_unreachable,
-            has_no_data,
+            missing,
         },
     )
 }
@@ -190,20 +176,14 @@ impl Figure for FamilyFig<'_> {
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult {
-        let body = render::title(root, &self.labels.title)?;
         let mut items: Vec<(String, Swatch)> = Family::ALL
             .iter()
             .map(|f| (f.name().to_string(), Swatch::Fill(f.colour(0.45))))
             .collect();
-        if self.has_unreachable {
-            items.push((
-                self.opts.unreachable_label.clone(),
-                Swatch::Fill(Rgb::UNREACHABLE),
-            ));
-        }
-        if self.has_no_data {
-            items.push((self.opts.no_data_label.clone(), Swatch::Fill(Rgb::NO_DATA)));
-        }
+        items.extend(
+            self.missing
+                .legend(&self.opts.unreachable_label, &self.opts.no_data_label),
+        );
         if let Some(th) = self.opts.near_singular {
             items.push((
                 format!("margin <= {}", crate::style::fmt_num(th)),
@@ -211,33 +191,19 @@ impl Figure for FamilyFig<'_> {
             ));
         }
         let texts: Vec<&str> = items.iter().map(|(t, _)| t.as_str()).collect();
-        let side_w = render::side_width(root, &texts, 190)?;
-        let (plot, side) = map::split_side(&body, side_w);
-        map::draw_cells(
-            &plot,
-            &self.geom,
-            self.labels,
-            &self.colours,
-            self.opts.equal_aspect,
-            &self.marks,
-        )?;
-        let (_, h) = side.dim_in_pixel();
-        let legend_h = 24 * (items.len() as i32 + 1) + 16;
-        let bar_bottom = (h as i32 - legend_h - 30).max(120);
+        let side = map::draw_map(root, self.labels, &self.cells, &texts, 190)?;
         let columns: [(&str, &dyn Fn(f64) -> Rgb); 3] = [
             ("W", &|t| Family::Wrist.colour(t)),
             ("E", &|t| Family::Elbow.colour(t)),
             ("S", &|t| Family::Shoulder.colour(t)),
         ];
-        render::colour_bar(
+        map::bar_and_legend(
             &side,
-            14,
-            bar_bottom,
             self.range,
             &self.opts.colorbar_label,
             &columns,
-        )?;
-        render::legend(&side, (10, bar_bottom + 20), Some("nearest family"), &items)?;
-        Ok(())
+            Some("nearest family"),
+            &items,
+        )
     }
 }

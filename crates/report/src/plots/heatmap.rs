@@ -5,10 +5,10 @@ use std::path::Path;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::map::{self, MAP_SIZE};
+use super::map::{self, Cells, MAP_SIZE, Missing};
 use crate::error::Result;
-use crate::grid::{CellGeometry, Grid2};
-use crate::render::{self, DrawResult, Figure, Swatch};
+use crate::grid::Grid2;
+use crate::render::{self, DrawResult, Figure};
 use crate::style::{Labels, PlotFiles, Rgb};
 
 /// Options of [`scalar_heatmap`].
@@ -41,11 +41,9 @@ impl Default for HeatmapOptions {
 struct HeatFig<'a> {
     labels: &'a Labels,
     opts: &'a HeatmapOptions,
-    geom: CellGeometry,
-    colours: Vec<Option<Rgb>>,
+    cells: Cells,
     range: (f64, f64),
-    has_unreachable: bool,
-    has_no_data: bool,
+    missing: Missing,
 }
 
 /// Draws a viridis heatmap of `grid` into `<dir>/<stem>.png` and `.svg`: `None` cells are
@@ -58,28 +56,20 @@ pub fn scalar_heatmap(
     opts: &HeatmapOptions,
 ) -> Result<PlotFiles> {
     let geom = grid.validate(stem)?;
-    let range = match opts.range {
-        Some(r) => map::check_range(stem, r)?,
-        None => match map::finite_range(grid.values.iter().filter_map(|v| *v)) {
-            Some((lo, hi)) if hi > lo => (lo, hi),
-            Some((lo, _)) => (lo - 0.5, lo + 0.5),
-            None => (0.0, 1.0),
-        },
-    };
-    let (mut has_unreachable, mut has_no_data) = (false, false);
+    let range = map::colour_range(
+        stem,
+        opts.range,
+        grid.values.iter().filter_map(|v| *v),
+        (0.0, 1.0),
+    )?;
+    let mut missing = Missing::default();
     let colours = grid
         .values
         .iter()
         .map(|v| {
             Some(match v {
-                None => {
-                    has_unreachable = true;
-                    Rgb::UNREACHABLE
-                }
-                Some(x) if x.is_nan() => {
-                    has_no_data = true;
-                    Rgb::NO_DATA
-                }
+                None => missing.unreachable(),
+                Some(x) if x.is_nan() => missing.no_data(),
                 Some(x) => Rgb::viridis(map::normalise(*x, range)),
             })
         })
@@ -90,11 +80,14 @@ pub fn scalar_heatmap(
         &HeatFig {
             labels,
             opts,
-            geom,
-            colours,
+            cells: Cells {
+                geom,
+                colours,
+                marks: Vec::new(),
+                equal_aspect: opts.equal_aspect,
+            },
             range,
-            has_unreachable,
-            has_no_data,
+            missing,
         },
     )
 }
@@ -105,47 +98,19 @@ impl Figure for HeatFig<'_> {
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult {
-        let body = render::title(root, &self.labels.title)?;
-        let mut items = Vec::new();
-        if self.has_unreachable {
-            items.push((
-                self.opts.unreachable_label.clone(),
-                Swatch::Fill(Rgb::UNREACHABLE),
-            ));
-        }
-        if self.has_no_data {
-            items.push((self.opts.no_data_label.clone(), Swatch::Fill(Rgb::NO_DATA)));
-        }
+        let items = self
+            .missing
+            .legend(&self.opts.unreachable_label, &self.opts.no_data_label);
         let texts: Vec<&str> = items.iter().map(|(t, _)| t.as_str()).collect();
-        let side_w = render::side_width(root, &texts, 150)?;
-        let (plot, side) = map::split_side(&body, side_w);
-        map::draw_cells(
-            &plot,
-            &self.geom,
-            self.labels,
-            &self.colours,
-            self.opts.equal_aspect,
-            &[],
-        )?;
-        let (_, h) = side.dim_in_pixel();
-        let legend_h = if items.is_empty() {
-            0
-        } else {
-            24 * items.len() as i32 + 16
-        };
-        let bar_bottom = (h as i32 - legend_h - 30).max(120);
+        let side = map::draw_map(root, self.labels, &self.cells, &texts, 150)?;
         let viridis: &dyn Fn(f64) -> Rgb = &Rgb::viridis;
-        render::colour_bar(
+        map::bar_and_legend(
             &side,
-            14,
-            bar_bottom,
             self.range,
             &self.opts.colorbar_label,
             &[("", viridis)],
-        )?;
-        if !items.is_empty() {
-            render::legend(&side, (10, bar_bottom + 20), None, &items)?;
-        }
-        Ok(())
+            None,
+            &items,
+        )
     }
 }

@@ -175,18 +175,8 @@ impl HistFig<'_> {
             .y_label_area_size(render::Y_LABEL_AREA)
             .build_cartesian_2d(xc, yc)
             .d()?;
-        chart
-            .configure_mesh()
-            .x_label_formatter(&|v| style::fmt_num(*v))
-            .y_label_formatter(&|v| style::fmt_num(*v))
+        render::mesh(&mut chart, &self.labels.x, &self.labels.y, true)
             .disable_x_mesh()
-            .x_desc(self.labels.x.as_str())
-            .y_desc(self.labels.y.as_str())
-            .label_style(style::font(style::TICK_SIZE, false))
-            .axis_desc_style(style::font(style::LABEL_SIZE, false))
-            .axis_style(style::AXIS_GREY)
-            .light_line_style(style::GRID_GREY.mix(0.5))
-            .bold_line_style(style::GRID_GREY)
             .draw()
             .d()?;
         let k = self.counts.len() as f64;

@@ -185,8 +185,7 @@ impl LineFig<'_> {
             .build_cartesian_2d(xc, y)
             .d()?;
         let log_x = self.opts.log_x;
-        chart
-            .configure_mesh()
+        render::mesh(&mut chart, &self.labels.x, &self.labels.y, true)
             .x_label_formatter(&|v| {
                 if log_x && !log_label(*v) {
                     String::new()
@@ -194,14 +193,6 @@ impl LineFig<'_> {
                     style::fmt_num(*v)
                 }
             })
-            .y_label_formatter(&|v| style::fmt_num(*v))
-            .x_desc(self.labels.x.as_str())
-            .y_desc(self.labels.y.as_str())
-            .label_style(style::font(style::TICK_SIZE, false))
-            .axis_desc_style(style::font(style::LABEL_SIZE, false))
-            .axis_style(style::AXIS_GREY)
-            .light_line_style(style::GRID_GREY.mix(0.5))
-            .bold_line_style(style::GRID_GREY)
             .draw()
             .d()?;
         for (i, segs) in self.segments.iter().enumerate() {

@@ -119,17 +119,7 @@ impl TcpFig<'_> {
             .build_cartesian_2d(x0..x1, y0..y1)
             .d()?;
         let yl = self.axis_label(if second == 1 { "y" } else { "z" });
-        chart
-            .configure_mesh()
-            .x_label_formatter(&|v| style::fmt_num(*v))
-            .y_label_formatter(&|v| style::fmt_num(*v))
-            .x_desc(self.axis_label("x"))
-            .y_desc(yl)
-            .label_style(style::font(style::TICK_SIZE, false))
-            .axis_desc_style(style::font(style::LABEL_SIZE, false))
-            .axis_style(style::AXIS_GREY)
-            .light_line_style(style::GRID_GREY.mix(0.5))
-            .bold_line_style(style::GRID_GREY)
+        render::mesh(&mut chart, &self.axis_label("x"), &yl, true)
             .draw()
             .d()?;
         chart
