@@ -1,0 +1,52 @@
+//! Sweep throughput on 1 and 2 worker threads (samples per second, Parquet output included).
+//!
+//! `cargo bench -p urkin-benches --bench sweep` (add `-- --quick` for a fast pass). The sweep is
+//! a box grid of 20 x 20 x 10 points times 4 random orientations (16,000 samples) on ur5e, the
+//! shape of a workspace map; the output goes to a temporary directory.
+
+use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use urkin_analysis::sweep::{SweepContext, run_sweep};
+use urkin_analysis::{Shard, SweepOptions, parse_experiment};
+use urkin_kinematics::RobotModel;
+
+const EXPERIMENT: &str = r#"
+name = "bench"
+robot = "ur5e"
+previous = "ur-home"
+[[sweep]]
+name = "box"
+region = { type = "box", min = [-0.95, -0.95, -0.2], max = [0.95, 0.95, 0.7], resolution = 0.1 }
+orientations = { type = "random", count = 4, seed = 3 }
+"#;
+
+fn sweep_throughput(c: &mut Criterion) {
+    let experiment = parse_experiment(EXPERIMENT, |n| {
+        RobotModel::preset(n).map_err(|e| e.to_string())
+    })
+    .expect("benchmark experiment");
+    let sweep = &experiment.sweeps[0];
+    let ctx = SweepContext {
+        model: &experiment.model,
+        settings: &experiment.settings,
+        previous: &experiment.previous,
+    };
+    let dir = tempfile::tempdir().expect("temp dir");
+    let mut group = c.benchmark_group("sweep");
+    group.throughput(Throughput::Elements(sweep.len()));
+    group.sample_size(10);
+    for threads in [1usize, 2] {
+        let options = SweepOptions {
+            threads: Some(threads),
+            shard: Shard::WHOLE,
+            progress: false,
+            ..SweepOptions::default()
+        };
+        group.bench_with_input(BenchmarkId::new("threads", threads), &options, |b, o| {
+            b.iter(|| run_sweep(&ctx, sweep, 0, dir.path(), o).expect("sweep runs"))
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, sweep_throughput);
+criterion_main!(benches);
