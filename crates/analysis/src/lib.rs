@@ -4,7 +4,7 @@
 //! An [`Experiment`] (parsed from a TOML file, see [`experiment`]) names a robot, a previous
 //! configuration and one or more sweeps over a [`Region`]. [`run_experiment`] computes every
 //! sample in parallel (rayon; one shared immutable model, scratch per worker) and streams the
-//! rows to Parquet in fixed chunks ([`sweep`]), so memory stays constant and the files are
+//! rows to Parquet in fixed chunks ([`sweep`]), so the rows are never all in memory and the files are
 //! byte-identical for any thread count. `--shard K/N` style [`Shard`]s split a sweep into
 //! independent jobs; [`merge_shards`] joins them.
 

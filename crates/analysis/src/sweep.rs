@@ -1,4 +1,4 @@
-//! Running a sweep: samples computed in parallel, written in order, in constant memory.
+//! Running a sweep: samples computed in parallel and written in order, chunk by chunk.
 //!
 //! The sample range is cut into chunks of [`SweepOptions::chunk_rows`] samples. Each chunk is
 //! computed by the rayon pool in blocks of [`BLOCK`] samples (one immutable robot model shared
@@ -6,7 +6,7 @@
 //! parallel), which becomes one Parquet row group. With two or more threads a writer thread
 //! encodes a chunk while the pool computes the next (at most two chunks in memory); with one
 //! thread the same thread does both in turn (one chunk in memory), so `--threads 1` really uses
-//! one core. Memory does not grow with the sweep's size. Every value
+//! one core. The rows never pile up, whatever the sweep's size. Every value
 //! depends only on the sample number and chunks are cut at fixed sample numbers, so the file is
 //! byte-identical for any thread count.
 
