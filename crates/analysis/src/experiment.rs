@@ -41,7 +41,7 @@ use std::f64::consts::{FRAC_PI_2, PI};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use serde::Deserialize;
 use urkin_kinematics::pose::{pose_from_quaternion, pose_from_rotation_vector};
-use urkin_kinematics::reference::{PAPER_ROBOT, PAPER_TABLE2};
+use urkin_kinematics::reference::PAPER_TABLE2;
 use urkin_kinematics::{Joints, RobotModel, SolverSettings};
 use urkin_planner::FrameSpec;
 
@@ -548,9 +548,6 @@ pub fn parse_experiment(
         source_hash: fingerprint(text),
     })
 }
-
-/// The robot of the paper's experiment, for experiments that want it by name.
-pub const PAPER_PRESET: &str = PAPER_ROBOT;
 
 /// A world pose from a position and an orientation.
 pub(crate) fn pose_at(position: &Vector3<f64>, rotation: &UnitQuaternion<f64>) -> Isometry3<f64> {

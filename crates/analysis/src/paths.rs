@@ -6,14 +6,13 @@
 //! strategy with jumps allowed, so that they are counted instead of refused
 //! ([`path_statistics`]). The rows go into a data frame with a fixed schema
 //! ([`path_stats_frame`], [`PATH_STATS_COLUMNS`]), which can be written as Parquet
-//! ([`write_path_stats_parquet`]) and summarised per strategy ([`path_summary`]) into Markdown
+//! ([`crate::run::write_parquet`], atomically) and summarised per strategy ([`path_summary`]) into Markdown
 //! tables ([`SummaryTable`]).
 //!
 //! Every path depends only on `(seed, path id)`, so the output is identical for any number of
 //! rayon threads and any evaluation order.
 
 use std::f64::consts::PI;
-use std::path::Path;
 
 use nalgebra::{Isometry3, Translation3, Unit, UnitQuaternion, Vector3};
 use polars::prelude::*;
@@ -602,23 +601,6 @@ pub fn path_stats_frame(rows: &[PathStatRow]) -> Result<DataFrame> {
     debug_assert_eq!(columns.len(), PATH_STATS_COLUMNS.len());
     DataFrame::new(rows.len(), columns)
         .map_err(|e| AnalysisError::polars("building the path statistics frame", e))
-}
-
-/// Writes a path statistics frame to a Parquet file (zstd), through a temporary file next to it
-/// that is renamed into place, so that a reader never sees half a file.
-pub fn write_path_stats_parquet(frame: &DataFrame, path: &Path) -> Result<()> {
-    let mut tmp_name = path.file_name().unwrap_or_default().to_os_string();
-    tmp_name.push(".tmp");
-    let tmp = path.with_file_name(tmp_name);
-    let mut file = std::fs::File::create(&tmp).map_err(|e| AnalysisError::io(&tmp, e))?;
-    let mut frame = frame.clone();
-    ParquetWriter::new(&mut file)
-        .with_compression(ParquetCompression::Zstd(None))
-        .finish(&mut frame)
-        .map_err(|e| AnalysisError::polars(format!("writing {}", path.display()), e))?;
-    file.sync_all().map_err(|e| AnalysisError::io(&tmp, e))?;
-    drop(file);
-    std::fs::rename(&tmp, path).map_err(|e| AnalysisError::io(path, e))
 }
 
 /// A small table for Markdown output: a title, column headers and rows of cells.

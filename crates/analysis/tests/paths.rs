@@ -6,7 +6,7 @@ use polars::prelude::*;
 use urkin_analysis::AnalysisError;
 use urkin_analysis::paths::{
     MIN_START_MARGIN, PATH_STATS_COLUMNS, PathStatRow, PathStatsSpec, path_statistics,
-    path_stats_frame, path_summary, plan_path, random_path, write_path_stats_parquet,
+    path_stats_frame, path_summary, plan_path, random_path,
 };
 use urkin_kinematics::pose::pose_distance;
 use urkin_kinematics::{Margins, RobotModel, SolverSettings};
@@ -190,7 +190,7 @@ fn rows_match_their_paths_and_the_frame_has_the_documented_schema() {
     // Parquet round trip.
     let dir = tempfile::tempdir().unwrap();
     let file = dir.path().join("paths.parquet");
-    write_path_stats_parquet(&frame, &file).unwrap();
+    urkin_analysis::run::write_parquet(dir.path(), "paths.parquet", &mut frame.clone()).unwrap();
     let back = ParquetReader::new(std::fs::File::open(&file).unwrap())
         .finish()
         .unwrap();

@@ -148,3 +148,53 @@ pub struct PlanReport {
     /// Joint acceleration limits used (rad/s^2).
     pub max_acceleration: [f64; 6],
 }
+
+fn list(values: &[f64], digits: usize) -> String {
+    let items: Vec<String> = values.iter().map(|v| format!("{v:.digits$}")).collect();
+    format!("[{}]", items.join(", "))
+}
+
+impl PlanReport {
+    /// The key figures as `[label, value]` rows, the table `urkin plan` prints and `urkin report`
+    /// shows for its example trajectory.
+    pub fn summary_rows(&self) -> Vec<[String; 2]> {
+        let m = &self.minimum_margin;
+        let row = |label: &str, value: String| [label.to_string(), value];
+        vec![
+            row("duration", format!("{:.3} s", self.duration_s)),
+            row(
+                "samples",
+                format!(
+                    "{} path samples ({} inserted by refinement), {} trajectory samples at {} s",
+                    self.path_samples,
+                    self.refined_samples,
+                    self.trajectory_samples,
+                    self.controller_period_s
+                ),
+            ),
+            row("jumps", self.jumps.len().to_string()),
+            row("branch changes", self.branch_changes.len().to_string()),
+            row(
+                "minimum singularity margin",
+                format!(
+                    "{:.3e} ({}) at sample {} (segment {}), TCP {} m",
+                    m.margin,
+                    m.family.name(),
+                    m.sample,
+                    m.segment,
+                    list(&m.tcp_position_m, 4)
+                ),
+            ),
+            row("joint travel", format!("{:.4} rad", self.travel_rad)),
+            row(
+                "largest joint step",
+                format!("{:.4} rad", self.largest_joint_step_rad),
+            ),
+            row("peak speed / limit", list(&self.peak_velocity_fraction, 3)),
+            row(
+                "peak acceleration / limit",
+                list(&self.peak_acceleration_fraction, 3),
+            ),
+        ]
+    }
+}

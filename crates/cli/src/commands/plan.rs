@@ -9,7 +9,7 @@ use urkin_planner::{PlanReport, PlanSettings, Strategy, parse_path_file, plan};
 use crate::args::{FormatArg, PlanArgs, StrategyArg};
 use crate::commands::to_json;
 use crate::inputs::{CliError, resolve_robot};
-use crate::markdown::{table, vector};
+use crate::markdown::table;
 
 pub fn run(args: &PlanArgs) -> Result<String, CliError> {
     let text = std::fs::read_to_string(&args.path).map_err(|e| {
@@ -92,50 +92,10 @@ fn export_format(out: &Path, format: Option<FormatArg>) -> Result<Format, CliErr
     }
 }
 
-fn fractions(values: &[f64; 6]) -> String {
-    vector(values, 3)
-}
-
 pub fn markdown(r: &PlanReport) -> String {
     let mut out = String::new();
     let _ = writeln!(out, "Plan for {} with strategy {}\n", r.robot, r.strategy);
-    let m = &r.minimum_margin;
-    let rows = vec![
-        vec!["duration".into(), format!("{:.3} s", r.duration_s)],
-        vec![
-            "samples".into(),
-            format!(
-                "{} path samples ({} inserted by refinement), {} trajectory samples at {} s",
-                r.path_samples, r.refined_samples, r.trajectory_samples, r.controller_period_s
-            ),
-        ],
-        vec!["jumps".into(), r.jumps.len().to_string()],
-        vec!["branch changes".into(), r.branch_changes.len().to_string()],
-        vec![
-            "minimum singularity margin".into(),
-            format!(
-                "{:.3e} ({}) at sample {} (segment {}), TCP {} m",
-                m.margin,
-                m.family.name(),
-                m.sample,
-                m.segment,
-                vector(&m.tcp_position_m, 4)
-            ),
-        ],
-        vec!["joint travel".into(), format!("{:.4} rad", r.travel_rad)],
-        vec![
-            "largest joint step".into(),
-            format!("{:.4} rad", r.largest_joint_step_rad),
-        ],
-        vec![
-            "peak speed / limit".into(),
-            fractions(&r.peak_velocity_fraction),
-        ],
-        vec![
-            "peak acceleration / limit".into(),
-            fractions(&r.peak_acceleration_fraction),
-        ],
-    ];
+    let rows: Vec<Vec<String>> = r.summary_rows().into_iter().map(Vec::from).collect();
     out += &table(&["", "value"], &rows);
     if !r.jumps.is_empty() {
         out += "\nJumps:\n\n";

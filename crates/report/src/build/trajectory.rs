@@ -78,44 +78,12 @@ pub(crate) fn section(ctx: &mut Ctx, t: &SetTrajectory) -> Result<()> {
         fmt_q(&t.definition.start, 4),
         r.controller_period_s
     ));
-    let mm = &r.minimum_margin;
     ctx.doc.table(
         ["", "value"],
-        vec![
-            vec!["duration".into(), format!("{:.3} s", r.duration_s)],
-            vec![
-                "samples".into(),
-                format!(
-                    "{} path samples ({} inserted by refinement), {} trajectory samples",
-                    r.path_samples, r.refined_samples, r.trajectory_samples
-                ),
-            ],
-            vec!["jumps".into(), r.jumps.len().to_string()],
-            vec!["branch changes".into(), r.branch_changes.len().to_string()],
-            vec![
-                "minimum singularity margin".into(),
-                format!(
-                    "{:.3e} ({}) at sample {} (segment {})",
-                    mm.margin,
-                    mm.family.name(),
-                    mm.sample,
-                    mm.segment
-                ),
-            ],
-            vec!["joint travel".into(), format!("{:.4} rad", r.travel_rad)],
-            vec![
-                "largest joint step".into(),
-                format!("{:.4} rad", r.largest_joint_step_rad),
-            ],
-            vec![
-                "peak speed / limit".into(),
-                fmt_q(&r.peak_velocity_fraction, 3),
-            ],
-            vec![
-                "peak acceleration / limit".into(),
-                fmt_q(&r.peak_acceleration_fraction, 3),
-            ],
-        ],
+        r.summary_rows()
+            .into_iter()
+            .map(Vec::from)
+            .collect::<Vec<Vec<String>>>(),
     )?;
     for (rel, what) in &exported {
         ctx.doc.link(format!("{}: {what}", rel), rel.clone());
