@@ -5,8 +5,12 @@ use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use urkin_benches::{random_joints, random_poses, yardstick, yardstick_inputs};
+use urkin_kinematics::ik::solve_flange;
 use urkin_kinematics::jacobian::{det_closed_form, geometric_jacobian};
-use urkin_kinematics::{RobotModel, SolverSettings, WeightedDistance, algorithm1, algorithm2};
+use urkin_kinematics::{
+    FlangeBatch, RobotModel, SolverSettings, WeightedDistance, algorithm1, algorithm2,
+    solve_flange_batch,
+};
 
 const INPUTS: usize = 1024;
 
@@ -42,6 +46,19 @@ fn benches(c: &mut Criterion) {
     let mut next = cycling(&poses);
     group.bench_function("ik_all_slots", |b| {
         b.iter(|| robot.inverse(black_box(next()), &settings))
+    });
+    let mut next = cycling(&targets);
+    group.bench_function("ik_all_slots_flange", |b| {
+        b.iter(|| solve_flange(&robot, black_box(next()), &settings))
+    });
+    // All 1024 poses per iteration: divide the time by 1024 for the time per pose.
+    let batch = FlangeBatch::from_frames(&targets);
+    let mut out = Vec::with_capacity(INPUTS);
+    group.bench_function("ik_batch_1024_poses", |b| {
+        b.iter(|| {
+            solve_flange_batch(&robot, black_box(&batch), &settings, &mut out);
+            out.len()
+        })
     });
     let pairs: Vec<_> = poses.iter().zip(&previous).collect();
     let mut next = cycling(&pairs);

@@ -18,8 +18,9 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use polars::prelude::*;
 use rayon::prelude::*;
 use urkin_kinematics::fk::FlangeFrame;
-use urkin_kinematics::ik::solve_flange;
-use urkin_kinematics::{IkSolutions, Joints, RobotModel, SolverSettings};
+use urkin_kinematics::{
+    FlangeBatch, IkSolutions, Joints, RobotModel, SolverSettings, solve_flange_batch,
+};
 
 use crate::error::{AnalysisError, Result};
 use crate::experiment::SweepSpec;
@@ -154,6 +155,7 @@ pub struct SweepContext<'a> {
 pub struct Scratch {
     points: Vec<SamplePoint>,
     targets: Vec<FlangeFrame>,
+    batch: FlangeBatch,
     solutions: Vec<IkSolutions>,
 }
 
@@ -173,12 +175,17 @@ pub fn compute_block(
         scratch.targets.push(ctx.model.flange_target(&point.pose)?);
         scratch.points.push(point);
     }
-    scratch.solutions.clear();
-    scratch.solutions.extend(
-        scratch
-            .targets
-            .iter()
-            .map(|t| solve_flange(ctx.model, t, ctx.settings)),
+    // The batched solver: all eight slots of a block of poses at once (structure of arrays,
+    // vectorised), the same results as the scalar solver.
+    scratch.batch.clear();
+    for t in &scratch.targets {
+        scratch.batch.push(t);
+    }
+    solve_flange_batch(
+        ctx.model,
+        &scratch.batch,
+        ctx.settings,
+        &mut scratch.solutions,
     );
     out.extend(
         scratch

@@ -31,7 +31,9 @@
 //! ```
 
 pub mod angles;
+pub mod batch;
 pub mod error;
+pub mod fastmath;
 pub mod fk;
 pub mod ik;
 pub mod jacobian;
@@ -44,6 +46,7 @@ pub mod settings;
 pub mod singularity;
 
 pub use angles::AnglePolicy;
+pub use batch::{FlangeBatch, solve_flange_batch};
 pub use error::{KinematicsError, Result};
 pub use fk::{FlangeFrame, Joints};
 pub use ik::{Branch, IkSolutions, SLOT_COUNT, Sign, Slot, SlotStatus};

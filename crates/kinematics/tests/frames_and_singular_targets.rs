@@ -53,7 +53,10 @@ proptest! {
         noise in prop::array::uniform6(-0.01f64..0.01),
     ) {
         let robot = RobotModel::preset("ur5e").unwrap();
-        prop_assume!(!near_singular(&robot, &q, 1e-3));
+        // The noise moves `previous` by up to 0.01 * sqrt(6) = 0.025 rad; the other branch of a
+        // family is about twice the family's margin away, so with margins below ~0.03 it can be
+        // the nearer one and the property does not hold (e.g. q3 = 0.0033 with noise -0.0066).
+        prop_assume!(!near_singular(&robot, &q, 0.05));
         let pose = robot.forward(&q).unwrap();
         let previous: [f64; 6] = std::array::from_fn(|i| q[i] + noise[i]);
         let (_, chosen) = robot.select_algorithm1(&pose, &previous, &SolverSettings::DEFAULT).unwrap();

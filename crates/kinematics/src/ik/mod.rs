@@ -4,12 +4,13 @@
 //! 1 = `-`), the spec's order. A slot index therefore always names the same branch, whatever the
 //! target; its [`SlotStatus`] says whether the candidate is usable.
 
+pub(crate) mod kernel;
 pub(crate) mod steps;
 
 use nalgebra::Isometry3;
 
 pub use steps::Sign;
-use steps::{ElbowOutcome, arm_angles, elbow_terms, shoulder_angles, wrist_angles, wrist_terms};
+use steps::{Consts, Target};
 
 use crate::error::Result;
 use crate::fk::{FlangeFrame, Joints};
@@ -145,8 +146,6 @@ pub struct Slot {
     pub shoulder_term: Option<f64>,
     /// The lowest-numbered slot this one coincides with, if any (common at singular targets).
     pub duplicate_of: Option<usize>,
-    /// Angles computed so far, `None` past the step that rejected the candidate.
-    pub(crate) partial: [Option<f64>; 6],
 }
 
 impl Slot {
@@ -157,7 +156,6 @@ impl Slot {
             joints: None,
             shoulder_term: None,
             duplicate_of: None,
-            partial: [None; 6],
         }
     }
 
@@ -175,6 +173,13 @@ pub struct IkSolutions {
 }
 
 impl IkSolutions {
+    /// Every slot [`SlotStatus::Unreachable`].
+    pub(crate) fn unreachable() -> IkSolutions {
+        IkSolutions {
+            slots: std::array::from_fn(|i| Slot::empty(i, SlotStatus::Unreachable)),
+        }
+    }
+
     /// Whether q1 has a real solution (otherwise every slot is [`SlotStatus::Unreachable`]).
     pub fn reachable(&self) -> bool {
         self.slots[0].status != SlotStatus::Unreachable
@@ -217,89 +222,65 @@ impl IkSolutions {
 
 /// Solves for the flange pose in the robot base frame (no base or tool transform applied).
 ///
-/// Pure and allocation-free; `target` must hold finite numbers and a rotation matrix.
+/// Pure and allocation-free; `target` must hold finite numbers and a rotation matrix, and
+/// `settings` should be valid ([`SolverSettings::validate`]). The eight slots are computed
+/// together without branches on the data: sines and cosines are carried from the atan2
+/// arguments of each step instead of calling `sin`/`cos`, and the 20 output angles come from one
+/// SIMD evaluation of urkin's own [`crate::fastmath::atan2`]. [`crate::solve_flange_batch`]
+/// gives bit-identical results for many poses at once.
 pub fn solve_flange(
     model: &RobotModel,
     target: &FlangeFrame,
     settings: &SolverSettings,
 ) -> IkSolutions {
-    let dh = model.dh();
-    let th = &settings.thresholds;
-    let policy = &settings.angles;
-    let mut slots: [Slot; SLOT_COUNT] =
-        std::array::from_fn(|i| Slot::empty(i, SlotStatus::Unreachable));
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU supports AVX2, checked just above.
+        return unsafe { solve_flange_avx2(model, target, settings) };
+    }
+    solve_flange_generic(model, target, settings)
+}
 
-    let Some(q1_roots) = shoulder_angles(dh, target, th) else {
-        return IkSolutions { slots };
-    };
-    for shoulder in Sign::BOTH {
-        let q1 = q1_roots[shoulder.index()];
-        let wrist = wrist_terms(target, q1);
-        for wrist_sign in Sign::BOTH {
-            let q5 = wrist.q5(wrist_sign);
-            let pair = Branch {
-                shoulder,
-                wrist: wrist_sign,
-                elbow: Sign::Plus,
-            }
-            .slot();
-            if wrist.is_singular(th) {
-                for slot in &mut slots[pair..pair + 2] {
-                    slot.status = SlotStatus::WristSingular;
-                    slot.partial = [Some(q1), None, None, None, Some(q5), None];
-                }
-                continue;
-            }
-            let (q6, q234) = wrist_angles(target, &wrist, wrist_sign);
-            let elbow = elbow_terms(dh, target, &wrist, wrist_sign, q234, th);
-            if elbow.outcome == ElbowOutcome::OutOfReach {
-                for slot in &mut slots[pair..pair + 2] {
-                    slot.status = SlotStatus::OutOfReach;
-                    slot.partial = [Some(q1), None, None, None, Some(q5), Some(q6)];
-                }
-                continue;
-            }
-            for elbow_sign in Sign::BOTH {
-                let slot = &mut slots[pair + elbow_sign.index()];
-                let (q2, q3, q4, shoulder_term) = arm_angles(dh, &elbow, elbow_sign, q234);
-                let q = [q1, q2, q3, q4, q5, q6].map(|a| policy.canonical(a));
-                slot.status = if elbow.outcome == ElbowOutcome::Singular {
-                    SlotStatus::ElbowSingular
-                } else if shoulder_term.abs() <= th.shoulder_m {
-                    SlotStatus::ShoulderSingular
-                } else if policy.place_all(&q, &q, model.limits()).is_none() {
-                    SlotStatus::OutsideLimits
-                } else {
-                    SlotStatus::Valid
-                };
-                slot.joints = Some(q);
-                slot.shoulder_term = Some(shoulder_term);
-                slot.partial = q.map(Some);
-            }
-        }
-    }
-    for slot in &mut slots {
-        slot.partial = slot.partial.map(|a| a.map(|a| policy.canonical(a)));
-    }
-    mark_duplicates(&mut slots);
-    IkSolutions { slots }
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn solve_flange_avx2(
+    model: &RobotModel,
+    target: &FlangeFrame,
+    settings: &SolverSettings,
+) -> IkSolutions {
+    solve_flange_generic(model, target, settings)
+}
+
+#[inline(always)]
+fn solve_flange_generic(
+    model: &RobotModel,
+    target: &FlangeFrame,
+    settings: &SolverSettings,
+) -> IkSolutions {
+    let k = Consts::new(model, settings);
+    let core = kernel::solve_one(&k, &Target::of(target));
+    let mut out = IkSolutions::unreachable();
+    kernel::assemble_into(&core, &settings.angles, model.limits(), &mut out);
+    out
 }
 
 fn same_angle(a: f64, b: f64) -> bool {
     crate::angles::wrap_to_pi(a - b).abs() <= DUPLICATE_TOLERANCE
 }
 
-fn mark_duplicates(slots: &mut [Slot; SLOT_COUNT]) {
+/// Marks each slot that repeats a lower one: the lowest slot that is not itself a duplicate and
+/// whose determined angles (`partial`, `None` past the step that rejected the candidate) all
+/// agree with it within [`DUPLICATE_TOLERANCE`].
+fn mark_duplicates(slots: &mut [Slot; SLOT_COUNT], partial: &[[Option<f64>; 6]; SLOT_COUNT]) {
     for i in 1..SLOT_COUNT {
         if slots[i].status == SlotStatus::Unreachable {
             continue;
         }
         let found = (0..i).find(|&j| {
             slots[j].duplicate_of.is_none()
-                && slots[j]
-                    .partial
+                && partial[j]
                     .iter()
-                    .zip(&slots[i].partial)
+                    .zip(&partial[i])
                     .all(|(a, b)| match (a, b) {
                         (Some(a), Some(b)) => same_angle(*a, *b),
                         (None, None) => true,
@@ -340,7 +321,15 @@ impl RobotModel {
     /// The flange pose in the base frame for a TCP pose in the world frame, after validation.
     pub fn flange_target(&self, tcp_in_world: &Isometry3<f64>) -> Result<FlangeFrame> {
         validate_isometry(tcp_in_world, "pose")?;
-        let flange = self.base().inverse() * tcp_in_world * self.tool().inverse();
+        // Identity frames (the presets') change nothing but the sign of zero components: skip
+        // the two products, which cost as much as a quarter of the IK.
+        let identity = Isometry3::identity();
+        let flange = match (self.base() == &identity, self.tool() == &identity) {
+            (true, true) => *tcp_in_world,
+            (true, false) => tcp_in_world * self.tool().inverse(),
+            (false, true) => self.base().inverse() * tcp_in_world,
+            (false, false) => self.base().inverse() * tcp_in_world * self.tool().inverse(),
+        };
         Ok(FlangeFrame::from_isometry(&flange))
     }
 }

@@ -9,11 +9,13 @@
 use nalgebra::Isometry3;
 
 use crate::error::Result;
+use crate::fastmath::atan2;
 use crate::fk::{FlangeFrame, Joints};
 use crate::ik::Branch;
 use crate::ik::steps::{
-    ElbowOutcome, ElbowTerms, Sign, WristTerms, arm_angles, elbow_terms, shoulder_angles,
-    wrist_angles, wrist_terms,
+    Consts, ElbowTerms, Sign, Target, WristAngles, WristTerms, canonical, elbow_terms,
+    for_wrist_sign, q2_args, q234_direction, shoulder_terms, signed, slot_angles, wrist_angles,
+    wrist_terms,
 };
 use crate::model::RobotModel;
 use crate::select::{Selected, validate_previous};
@@ -92,16 +94,24 @@ enum Step {
 
 struct Machine<'a> {
     model: &'a RobotModel,
-    target: &'a FlangeFrame,
+    consts: Consts,
+    target: Target<f64>,
     settings: &'a SolverSettings,
     previous: &'a Joints,
     q1_roots: [f64; 2],
+    /// `(s1, c1)` of each q1 root.
+    q1_directions: [(f64, f64); 2],
     q1: Option<Choice>,
-    wrist: Option<WristTerms>,
+    wrist: Option<WristTerms<f64>>,
+    q5_plus: f64,
     q5: Choice,
-    q6: f64,
+    wrist_angles: Option<WristAngles<f64>>,
+    q6_plus: f64,
+    q234_plus: f64,
+    /// q234 of the chosen q5 branch.
     q234: f64,
-    elbow: Option<ElbowTerms>,
+    elbow: Option<ElbowTerms<f64>>,
+    q3_plus: f64,
     q3: Choice,
     trace: Vec<FsmState>,
     angles_computed: usize,
@@ -143,10 +153,12 @@ impl Machine<'_> {
     }
 
     fn state1(&mut self) -> Step {
-        let Some(roots) = shoulder_angles(self.model.dh(), self.target, &self.settings.thresholds)
-        else {
+        let shoulder = shoulder_terms(&self.consts, &self.target);
+        if !shoulder.reachable {
             return Step::End(None);
-        };
+        }
+        self.q1_directions = Sign::BOTH.map(|sign| shoulder.root(sign.factor()));
+        let roots = self.q1_directions.map(|(s1, c1)| atan2(s1, c1));
         self.angles_computed += 2;
         self.q1_roots = roots;
         if self.q1.is_none() {
@@ -155,67 +167,94 @@ impl Machine<'_> {
         Step::Go(FsmState::State5)
     }
 
-    fn q1_value(&self) -> f64 {
-        let choice = self.q1.expect("State 1 runs before any other state");
-        self.q1_roots[choice.sign.index()]
+    fn q1_sign(&self) -> Sign {
+        self.q1.expect("State 1 runs before any other state").sign
     }
 
     fn state5(&mut self) -> Step {
-        let wrist = wrist_terms(self.target, self.q1_value());
+        let (s1, c1) = self.q1_directions[self.q1_sign().index()];
+        let wrist = wrist_terms(&self.consts, &self.target, s1, c1);
         self.angles_computed += 2;
         self.wrist = Some(wrist);
-        if wrist.is_singular(&self.settings.thresholds) {
+        if wrist.singular {
             // Both q5 candidates differ only in sign: switching q5 cannot help.
             return self.switch_q1();
         }
-        let candidates = [wrist.q5(Sign::Plus), wrist.q5(Sign::Minus)];
+        let (y, x) = wrist.q5_args();
+        self.q5_plus = atan2(y, x);
+        let candidates = Sign::BOTH.map(|sign| signed(self.q5_plus, sign.factor()));
         self.q5 = Choice::fresh(self.nearer(4, candidates));
+        self.wrist_angles = None;
         Step::Go(FsmState::State6)
     }
 
-    fn wrist(&self) -> WristTerms {
+    fn wrist(&self) -> WristTerms<f64> {
         self.wrist.expect("State 5 runs before States 6, 3 and 24")
     }
 
     fn state6(&mut self) -> Step {
-        let (q6, q234) = wrist_angles(self.target, &self.wrist(), self.q5.sign);
+        // The q5 `-` branch turns the `+` branch's q6 and q234 by pi: computed once per q1.
+        let wrist = self.wrist();
+        let angles = *self
+            .wrist_angles
+            .get_or_insert_with(|| wrist_angles(&self.target, &wrist));
+        let (y6, x6) = angles.q6_args;
+        let (y234, x234) = angles.q234_args;
         self.angles_computed += 2;
-        self.q6 = q6;
-        self.q234 = q234;
+        self.q6_plus = atan2(y6, x6);
+        self.q234_plus = atan2(y234, x234);
+        self.q234 = for_wrist_sign(self.q234_plus, self.q5.sign.factor());
         Step::Go(FsmState::State3)
     }
 
     fn state3(&mut self) -> Step {
+        let angles = self.wrist_angles.expect("State 6 runs before State 3");
+        let wrist = self.wrist();
+        let sign5 = self.q5.sign.factor();
         let elbow = elbow_terms(
-            self.model.dh(),
-            self.target,
-            &self.wrist(),
-            self.q5.sign,
-            self.q234,
-            &self.settings.thresholds,
+            &self.consts,
+            &self.target,
+            (wrist.s1, wrist.c1, wrist.s5_abs),
+            sign5,
+            q234_direction(angles.q234_direction, sign5),
         );
         self.elbow = Some(elbow);
-        if elbow.outcome == ElbowOutcome::OutOfReach {
+        if elbow.out_of_reach {
             return self.backtrack(false);
         }
         self.angles_computed += 2;
-        if elbow.outcome == ElbowOutcome::Singular {
+        if elbow.singular {
             // Both q3 candidates differ only in sign: switching q3 cannot help.
             return self.backtrack(false);
         }
-        self.q3 = Choice::fresh(self.nearer(2, [elbow.q3(Sign::Plus), elbow.q3(Sign::Minus)]));
+        let (y, x) = elbow.q3_args();
+        self.q3_plus = atan2(y, x);
+        let candidates = Sign::BOTH.map(|sign| signed(self.q3_plus, sign.factor()));
+        self.q3 = Choice::fresh(self.nearer(2, candidates));
         Step::Go(FsmState::State24)
     }
 
     fn state24(&mut self) -> Step {
         let elbow = self.elbow.expect("State 3 runs before State 24");
-        let (q2, q3, q4, shoulder_term) =
-            arm_angles(self.model.dh(), &elbow, self.q3.sign, self.q234);
+        let (y, x) = q2_args(&self.consts, elbow.planar(), self.q3.sign.factor());
+        let q2 = atan2(y, x);
+        let shoulder_term = elbow.shoulder_term;
         self.angles_computed += 2;
-        let q1 = self.q1_value();
-        let q5 = self.wrist().q5(self.q5.sign);
+        let q1 = self.q1_roots[self.q1_sign().index()];
+        let raw = slot_angles(
+            [
+                q1,
+                self.q5_plus,
+                self.q6_plus,
+                self.q234_plus,
+                self.q3_plus,
+                q2,
+            ],
+            self.q5.sign.factor(),
+            self.q3.sign.factor(),
+        );
         let policy = &self.settings.angles;
-        let q = [q1, q2, q3, q4, q5, self.q6].map(|a| policy.canonical(a));
+        let q = raw.map(|a| canonical(&self.consts, a));
         let placed = policy.place_all(&q, self.previous, self.model.limits());
         match placed {
             Some(joints) if shoulder_term.abs() > self.settings.thresholds.shoulder_m => {
@@ -243,16 +282,22 @@ pub fn algorithm2(
 ) -> Alg2Outcome {
     let mut machine = Machine {
         model,
-        target,
+        consts: Consts::new(model, settings),
+        target: Target::of(target),
         settings,
         previous,
         q1_roots: [0.0; 2],
+        q1_directions: [(0.0, 1.0); 2],
         q1: None,
         wrist: None,
+        q5_plus: 0.0,
         q5: Choice::fresh(Sign::Plus),
-        q6: 0.0,
+        wrist_angles: None,
+        q6_plus: 0.0,
+        q234_plus: 0.0,
         q234: 0.0,
         elbow: None,
+        q3_plus: 0.0,
         q3: Choice::fresh(Sign::Plus),
         trace: Vec::with_capacity(8),
         angles_computed: 0,

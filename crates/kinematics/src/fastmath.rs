@@ -1,0 +1,488 @@
+//! Branch-free arithmetic for the IK kernels: an accurate [`atan2`] of urkin's own and a small
+//! lane abstraction, so that one piece of code runs on one value (`f64`) or on `W` values at once
+//! (`Lanes`, crate-internal), which LLVM turns into SIMD instructions on stable Rust.
+//!
+//! Every lane operation is a plain IEEE operation (add, subtract, multiply, divide, square root,
+//! compare, select, sign manipulation), never a fused multiply-add, so a value computed on a lane
+//! of a `Lanes` is bit-identical to the same value computed on an `f64`. That is what makes the
+//! batched IK ([`crate::solve_flange_batch`]) give exactly the scalar solver's results.
+
+use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
+use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
+
+/// `tan(pi/8) = sqrt(2) - 1`: below it `atan` is evaluated directly.
+const TAN_PI_8: f64 = 0.414_213_562_373_095_03;
+
+/// `q(z)` in `atan(t) = t + t z q(z)`, `z = t^2`, `|t| <= tan(pi/8)`, lowest power first.
+///
+/// Fitted by urkin (Remez exchange on the relative error of `atan`, 60-digit arithmetic); the
+/// levelled relative error of the approximation is 3.5e-17, below the rounding of the result.
+const ATAN_Q: [f64; 10] = [
+    -0.333_333_333_333_301_5,
+    0.199_999_999_990_889_58,
+    -0.142_857_141_952_616_62,
+    0.111_111_066_536_030_98,
+    -0.090_907_824_128_439_5,
+    0.076_900_683_056_806_31,
+    -0.066_411_212_316_280_62,
+    0.056_925_391_671_597_776,
+    -0.043_590_956_524_437_834,
+    0.021_259_847_946_894_866,
+];
+
+/// `atan2(y, x)` without branches, as accurate as the IK needs and several times faster than
+/// `f64::atan2` when many are evaluated together.
+///
+/// The quadrant is reduced with `|x|`, `|y|` to an angle in `[0, pi/2]`, that angle to
+/// `atan(t)` with `|t| <= tan(pi/8)` plus a multiple of `pi/4` (one division), and `atan(t)` is a
+/// degree-21 odd polynomial fitted for urkin. Error: at most 3 units in the last place of the
+/// result and at most 4.5e-16 absolute (measured against 40-digit `atan2` on 200,000 inputs and
+/// against `f64::atan2` on millions in the tests; `f64::atan2` itself is within about 0.5 units).
+///
+/// Special values follow IEEE 754 and `f64::atan2`: signed zeros (`atan2(+-0, -0) = +-pi`,
+/// `atan2(+-0, +0) = +-0`), infinities (`atan2(inf, inf) = pi/4`, ...), and NaN in, NaN out. The
+/// function is odd in `y` bit for bit: `atan2(-y, x) == -atan2(y, x)`.
+///
+/// ```
+/// use urkin_kinematics::fastmath::atan2;
+/// let (y, x) = (0.3_f64, -0.8_f64);
+/// assert!((atan2(y, x) - y.atan2(x)).abs() <= 4.5e-16);
+/// assert_eq!(atan2(-0.0, -1.0), -std::f64::consts::PI);
+/// ```
+#[inline]
+pub fn atan2(y: f64, x: f64) -> f64 {
+    atan2_lanes(y, x)
+}
+
+/// [`atan2`] on any [`Lane`] type, lane by lane.
+#[inline(always)]
+pub(crate) fn atan2_lanes<V: Lane>(y: V, x: V) -> V {
+    let a = x.abs();
+    let b = y.abs();
+    let zero = V::splat(0.0);
+    // `>=` and `b > 0` send atan2(inf, inf) to the middle range and atan2(0, 0) to the low one.
+    let positive = b.gt(zero);
+    let mid = b.ge(V::splat(TAN_PI_8) * a) & positive;
+    // b > tan(3 pi/8) a, written so that it cannot overflow (and for a = 0 when tan(pi/8) b
+    // underflows).
+    let high = a.lt(V::splat(TAN_PI_8) * b) | (a.eq(zero) & positive);
+    // (b - a) / (b + a) in the middle range, on values scaled by 1/4 (exactly) when they are so
+    // large that b + a could overflow; `a == b` keeps infinities finite there.
+    let scale = V::select(a.gt(V::splat(1e300)), V::splat(0.25), V::splat(1.0));
+    let (a_mid, b_mid) = (a * scale, b * scale);
+    let num = V::select(
+        high,
+        -a,
+        V::select(mid, V::select(a.eq(b), zero, b_mid - a_mid), b),
+    );
+    let den = V::select(high, b, V::select(mid, b_mid + a_mid, a));
+    // Only atan2(0, 0) reaches a zero denominator (with a zero numerator).
+    let den = V::select(den.eq(zero), V::splat(1.0), den);
+    let t = num / den;
+    let z = t * t;
+    let mut q = V::splat(ATAN_Q[9]);
+    for c in ATAN_Q[..9].iter().rev() {
+        q = q * z + V::splat(*c);
+    }
+    let atan_t = t + t * (z * q);
+    let offset = V::select(
+        high,
+        V::splat(FRAC_PI_2),
+        V::select(mid, V::splat(FRAC_PI_4), zero),
+    );
+    let first_quadrant = offset + atan_t;
+    let half_plane = V::select(
+        x.sign_negative(),
+        V::splat(PI) - first_quadrant,
+        first_quadrant,
+    );
+    half_plane.copysign(y)
+}
+
+/// A number or a fixed group of numbers that every kernel operation applies to lane by lane.
+pub(crate) trait Lane:
+    Copy
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+{
+    /// One boolean per lane.
+    type Mask: Copy
+        + BitAnd<Output = Self::Mask>
+        + BitOr<Output = Self::Mask>
+        + Not<Output = Self::Mask>;
+    /// Every lane `x`.
+    fn splat(x: f64) -> Self;
+    /// Square root.
+    fn sqrt(self) -> Self;
+    /// Absolute value.
+    fn abs(self) -> Self;
+    /// `self` with the sign bit of `sign`.
+    fn copysign(self, sign: Self) -> Self;
+    /// `self < other`.
+    fn lt(self, other: Self) -> Self::Mask;
+    /// `self <= other`.
+    fn le(self, other: Self) -> Self::Mask;
+    /// `self > other`.
+    fn gt(self, other: Self) -> Self::Mask;
+    /// `self >= other`.
+    fn ge(self, other: Self) -> Self::Mask;
+    /// `self == other`.
+    fn eq(self, other: Self) -> Self::Mask;
+    /// Whether the sign bit is set (also for -0 and NaN with the bit set).
+    fn sign_negative(self) -> Self::Mask;
+    /// `if mask { a } else { b }`, lane by lane.
+    fn select(mask: Self::Mask, a: Self, b: Self) -> Self;
+    /// `value` on every lane.
+    fn mask_splat(value: bool) -> Self::Mask;
+}
+
+impl Lane for f64 {
+    type Mask = bool;
+    #[inline(always)]
+    fn splat(x: f64) -> Self {
+        x
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        f64::sqrt(self)
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        f64::abs(self)
+    }
+    #[inline(always)]
+    fn copysign(self, sign: Self) -> Self {
+        f64::copysign(self, sign)
+    }
+    #[inline(always)]
+    fn lt(self, other: Self) -> bool {
+        self < other
+    }
+    #[inline(always)]
+    fn le(self, other: Self) -> bool {
+        self <= other
+    }
+    #[inline(always)]
+    fn gt(self, other: Self) -> bool {
+        self > other
+    }
+    #[inline(always)]
+    fn ge(self, other: Self) -> bool {
+        self >= other
+    }
+    #[inline(always)]
+    fn eq(self, other: Self) -> bool {
+        self == other
+    }
+    #[inline(always)]
+    fn sign_negative(self) -> bool {
+        self.is_sign_negative()
+    }
+    #[inline(always)]
+    fn select(mask: bool, a: Self, b: Self) -> Self {
+        if mask { a } else { b }
+    }
+    #[inline(always)]
+    fn mask_splat(value: bool) -> bool {
+        value
+    }
+}
+
+/// `W` numbers processed together; every operation applies lane by lane.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Lanes<const W: usize>(pub [f64; W]);
+
+impl<const W: usize> Lanes<W> {
+    /// Every lane repeated `N / W` times: lane `i` of the result is lane `i * W / N` of `self`.
+    #[inline(always)]
+    pub fn widen<const N: usize>(self) -> Lanes<N> {
+        let mut out = [0.0; N];
+        for (i, v) in out.iter_mut().enumerate() {
+            *v = self.0[i * W / N];
+        }
+        Lanes(out)
+    }
+}
+
+macro_rules! lanes_binary {
+    ($trait:ident, $method:ident, $op:tt) => {
+        impl<const W: usize> $trait for Lanes<W> {
+            type Output = Self;
+            #[inline(always)]
+            fn $method(self, other: Self) -> Self {
+                let mut out = self.0;
+                for (o, b) in out.iter_mut().zip(other.0) {
+                    *o $op b;
+                }
+                Lanes(out)
+            }
+        }
+    };
+}
+lanes_binary!(Add, add, +=);
+lanes_binary!(Sub, sub, -=);
+lanes_binary!(Mul, mul, *=);
+lanes_binary!(Div, div, /=);
+
+impl<const W: usize> Neg for Lanes<W> {
+    type Output = Self;
+    #[inline(always)]
+    fn neg(self) -> Self {
+        let mut out = self.0;
+        for v in &mut out {
+            *v = -*v;
+        }
+        Lanes(out)
+    }
+}
+
+/// One boolean per lane of a [`Lanes`], stored as a 64-bit integer per lane (`-1` = true,
+/// `0` = false) so that it has the layout of a SIMD comparison result.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct LaneMask<const W: usize>(pub [i64; W]);
+
+impl<const W: usize> LaneMask<W> {
+    /// Lane `l`.
+    #[inline(always)]
+    pub fn get(&self, l: usize) -> bool {
+        self.0[l] != 0
+    }
+}
+
+impl<const W: usize> BitAnd for LaneMask<W> {
+    type Output = Self;
+    #[inline(always)]
+    fn bitand(self, other: Self) -> Self {
+        let mut out = self.0;
+        for (o, b) in out.iter_mut().zip(other.0) {
+            *o &= b;
+        }
+        LaneMask(out)
+    }
+}
+
+impl<const W: usize> BitOr for LaneMask<W> {
+    type Output = Self;
+    #[inline(always)]
+    fn bitor(self, other: Self) -> Self {
+        let mut out = self.0;
+        for (o, b) in out.iter_mut().zip(other.0) {
+            *o |= b;
+        }
+        LaneMask(out)
+    }
+}
+
+impl<const W: usize> Not for LaneMask<W> {
+    type Output = Self;
+    #[inline(always)]
+    fn not(self) -> Self {
+        let mut out = self.0;
+        for m in &mut out {
+            *m = !*m;
+        }
+        LaneMask(out)
+    }
+}
+
+macro_rules! lanes_compare {
+    ($method:ident, $op:tt) => {
+        #[inline(always)]
+        fn $method(self, other: Self) -> LaneMask<W> {
+            let mut out = [0; W];
+            for ((o, a), b) in out.iter_mut().zip(self.0).zip(other.0) {
+                *o = -i64::from(a $op b);
+            }
+            LaneMask(out)
+        }
+    };
+}
+
+impl<const W: usize> Lane for Lanes<W> {
+    type Mask = LaneMask<W>;
+    #[inline(always)]
+    fn splat(x: f64) -> Self {
+        Lanes([x; W])
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        let mut out = self.0;
+        for v in &mut out {
+            *v = v.sqrt();
+        }
+        Lanes(out)
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        let mut out = self.0;
+        for v in &mut out {
+            *v = v.abs();
+        }
+        Lanes(out)
+    }
+    #[inline(always)]
+    fn copysign(self, sign: Self) -> Self {
+        let mut out = self.0;
+        for (o, s) in out.iter_mut().zip(sign.0) {
+            *o = o.copysign(s);
+        }
+        Lanes(out)
+    }
+    lanes_compare!(lt, <);
+    lanes_compare!(le, <=);
+    lanes_compare!(gt, >);
+    lanes_compare!(ge, >=);
+    lanes_compare!(eq, ==);
+    #[inline(always)]
+    fn sign_negative(self) -> LaneMask<W> {
+        let mut out = [0; W];
+        for (o, v) in out.iter_mut().zip(self.0) {
+            // The sign bit spread over the lane: -1 when set, 0 otherwise.
+            *o = (v.to_bits() as i64) >> 63;
+        }
+        LaneMask(out)
+    }
+    #[inline(always)]
+    fn select(mask: LaneMask<W>, a: Self, b: Self) -> Self {
+        let mut out = b.0;
+        for ((o, m), a) in out.iter_mut().zip(mask.0).zip(a.0) {
+            *o = if m != 0 { a } else { *o };
+        }
+        Lanes(out)
+    }
+    #[inline(always)]
+    fn mask_splat(value: bool) -> LaneMask<W> {
+        LaneMask([-i64::from(value); W])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `|a - b|` in units in the last place of `b`.
+    fn ulps(a: f64, b: f64) -> f64 {
+        let exponent = f64::from_bits(b.abs().to_bits() & 0x7ff0_0000_0000_0000);
+        (a - b).abs() / (exponent * f64::EPSILON).max(5e-324)
+    }
+
+    #[test]
+    fn special_values_match_std() {
+        let specials = [
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            f64::MIN_POSITIVE,
+            -f64::MIN_POSITIVE,
+            5e-324,
+            -5e-324,
+            1e300,
+            -1e300,
+            f64::MAX,
+            -f64::MAX,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            0.414_213_562_373_095_03,
+            2.414_213_562_373_095,
+        ];
+        for &y in &specials {
+            for &x in &specials {
+                let ours = atan2(y, x);
+                let std = y.atan2(x);
+                assert!(
+                    ours.to_bits() == std.to_bits() || (ours - std).abs() <= 4.5e-16,
+                    "atan2({y:e}, {x:e}) = {ours:e}, std {std:e}"
+                );
+                assert_eq!(
+                    ours.is_sign_negative(),
+                    std.is_sign_negative(),
+                    "sign of atan2({y:e}, {x:e})"
+                );
+            }
+        }
+        assert!(atan2(f64::NAN, 1.0).is_nan());
+        assert!(atan2(1.0, f64::NAN).is_nan());
+        assert!(atan2(0.0, f64::NAN).is_nan());
+        assert_eq!(atan2(0.0, -0.0), PI);
+        assert_eq!(atan2(-0.0, -0.0), -PI);
+        assert_eq!(atan2(-0.0, 0.0).to_bits(), (-0.0f64).to_bits());
+        assert_eq!(atan2(f64::INFINITY, f64::INFINITY), FRAC_PI_4);
+    }
+
+    #[test]
+    fn lanes_and_scalar_agree_bit_for_bit_and_atan2_is_odd() {
+        let mut state = 0x1234_5678_9abc_def0_u64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        for _ in 0..10_000 {
+            let y: [f64; 8] = std::array::from_fn(|_| next());
+            let x: [f64; 8] = std::array::from_fn(|_| next());
+            let v = atan2_lanes(Lanes(y), Lanes(x));
+            for i in 0..8 {
+                assert_eq!(v.0[i].to_bits(), atan2(y[i], x[i]).to_bits());
+                assert_eq!((-atan2(y[i], x[i])).to_bits(), atan2(-y[i], x[i]).to_bits());
+            }
+        }
+    }
+
+    #[test]
+    fn random_inputs_are_within_three_ulps_of_std() {
+        let mut state = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        let mut worst_abs = 0.0f64;
+        let mut worst_ulps = 0.0f64;
+        for i in 0..2_000_000u32 {
+            let (y, x) = match i % 4 {
+                // Uniform in the square.
+                0 => {
+                    let a = (next() >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0;
+                    let b = (next() >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0;
+                    (a, b)
+                }
+                // On the unit circle, as the IK's sine/cosine pairs.
+                1 => {
+                    let t = (next() >> 11) as f64 / (1u64 << 53) as f64 * 2.0 * PI - PI;
+                    t.sin_cos()
+                }
+                // Any finite bit patterns (all magnitudes, subnormals included).
+                2 => loop {
+                    let a = f64::from_bits(next());
+                    let b = f64::from_bits(next());
+                    if a.is_finite() && b.is_finite() {
+                        break (a, b);
+                    }
+                },
+                // Near the reduction boundaries and the axes.
+                _ => {
+                    let k = [0.0, TAN_PI_8, 1.0, 1.0 / TAN_PI_8, 1e8, 1e-8][(next() % 6) as usize];
+                    let e = ((next() >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 1e-12;
+                    let s = if next() % 2 == 0 { 1.0 } else { -1.0 };
+                    let c = if next() % 2 == 0 { 1.0 } else { -1.0 };
+                    (s * (k + e), c)
+                }
+            };
+            let ours = atan2(y, x);
+            let std = y.atan2(x);
+            let abs = (ours - std).abs();
+            worst_abs = worst_abs.max(abs);
+            if std != 0.0 {
+                worst_ulps = worst_ulps.max(ulps(ours, std));
+            }
+        }
+        assert!(worst_abs <= 4.5e-16, "worst absolute error {worst_abs:e}");
+        assert!(worst_ulps <= 3.0, "worst error {worst_ulps} ulps");
+    }
+}
