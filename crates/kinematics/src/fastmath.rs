@@ -7,6 +7,10 @@
 //! of a `Lanes` is bit-identical to the same value computed on an `f64`. That is what makes the
 //! batched IK ([`crate::solve_flange_batch`]) give exactly the scalar solver's results.
 
+// The lane operations index their fixed-size arrays with `for i in 0..W`: the simplest IR for
+// LLVM to unroll and vectorise, which keeps the crate's build time low.
+#![allow(clippy::needless_range_loop)]
+
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
 use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
 
@@ -214,8 +218,8 @@ macro_rules! lanes_binary {
             #[inline(always)]
             fn $method(self, other: Self) -> Self {
                 let mut out = self.0;
-                for (o, b) in out.iter_mut().zip(other.0) {
-                    *o $op b;
+                for i in 0..W {
+                    out[i] $op other.0[i];
                 }
                 Lanes(out)
             }
@@ -257,8 +261,8 @@ impl<const W: usize> BitAnd for LaneMask<W> {
     #[inline(always)]
     fn bitand(self, other: Self) -> Self {
         let mut out = self.0;
-        for (o, b) in out.iter_mut().zip(other.0) {
-            *o &= b;
+        for i in 0..W {
+            out[i] &= other.0[i];
         }
         LaneMask(out)
     }
@@ -269,8 +273,8 @@ impl<const W: usize> BitOr for LaneMask<W> {
     #[inline(always)]
     fn bitor(self, other: Self) -> Self {
         let mut out = self.0;
-        for (o, b) in out.iter_mut().zip(other.0) {
-            *o |= b;
+        for i in 0..W {
+            out[i] |= other.0[i];
         }
         LaneMask(out)
     }
@@ -293,8 +297,8 @@ macro_rules! lanes_compare {
         #[inline(always)]
         fn $method(self, other: Self) -> LaneMask<W> {
             let mut out = [0; W];
-            for ((o, a), b) in out.iter_mut().zip(self.0).zip(other.0) {
-                *o = -i64::from(a $op b);
+            for i in 0..W {
+                out[i] = -i64::from(self.0[i] $op other.0[i]);
             }
             LaneMask(out)
         }
@@ -326,8 +330,8 @@ impl<const W: usize> Lane for Lanes<W> {
     #[inline(always)]
     fn copysign(self, sign: Self) -> Self {
         let mut out = self.0;
-        for (o, s) in out.iter_mut().zip(sign.0) {
-            *o = o.copysign(s);
+        for i in 0..W {
+            out[i] = out[i].copysign(sign.0[i]);
         }
         Lanes(out)
     }
@@ -339,17 +343,17 @@ impl<const W: usize> Lane for Lanes<W> {
     #[inline(always)]
     fn sign_negative(self) -> LaneMask<W> {
         let mut out = [0; W];
-        for (o, v) in out.iter_mut().zip(self.0) {
+        for i in 0..W {
             // The sign bit spread over the lane: -1 when set, 0 otherwise.
-            *o = (v.to_bits() as i64) >> 63;
+            out[i] = (self.0[i].to_bits() as i64) >> 63;
         }
         LaneMask(out)
     }
     #[inline(always)]
     fn select(mask: LaneMask<W>, a: Self, b: Self) -> Self {
         let mut out = b.0;
-        for ((o, m), a) in out.iter_mut().zip(mask.0).zip(a.0) {
-            *o = if m != 0 { a } else { *o };
+        for i in 0..W {
+            out[i] = if mask.0[i] != 0 { a.0[i] } else { b.0[i] };
         }
         Lanes(out)
     }
