@@ -43,9 +43,12 @@ fn run_child(samples: u64, threads: usize) {
     let started = Instant::now();
     run_sweep(&ctx, &experiment.sweeps[0], 0, dir.path(), &options).expect("sweep");
     let seconds = started.elapsed().as_secs_f64();
-    let bytes = std::fs::metadata(dir.path().join("random.parquet"))
+    // One file, or the parts of a large sweep.
+    let bytes: u64 = std::fs::read_dir(dir.path())
+        .expect("output directory")
+        .filter_map(|e| e.ok()?.metadata().ok())
         .map(|m| m.len())
-        .unwrap_or(0);
+        .sum();
     println!(
         "{samples} {} {seconds:.3} {bytes}",
         peak_rss_kib().unwrap_or(0)

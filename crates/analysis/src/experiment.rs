@@ -237,14 +237,20 @@ fn valid_name(what: &str, name: &str) -> Result<()> {
             .chars()
             .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_' || c == '.')
         && !name.starts_with('.');
-    if ok {
-        Ok(())
-    } else {
-        Err(bad(format!(
+    if !ok {
+        return Err(bad(format!(
             "{what} {name:?} must be 1-80 characters of letters, digits, '-', '_' or '.', \
              not starting with '.'"
-        )))
+        )));
     }
+    // These mark shard and part files, so a name holding them could pass for another's file.
+    if name.contains(".part-") || name.contains(".shard-") {
+        return Err(bad(format!(
+            "{what} {name:?} must not contain \".part-\" or \".shard-\" (used in file names of \
+             parts and shards)"
+        )));
+    }
+    Ok(())
 }
 
 fn previous(spec: &Option<PreviousSpec>) -> Result<Joints> {

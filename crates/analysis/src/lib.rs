@@ -4,7 +4,8 @@
 //! An [`Experiment`] (parsed from a TOML file, see [`experiment`]) names a robot, a previous
 //! configuration and one or more sweeps over a [`Region`]. [`run_experiment`] computes every
 //! sample in parallel (rayon; one shared immutable model, scratch per worker) and streams the
-//! rows to Parquet in fixed chunks ([`sweep`]), so the rows are never all in memory and the files are
+//! rows to Parquet in fixed chunks ([`sweep`]), cutting large sweeps into part files
+//! ([`parts`]), so memory stays bounded whatever the sweep's size and the files are
 //! byte-identical for any thread count. `--shard K/N` style [`Shard`]s split a sweep into
 //! independent jobs; [`merge_shards`] joins them.
 
@@ -12,6 +13,7 @@ mod columns;
 pub mod error;
 pub mod experiment;
 pub mod merge;
+pub mod parts;
 pub mod paths;
 pub mod region;
 pub mod run;

@@ -2,21 +2,21 @@
 //!
 //! `merge` reads every `run.shard-K-of-N.json` in a directory, checks that all `N` shards of the
 //! same experiment text are there with contiguous sample ranges, streams each sweep's parts in
-//! order into `<sweep>.parquet` (re-cut into the same row groups as an unsharded run, so the
-//! file is the same), adds up the counts, and writes `summary.md` and `run.json`. The shard files
+//! order into `<sweep>.parquet` (re-cut into the same row groups and part files as an unsharded
+//! run, so the files are the same), adds up the counts, and writes `summary.md` and `run.json`. The shard files
 //! are left in place.
 
 use std::fs::File;
-use std::io::{BufWriter, Write};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use polars::prelude::*;
 
 use crate::error::{AnalysisError, Result};
+use crate::parts::{part_sizes, remove_stale, write_parts};
 use crate::run::{RunManifest, RunOutput, finish_run, record_tables};
 use crate::sample::sweep_schema;
 use crate::summary::SweepSummary;
-use crate::sweep::{Shard, SweepRecord, parquet_writer};
+use crate::sweep::{Shard, SweepRecord};
 
 fn bad(message: String) -> AnalysisError {
     AnalysisError::Experiment(message)
@@ -106,74 +106,76 @@ fn merge_sweep(dir: &Path, parts: &[&SweepRecord]) -> Result<SweepRecord> {
             first.sweep, first.total_samples
         )));
     }
-    let name = format!("{}.parquet", first.sweep);
-    let path = dir.join(&name);
+    let mut sources: Vec<(PathBuf, u64)> = Vec::new();
+    for p in parts {
+        let sizes = part_sizes(p.range.1 - p.range.0, p.part_rows);
+        if sizes.len() != p.files.len() {
+            return Err(bad(format!(
+                "sweep {}: shard {} lists {} files for {} samples in parts of {} rows",
+                first.sweep,
+                p.shard.index,
+                p.files.len(),
+                p.range.1 - p.range.0,
+                p.part_rows
+            )));
+        }
+        sources.extend(p.files.iter().map(|f| dir.join(f)).zip(sizes));
+    }
     let chunk = first.chunk_rows;
     let schema = sweep_schema();
     let mut summary = SweepSummary::default();
-    urkin_export::write_atomic_with(
-        &path,
-        |p, e| AnalysisError::io(p, e),
-        |file| {
-            let mut buffered = BufWriter::with_capacity(1 << 20, file);
-            let mut writer = parquet_writer(&mut buffered, &schema)?;
-            let mut pending: Option<DataFrame> = None;
-            let mut emit = |frame: &DataFrame| -> Result<()> {
-                let frame = frame
-                    .clone()
-                    .select(schema.iter_names().cloned())
-                    .map_err(|e| {
-                        AnalysisError::polars(format!("sweep {}: shard schema", first.sweep), e)
-                    })?;
-                let mut frame = frame;
-                frame.rechunk_mut();
-                writer
-                    .write_batch(&frame)
-                    .map_err(|e| AnalysisError::polars("writing a row group", e))
-            };
-            for p in parts {
-                let part = dir.join(&p.file);
-                let rows = (p.range.1 - p.range.0) as usize;
-                let mut offset = 0;
-                while offset < rows {
-                    let need = chunk - pending.as_ref().map_or(0, DataFrame::height);
-                    let take = need.min(rows - offset);
-                    let slice = read_slice(&part, offset, take)?;
-                    if slice.height() != take {
-                        return Err(bad(format!(
-                            "{}: expected {take} rows at {offset}, found {}",
-                            part.display(),
-                            slice.height()
-                        )));
+    let mut source = 0;
+    let mut offset = 0u64;
+    let files = write_parts(
+        dir,
+        &first.sweep,
+        first.total_samples,
+        first.part_rows,
+        &schema,
+        || {
+            // Re-cut the shards' rows into the row groups of an unsharded run.
+            let mut acc: Option<DataFrame> = None;
+            while acc.as_ref().map_or(0, DataFrame::height) < chunk && source < sources.len() {
+                let (path, rows) = &sources[source];
+                let need = chunk - acc.as_ref().map_or(0, DataFrame::height);
+                let take = (need as u64).min(rows - offset);
+                let slice = read_slice(path, offset as usize, take as usize)?;
+                if slice.height() as u64 != take {
+                    return Err(bad(format!(
+                        "{}: expected {take} rows at {offset}, found {}",
+                        path.display(),
+                        slice.height()
+                    )));
+                }
+                let slice = slice.select(schema.iter_names().cloned()).map_err(|e| {
+                    AnalysisError::polars(format!("{}: shard schema", path.display()), e)
+                })?;
+                acc = Some(match acc.take() {
+                    Some(mut a) => {
+                        a.vstack_mut(&slice).map_err(|e| {
+                            AnalysisError::polars(format!("{}: schema", path.display()), e)
+                        })?;
+                        a
                     }
-                    offset += take;
-                    let joined = match pending.take() {
-                        Some(mut acc) => {
-                            acc.vstack_mut(&slice).map_err(|e| {
-                                AnalysisError::polars(format!("{}: schema", part.display()), e)
-                            })?;
-                            acc
-                        }
-                        None => slice,
-                    };
-                    if joined.height() == chunk {
-                        summary.add_frame(&joined)?;
-                        emit(&joined)?;
-                    } else {
-                        pending = Some(joined);
-                    }
+                    None => slice,
+                });
+                offset += take;
+                if offset == *rows {
+                    source += 1;
+                    offset = 0;
                 }
             }
-            if let Some(rest) = pending {
-                summary.add_frame(&rest)?;
-                emit(&rest)?;
+            match acc {
+                Some(mut frame) if frame.height() > 0 => {
+                    frame.rechunk_mut();
+                    summary.add_frame(&frame)?;
+                    Ok(Some(frame))
+                }
+                _ => Ok(None),
             }
-            writer
-                .finish()
-                .map_err(|e| AnalysisError::polars("finishing the Parquet file", e))?;
-            buffered.flush().map_err(|e| AnalysisError::io(&path, e))
         },
     )?;
+    remove_stale(dir, &first.sweep, &files)?;
     let mut added = SweepSummary::default();
     for p in parts {
         added.merge(&p.summary);
@@ -187,11 +189,12 @@ fn merge_sweep(dir: &Path, parts: &[&SweepRecord]) -> Result<SweepRecord> {
     }
     Ok(SweepRecord {
         sweep: first.sweep.clone(),
-        file: name.into(),
+        files: files.into_iter().map(PathBuf::from).collect(),
         shard: Shard::WHOLE,
         range: (0, first.total_samples),
         total_samples: first.total_samples,
         chunk_rows: chunk,
+        part_rows: first.part_rows,
         experiment_hash: first.experiment_hash,
         summary,
     })
@@ -227,7 +230,7 @@ pub fn merge_shards(dir: &Path) -> Result<RunOutput> {
             })
             .collect::<Result<_>>()?;
         let record = merge_sweep(dir, &parts)?;
-        files.push(record.file.clone());
+        files.extend(record.files.iter().cloned());
         records.push(record);
     }
     let mut tables = record_tables(&records);

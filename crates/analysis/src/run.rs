@@ -2,9 +2,10 @@
 //!
 //! Files written (each atomically) into the output directory, `S` being empty for an unsharded
 //! run and `.shard-K-of-N` for a shard:
-//! - `<sweep>S.parquet`: one row per sample ([`crate::sample::sweep_columns`]);
+//! - `<sweep>S.parquet`: one row per sample ([`crate::sample::sweep_columns`]); a sweep of more
+//!   than [`crate::parts::DEFAULT_PART_ROWS`] samples as parts `<sweep>S.part-K-of-N.parquet`;
 //! - `paths.parquet`: the random-path statistics (only by the unsharded run or shard 1);
-//! - `summary S.md`: the summary tables; `runS.json`: the [`RunManifest`] with every sweep's
+//! - `summaryS.md`: the summary tables; `runS.json`: the [`RunManifest`] with every sweep's
 //!   counts, which `merge` adds up; `experiment.toml`: the experiment text as run.
 //!
 //! No file holds a time stamp or a thread count, so the output is byte-identical whatever the
@@ -122,7 +123,7 @@ pub fn run_experiment(
     let mut records = Vec::new();
     for sweep in &experiment.sweeps {
         let record = run_sweep(&ctx, sweep, experiment.source_hash, out_dir, options)?;
-        files.push(record.file.clone());
+        files.extend(record.files.iter().cloned());
         records.push(record);
     }
     let mut tables = record_tables(&records);

@@ -6,11 +6,12 @@
 //! parallel), which becomes one Parquet row group. With two or more threads a writer thread
 //! encodes a chunk while the pool computes the next (at most two chunks in memory); with one
 //! thread the same thread does both in turn (one chunk in memory), so `--threads 1` really uses
-//! one core. The rows never pile up, whatever the sweep's size. Every value
-//! depends only on the sample number and chunks are cut at fixed sample numbers, so the file is
-//! byte-identical for any thread count.
+//! one core. The rows never pile up, whatever the sweep's size, and a large sweep is cut into
+//! part files ([`crate::parts`]) so the Parquet writer's per-row-group metadata does not pile
+//! up either. Every value depends only on the sample number and chunks and parts are cut at
+//! fixed sample numbers, so the files are byte-identical for any thread count.
 
-use std::io::{BufWriter, IsTerminal, Write};
+use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::mpsc::sync_channel;
 
@@ -24,6 +25,7 @@ use urkin_kinematics::{
 
 use crate::error::{AnalysisError, Result};
 use crate::experiment::SweepSpec;
+use crate::parts::{DEFAULT_PART_ROW_GROUPS, remove_stale, write_parts};
 use crate::region::{SamplePoint, Sampler};
 use crate::sample::{SampleRow, evaluate, rows_frame, sweep_schema};
 use crate::summary::SweepSummary;
@@ -96,6 +98,8 @@ pub struct SweepOptions {
     pub progress: bool,
     /// Rows per chunk / row group.
     pub chunk_rows: usize,
+    /// Row groups per part file ([`crate::parts`]).
+    pub part_row_groups: usize,
 }
 
 impl Default for SweepOptions {
@@ -105,6 +109,7 @@ impl Default for SweepOptions {
             shard: Shard::WHOLE,
             progress: false,
             chunk_rows: DEFAULT_CHUNK_ROWS,
+            part_row_groups: DEFAULT_PART_ROW_GROUPS,
         }
     }
 }
@@ -124,7 +129,18 @@ impl SweepOptions {
                 self.chunk_rows
             )));
         }
+        if self.part_row_groups == 0 || self.part_row_groups > 100_000 {
+            return Err(AnalysisError::Experiment(format!(
+                "{} row groups per part file: give 1 to 100,000",
+                self.part_row_groups
+            )));
+        }
         Ok(())
+    }
+
+    /// Rows per part file.
+    pub fn part_rows(&self) -> usize {
+        self.chunk_rows.saturating_mul(self.part_row_groups)
     }
 
     /// A rayon pool with the requested threads.
@@ -223,8 +239,9 @@ pub fn compute_range(
 pub struct SweepRecord {
     /// Sweep name.
     pub sweep: String,
-    /// The Parquet file's name (in the output directory).
-    pub file: PathBuf,
+    /// The Parquet files written (in the output directory), in row order: one file, or the
+    /// parts of a large sweep ([`crate::parts`]).
+    pub files: Vec<PathBuf>,
     /// The shard computed.
     pub shard: Shard,
     /// Sample range `[start, end)` of this shard.
@@ -233,6 +250,8 @@ pub struct SweepRecord {
     pub total_samples: u64,
     /// Rows per row group.
     pub chunk_rows: usize,
+    /// Rows per part file.
+    pub part_rows: usize,
     /// Fingerprint of the experiment text.
     pub experiment_hash: u64,
     /// The counts.
@@ -253,67 +272,46 @@ fn progress_bar(show: bool, total: u64, label: &str) -> ProgressBar {
     bar
 }
 
-/// Opens a Parquet writer with this crate's settings (zstd, statistics, serial encoding so the
-/// bytes do not depend on polars' own thread pool).
-pub fn parquet_writer<W: std::io::Write>(
-    sink: W,
-    schema: &Schema,
-) -> Result<polars::io::parquet::write::BatchedWriter<W>> {
-    ParquetWriter::new(sink)
-        .with_compression(ParquetCompression::Zstd(None))
-        .set_parallel(false)
-        .batched(schema)
-        .map_err(|e| AnalysisError::polars("opening the Parquet writer", e))
-}
-
-/// Streams the chunks `make(at, stop)` for `start..end` into a Parquet file on `sink`. With
-/// `overlap`, the next chunk is computed while a writer thread encodes the previous one (at most
-/// two chunks alive); without, one thread does both in turn (one chunk alive).
-fn stream_chunks<W, F>(
+/// Streams the chunks `make(at, stop)` for `start..end` into the part files of `stem` in
+/// `dir` ([`crate::parts`]); returns their names. With `overlap`, the next chunk is computed
+/// while a writer thread encodes the previous one (at most two chunks alive); without, one
+/// thread does both in turn (one chunk alive).
+fn stream_chunks<F>(
     options: &SweepOptions,
     overlap: bool,
-    start: u64,
-    end: u64,
-    sink: W,
+    (start, end): (u64, u64),
+    (dir, stem): (&Path, &str),
     schema: &Schema,
     mut make: F,
-) -> Result<()>
+) -> Result<Vec<String>>
 where
-    W: std::io::Write + Send,
     F: FnMut(u64, u64) -> Result<DataFrame>,
 {
-    let mut writer = parquet_writer(sink, schema)?;
+    let rows = end - start;
+    let chunk = options.chunk_rows as u64;
     if !overlap {
         let mut at = start;
-        while at < end {
-            let stop = (at + options.chunk_rows as u64).min(end);
-            writer
-                .write_batch(&make(at, stop)?)
-                .map_err(|e| AnalysisError::polars("writing a row group", e))?;
-            at = stop;
-        }
-        writer
-            .finish()
-            .map_err(|e| AnalysisError::polars("finishing the Parquet file", e))?;
-        return Ok(());
-    }
-    std::thread::scope(|scope| -> Result<()> {
-        let (send, receive) = sync_channel::<DataFrame>(1);
-        let writing = scope.spawn(move || -> Result<()> {
-            for frame in receive {
-                writer
-                    .write_batch(&frame)
-                    .map_err(|e| AnalysisError::polars("writing a row group", e))?;
+        return write_parts(dir, stem, rows, options.part_rows(), schema, || {
+            if at >= end {
+                return Ok(None);
             }
-            writer
-                .finish()
-                .map_err(|e| AnalysisError::polars("finishing the Parquet file", e))?;
-            Ok(())
+            let stop = (at + chunk).min(end);
+            let frame = make(at, stop)?;
+            at = stop;
+            Ok(Some(frame))
+        });
+    }
+    std::thread::scope(|scope| -> Result<Vec<String>> {
+        let (send, receive) = sync_channel::<DataFrame>(1);
+        let writing = scope.spawn(move || {
+            write_parts(dir, stem, rows, options.part_rows(), schema, || {
+                Ok(receive.recv().ok())
+            })
         });
         let computing = (|| -> Result<()> {
             let mut at = start;
             while at < end {
-                let stop = (at + options.chunk_rows as u64).min(end);
+                let stop = (at + chunk).min(end);
                 let frame = make(at, stop)?;
                 if send.send(frame).is_err() {
                     break; // the writer failed; its error is reported below
@@ -328,6 +326,8 @@ where
                 "the Parquet writer thread panicked".into(),
             ))
         });
+        // A computing error ends the stream early, which the writer reports too; the cause
+        // is the computing error.
         computing?;
         written
     })
@@ -345,47 +345,39 @@ pub fn run_sweep(
     options.validate()?;
     let total = sweep.len();
     let (start, end) = options.shard.range(total);
-    let file_name = format!("{}{}.parquet", sweep.name, options.shard.suffix());
-    let path = out_dir.join(&file_name);
     let pool = options.pool()?;
     let sampler = Sampler::new(ctx.model, &sweep.region);
     let bar = progress_bar(options.progress, end - start, &sweep.name);
     let mut summary = SweepSummary::default();
 
     let schema = sweep_schema();
-    urkin_export::write_atomic_with(
-        &path,
-        |p, e| AnalysisError::io(p, e),
-        |file| {
-            let mut buffered = BufWriter::with_capacity(1 << 20, file);
-            let overlap = pool.current_num_threads() > 1;
-            stream_chunks(
-                options,
-                overlap,
-                start,
-                end,
-                &mut buffered,
-                &schema,
-                |at, stop| {
-                    let frame = pool.install(|| {
-                        compute_range(ctx, &sampler, at, stop).and_then(|rows| rows_frame(&rows))
-                    })?;
-                    summary.add_frame(&frame)?;
-                    bar.inc(stop - at);
-                    Ok(frame)
-                },
-            )?;
-            buffered.flush().map_err(|e| AnalysisError::io(&path, e))
+    let stem = format!("{}{}", sweep.name, options.shard.suffix());
+    let overlap = pool.current_num_threads() > 1;
+    let files = stream_chunks(
+        options,
+        overlap,
+        (start, end),
+        (out_dir, &stem),
+        &schema,
+        |at, stop| {
+            let frame = pool.install(|| {
+                compute_range(ctx, &sampler, at, stop).and_then(|rows| rows_frame(&rows))
+            })?;
+            summary.add_frame(&frame)?;
+            bar.inc(stop - at);
+            Ok(frame)
         },
     )?;
+    remove_stale(out_dir, &stem, &files)?;
     bar.finish_and_clear();
     Ok(SweepRecord {
         sweep: sweep.name.clone(),
-        file: file_name.into(),
+        files: files.into_iter().map(PathBuf::from).collect(),
         shard: options.shard,
         range: (start, end),
         total_samples: total,
         chunk_rows: options.chunk_rows,
+        part_rows: options.part_rows(),
         experiment_hash,
         summary,
     })

@@ -40,7 +40,139 @@ fn options(threads: usize, shard: Shard) -> SweepOptions {
         progress: false,
         // Small chunks: several row groups and a chunk boundary inside every shard.
         chunk_rows: 500,
+        // One file per sweep (parts are tested with `parted`).
+        part_row_groups: 1_000,
     }
+}
+
+/// Options that cut every sweep of [`SMALL`] into part files of two 500-row groups.
+fn parted(threads: usize, shard: Shard) -> SweepOptions {
+    SweepOptions {
+        part_row_groups: 2,
+        ..options(threads, shard)
+    }
+}
+
+fn read_all(dir: &Path, files: &[std::path::PathBuf]) -> DataFrame {
+    let mut frame = read(&dir.join(&files[0]));
+    for f in &files[1..] {
+        frame.vstack_mut(&read(&dir.join(f))).unwrap();
+    }
+    frame
+}
+
+fn names_in(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    names
+}
+
+#[test]
+fn large_sweeps_are_cut_into_parts_that_read_back_as_the_whole() {
+    let exp = experiment(SMALL);
+    let single = tempfile::tempdir().unwrap();
+    let whole = run_experiment(&exp, SMALL, single.path(), &options(2, Shard::WHOLE)).unwrap();
+    let one = tempfile::tempdir().unwrap();
+    let two = tempfile::tempdir().unwrap();
+    let cut = run_experiment(&exp, SMALL, one.path(), &parted(1, Shard::WHOLE)).unwrap();
+    run_experiment(&exp, SMALL, two.path(), &parted(2, Shard::WHOLE)).unwrap();
+    // 1444 slice samples and 1500 joint samples in parts of 1000 rows.
+    let slice = &cut.manifest.sweeps[0];
+    assert_eq!(
+        slice.files,
+        ["slice.part-1-of-2.parquet", "slice.part-2-of-2.parquet"].map(std::path::PathBuf::from)
+    );
+    for (record, single_record) in cut.manifest.sweeps.iter().zip(&whole.manifest.sweeps) {
+        assert_eq!(record.files.len(), 2, "{}", record.sweep);
+        assert_eq!(record.part_rows, 1000);
+        assert_eq!(read(&one.path().join(&record.files[0])).height(), 1000);
+        let joined = read_all(one.path(), &record.files);
+        let reference = read_all(single.path(), &single_record.files);
+        assert!(
+            joined.equals_missing(&reference),
+            "{}: parts differ from the single file",
+            record.sweep
+        );
+        assert_eq!(record.summary, single_record.summary);
+        for f in &record.files {
+            let a = std::fs::read(one.path().join(f)).unwrap();
+            let b = std::fs::read(two.path().join(f)).unwrap();
+            assert!(a == b, "{} differs between 1 and 2 threads", f.display());
+        }
+    }
+    assert!(!names_in(one.path()).iter().any(|n| n == "slice.parquet"));
+}
+
+#[test]
+fn parted_shards_merge_into_the_unsharded_parts() {
+    // Parts of 400 rows: every shard (about 500 rows) is cut into two parts, and no shard
+    // boundary falls on a part boundary of the whole.
+    let small_parts = |threads, shard| SweepOptions {
+        chunk_rows: 200,
+        part_row_groups: 2,
+        ..options(threads, shard)
+    };
+    let exp = experiment(SMALL);
+    let whole = tempfile::tempdir().unwrap();
+    let reference =
+        run_experiment(&exp, SMALL, whole.path(), &small_parts(2, Shard::WHOLE)).unwrap();
+    let shards = tempfile::tempdir().unwrap();
+    for k in 1..=3 {
+        let out = run_experiment(
+            &exp,
+            SMALL,
+            shards.path(),
+            &small_parts(1, Shard { index: k, count: 3 }),
+        )
+        .unwrap();
+        assert!(out.manifest.sweeps.iter().all(|r| r.files.len() == 2));
+    }
+    let merged = merge_shards(shards.path()).unwrap();
+    for (a, b) in merged
+        .manifest
+        .sweeps
+        .iter()
+        .zip(&reference.manifest.sweeps)
+    {
+        assert_eq!(a.files, b.files);
+        assert_eq!(a.files.len(), 4, "{}", a.sweep);
+        for f in &a.files {
+            let x = std::fs::read(shards.path().join(f)).unwrap();
+            let y = std::fs::read(whole.path().join(f)).unwrap();
+            assert!(
+                x == y,
+                "merged {} differs from the unsharded part",
+                f.display()
+            );
+        }
+    }
+    let a: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(whole.path().join("run.json")).unwrap()).unwrap();
+    let b: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(shards.path().join("run.json")).unwrap()).unwrap();
+    assert_eq!(a, b, "merged manifest differs");
+}
+
+#[test]
+fn a_rerun_of_another_size_leaves_no_stale_parts() {
+    let exp = experiment(SMALL);
+    let dir = tempfile::tempdir().unwrap();
+    run_experiment(&exp, SMALL, dir.path(), &parted(2, Shard::WHOLE)).unwrap();
+    assert!(
+        names_in(dir.path())
+            .iter()
+            .any(|n| n == "joints.part-2-of-2.parquet")
+    );
+    run_experiment(&exp, SMALL, dir.path(), &options(2, Shard::WHOLE)).unwrap();
+    let names = names_in(dir.path());
+    assert!(!names.iter().any(|n| n.contains(".part-")), "{names:?}");
+    assert!(names.iter().any(|n| n == "joints.parquet"));
+    run_experiment(&exp, SMALL, dir.path(), &parted(2, Shard::WHOLE)).unwrap();
+    let names = names_in(dir.path());
+    assert!(!names.iter().any(|n| n == "joints.parquet"), "{names:?}");
 }
 
 fn read(path: &Path) -> DataFrame {
@@ -114,7 +246,8 @@ fn files_read_back_with_the_declared_schema() {
     let out = run_experiment(&exp, SMALL, dir.path(), &options(2, Shard::WHOLE)).unwrap();
     let expected = sweep_schema();
     for record in &out.manifest.sweeps {
-        let frame = read(&dir.path().join(&record.file));
+        assert_eq!(record.files.len(), 1);
+        let frame = read(&dir.path().join(&record.files[0]));
         assert_eq!(frame.height() as u64, record.total_samples);
         assert_eq!(frame.schema().as_ref(), &expected, "{}", record.sweep);
         // Sample numbers are 0..n in order.
@@ -335,6 +468,10 @@ fn bad_experiments_give_clear_errors() {
         (
             "name = \"../x\"\nrobot = \"ur5e\"\n[[sweep]]\nname = \"a\"\nregion = { type = \"joint-random\", count = 3, seed = 1 }\n",
             "name",
+        ),
+        (
+            "name = \"x\"\nrobot = \"ur5e\"\n[[sweep]]\nname = \"a.part-1-of-2\"\nregion = { type = \"joint-random\", count = 3, seed = 1 }\n",
+            "must not contain \".part-\"",
         ),
         ("name = \"x\"\nrobot = \"ur5e\"\n", "neither"),
     ];

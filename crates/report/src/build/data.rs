@@ -128,7 +128,11 @@ pub(crate) fn check_sources<'a>(
                 ),
             ));
         }
-        let mut needed: Vec<PathBuf> = manifest.sweeps.iter().map(|s| s.file.clone()).collect();
+        let mut needed: Vec<PathBuf> = manifest
+            .sweeps
+            .iter()
+            .flat_map(|s| s.files.iter().cloned())
+            .collect();
         needed.extend(manifest.paths_file.clone());
         for f in &needed {
             if !dir.join(f).is_file() {
@@ -232,6 +236,29 @@ pub(crate) fn obtain(
 }
 
 /// Reads `columns` of a Parquet file.
+/// Reads `columns` of a sweep's rows, from its one file or all its parts in order; returns the
+/// frame and the path that names it in errors (the first file).
+pub(crate) fn read_sweep(
+    dir: &Path,
+    record: &urkin_analysis::SweepRecord,
+    columns: &[String],
+) -> Result<(DataFrame, PathBuf)> {
+    let first = record
+        .files
+        .first()
+        .ok_or_else(|| stage_err(format!("sweep {}", record.sweep), "run.json lists no files"))?;
+    let path = dir.join(first);
+    let mut frame = read_parquet(&path, columns)?;
+    for part in &record.files[1..] {
+        let part = dir.join(part);
+        frame
+            .vstack_mut(&read_parquet(&part, columns)?)
+            .map_err(|e| stage_err(format!("reading {}", part.display()), e))?;
+    }
+    frame.rechunk_mut();
+    Ok((frame, path))
+}
+
 pub(crate) fn read_parquet(path: &Path, columns: &[String]) -> Result<DataFrame> {
     let file = fs::File::open(path).map_err(|e| ReportError::io(path, e))?;
     ParquetReader::new(file)

@@ -7,7 +7,7 @@ use std::path::Path;
 use nalgebra::Vector3;
 use urkin_analysis::{CartesianGrid, Region};
 
-use super::data::{Frame, read_parquet};
+use super::data::{Frame, read_sweep};
 use super::{Ctx, ExperimentData, stem_part};
 use crate::error::Result;
 use crate::grid::Grid2;
@@ -104,7 +104,6 @@ pub(crate) fn read_slice(
     orientations: &urkin_analysis::Orientations,
 ) -> Result<Slice> {
     let record = &e.manifest.sweeps[index];
-    let path = e.dir.join(&record.file);
     let mut cols: Vec<String> = [
         "orientation_id",
         "grid_i",
@@ -120,7 +119,7 @@ pub(crate) fn read_slice(
     .map(String::from)
     .to_vec();
     cols.extend((0..8).map(|s| format!("det_j_{s}")));
-    let df = read_parquet(&path, &cols)?;
+    let (df, path) = read_sweep(&e.dir, record, &cols)?;
     let f = Frame {
         frame: &df,
         file: &path,

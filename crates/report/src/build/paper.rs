@@ -6,7 +6,7 @@
 use urkin_analysis::Region;
 use urkin_kinematics::Branch;
 
-use super::data::{Frame, fmt_q, read_parquet};
+use super::data::{Frame, fmt_q, read_sweep};
 use super::{Ctx, ExperimentData};
 use crate::error::Result;
 
@@ -48,7 +48,7 @@ pub(crate) fn section(ctx: &mut Ctx, experiments: &[ExperimentData]) -> Result<(
                 );
                 first = false;
             }
-            table(ctx, e, &sweep.name, targets, &record.file)?;
+            table(ctx, e, &sweep.name, targets, record)?;
         }
     }
     if !first {
@@ -62,9 +62,8 @@ fn table(
     e: &ExperimentData,
     sweep: &str,
     targets: &[[f64; 6]],
-    file: &std::path::Path,
+    record: &urkin_analysis::SweepRecord,
 ) -> Result<()> {
-    let path = e.dir.join(file);
     let mut cols: Vec<String> = [
         "sample",
         "valid_count",
@@ -87,7 +86,7 @@ fn table(
             cols.push(format!("{p}_{s}"));
         }
     }
-    let df = read_parquet(&path, &cols)?;
+    let (df, path) = read_sweep(&e.dir, record, &cols)?;
     let f = Frame {
         frame: &df,
         file: &path,

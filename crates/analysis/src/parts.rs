@@ -1,0 +1,270 @@
+//! Splitting a large sweep file into part files of a fixed number of rows.
+//!
+//! A Parquet writer keeps the metadata of every row group (and of every page) until it writes
+//! the footer, so one file of 10^8 rows would hold thousands of row groups' metadata in memory
+//! (measured: about 0.3 MB per 32,768-row group of the 84-column sweep rows). Cutting the
+//! output into parts of [`DEFAULT_PART_ROWS`] rows bounds that state, and so the memory of a
+//! sweep, whatever its size.
+//!
+//! A file of at most `part_rows` rows is written as `<stem>.parquet`; a longer one as
+//! `<stem>.part-K-of-N.parquet` (K = 1..N, zero-padded to N's width so names sort in order),
+//! part K holding rows `[(K - 1) part_rows, K part_rows)`. Polars and other Parquet readers read
+//! the parts as one dataset (`<stem>.part-*.parquet`). Parts are cut at fixed row numbers, so
+//! the files are byte-identical for any thread count, and merged shards give the same parts as
+//! an unsharded run.
+
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+use polars::prelude::*;
+
+use crate::error::{AnalysisError, Result};
+
+/// Default row groups per part file: with the default chunk size 1,048,576 rows (about 460 MB
+/// of Parquet for dense random joint samples, less for maps).
+pub const DEFAULT_PART_ROW_GROUPS: usize = 32;
+
+/// Default rows per part file.
+pub const DEFAULT_PART_ROWS: usize = DEFAULT_PART_ROW_GROUPS * crate::sweep::DEFAULT_CHUNK_ROWS;
+
+/// Row counts of the parts of a file of `rows` rows.
+pub fn part_sizes(rows: u64, part_rows: usize) -> Vec<u64> {
+    let part = part_rows as u64;
+    if rows <= part {
+        return vec![rows];
+    }
+    (0..rows.div_ceil(part))
+        .map(|k| part.min(rows - k * part))
+        .collect()
+}
+
+/// File names of the parts of a file `stem` of `rows` rows (see the module docs).
+pub fn part_names(stem: &str, rows: u64, part_rows: usize) -> Vec<String> {
+    let count = part_sizes(rows, part_rows).len();
+    if count == 1 {
+        return vec![format!("{stem}.parquet")];
+    }
+    let width = count.to_string().len();
+    (1..=count)
+        .map(|k| format!("{stem}.part-{k:0width$}-of-{count}.parquet"))
+        .collect()
+}
+
+/// Whether `name` is one of the files a run may have written for `stem` (the single file or
+/// any part), used to clear files a previous run of a different size left behind.
+fn belongs_to(name: &str, stem: &str) -> bool {
+    let Some(rest) = name.strip_prefix(stem) else {
+        return false;
+    };
+    if rest == ".parquet" {
+        return true;
+    }
+    let Some(numbers) = rest
+        .strip_prefix(".part-")
+        .and_then(|r| r.strip_suffix(".parquet"))
+    else {
+        return false;
+    };
+    let mut halves = numbers.splitn(2, "-of-");
+    let digits =
+        |s: Option<&str>| s.is_some_and(|s| !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit()));
+    digits(halves.next()) && digits(halves.next())
+}
+
+/// Removes files of `stem` in `dir` that are not in `keep` (left by an earlier run of another
+/// size), so a glob over the parts reads only this run's rows.
+pub fn remove_stale(dir: &Path, stem: &str, keep: &[String]) -> Result<()> {
+    let entries = std::fs::read_dir(dir).map_err(|e| AnalysisError::io(dir, e))?;
+    for entry in entries {
+        let entry = entry.map_err(|e| AnalysisError::io(dir, e))?;
+        let name = entry.file_name().to_string_lossy().into_owned();
+        if belongs_to(&name, stem) && !keep.contains(&name) {
+            std::fs::remove_file(entry.path()).map_err(|e| AnalysisError::io(entry.path(), e))?;
+        }
+    }
+    Ok(())
+}
+
+/// Opens a Parquet writer with this crate's settings (zstd, statistics, serial encoding so the
+/// bytes do not depend on polars' own thread pool and `--threads 1` uses one core).
+pub fn parquet_writer<W: Write>(
+    sink: W,
+    schema: &Schema,
+) -> Result<polars::io::parquet::write::BatchedWriter<W>> {
+    ParquetWriter::new(sink)
+        .with_compression(ParquetCompression::Zstd(None))
+        .set_parallel(false)
+        .batched(schema)
+        .map_err(|e| AnalysisError::polars("opening the Parquet writer", e))
+}
+
+/// Writes the `rows` rows that `next` yields (one row group per frame, in order) as the part
+/// files of `stem` in `dir`; returns their names. Each part is written atomically; if anything
+/// fails (including `next` ending early or a frame crossing a part boundary), the parts already
+/// written by this call are removed, so a failure leaves no partial set of parts.
+pub fn write_parts<F>(
+    dir: &Path,
+    stem: &str,
+    rows: u64,
+    part_rows: usize,
+    schema: &Schema,
+    mut next: F,
+) -> Result<Vec<String>>
+where
+    F: FnMut() -> Result<Option<DataFrame>>,
+{
+    let names = part_names(stem, rows, part_rows);
+    let sizes = part_sizes(rows, part_rows);
+    let mut written: Vec<PathBuf> = Vec::new();
+    let outcome = (|| -> Result<()> {
+        for (name, &size) in names.iter().zip(&sizes) {
+            let path = dir.join(name);
+            urkin_export::write_atomic_with(
+                &path,
+                |p, e| AnalysisError::io(p, e),
+                |file| {
+                    let mut buffered = BufWriter::with_capacity(1 << 20, file);
+                    let mut writer = parquet_writer(&mut buffered, schema)?;
+                    let mut filled = 0u64;
+                    while filled < size {
+                        let frame = next()?.ok_or_else(|| {
+                            AnalysisError::Experiment(format!(
+                                "{name}: the rows ended after {filled} of {size}"
+                            ))
+                        })?;
+                        filled += frame.height() as u64;
+                        if filled > size {
+                            return Err(AnalysisError::Experiment(format!(
+                                "{name}: a row group crosses the end of the part ({filled} > \
+                                 {size} rows)"
+                            )));
+                        }
+                        writer
+                            .write_batch(&frame)
+                            .map_err(|e| AnalysisError::polars("writing a row group", e))?;
+                    }
+                    writer
+                        .finish()
+                        .map_err(|e| AnalysisError::polars("finishing the Parquet file", e))?;
+                    drop(writer);
+                    buffered.flush().map_err(|e| AnalysisError::io(&path, e))
+                },
+            )?;
+            written.push(path);
+        }
+        Ok(())
+    })();
+    if let Err(e) = outcome {
+        for path in &written {
+            let _ = std::fs::remove_file(path);
+        }
+        return Err(e);
+    }
+    Ok(names)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sizes_cover_the_rows_in_order() {
+        assert_eq!(part_sizes(0, 10), vec![0]);
+        assert_eq!(part_sizes(10, 10), vec![10]);
+        assert_eq!(part_sizes(11, 10), vec![10, 1]);
+        assert_eq!(part_sizes(30, 10), vec![10, 10, 10]);
+        for rows in 0..200u64 {
+            let sizes = part_sizes(rows, 7);
+            assert_eq!(sizes.iter().sum::<u64>(), rows);
+            assert!(sizes.iter().all(|&s| s <= 7));
+            assert!(sizes[..sizes.len() - 1].iter().all(|&s| s == 7));
+        }
+    }
+
+    #[test]
+    fn names_sort_in_part_order_and_are_recognised() {
+        assert_eq!(part_names("a", 5, 10), vec!["a.parquet"]);
+        let names = part_names("a.shard-2-of-3", 1_000, 10);
+        assert_eq!(names.len(), 100);
+        assert_eq!(names[0], "a.shard-2-of-3.part-001-of-100.parquet");
+        assert_eq!(names[99], "a.shard-2-of-3.part-100-of-100.parquet");
+        let mut sorted = names.clone();
+        sorted.sort();
+        assert_eq!(sorted, names);
+        assert!(names.iter().all(|n| belongs_to(n, "a.shard-2-of-3")));
+        assert!(belongs_to("a.parquet", "a"));
+        assert!(!belongs_to("a.shard-2-of-3.part-001-of-100.parquet", "a"));
+        assert!(!belongs_to("ab.parquet", "a"));
+        assert!(!belongs_to("a.part-x-of-2.parquet", "a"));
+        assert!(!belongs_to("a.part-1-of-.parquet", "a"));
+        assert!(!belongs_to("a.parquet.tmp", "a"));
+    }
+
+    fn frame(start: u64, rows: u64) -> DataFrame {
+        DataFrame::new(
+            rows as usize,
+            vec![Column::new(
+                "x".into(),
+                (start..start + rows).collect::<Vec<u64>>(),
+            )],
+        )
+        .unwrap()
+    }
+
+    fn schema() -> Schema {
+        Schema::from_iter([Field::new("x".into(), DataType::UInt64)])
+    }
+
+    #[test]
+    fn parts_hold_the_rows_in_order() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut at = 0;
+        let names = write_parts(dir.path(), "s", 25, 10, &schema(), || {
+            let f = (at < 25).then(|| frame(at, 5.min(25 - at)));
+            at += 5;
+            Ok(f)
+        })
+        .unwrap();
+        assert_eq!(names, part_names("s", 25, 10));
+        let mut seen = Vec::new();
+        for (name, rows) in names.iter().zip([10, 10, 5]) {
+            let file = std::fs::File::open(dir.path().join(name)).unwrap();
+            let part = ParquetReader::new(file).finish().unwrap();
+            assert_eq!(part.height(), rows, "{name}");
+            seen.extend(part.column("x").unwrap().u64().unwrap().into_no_null_iter());
+        }
+        assert_eq!(seen, (0..25).collect::<Vec<u64>>());
+    }
+
+    #[test]
+    fn a_failure_leaves_no_part_behind() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut calls = 0;
+        let error = write_parts(dir.path(), "s", 30, 10, &schema(), || {
+            calls += 1;
+            if calls == 4 {
+                return Err(AnalysisError::Experiment("computing failed".into()));
+            }
+            Ok(Some(frame(0, 5)))
+        })
+        .unwrap_err();
+        assert!(error.to_string().contains("computing failed"), "{error}");
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+        // Rows ending early and a row group crossing a part's end are errors too.
+        let mut once = true;
+        let short = write_parts(dir.path(), "s", 30, 10, &schema(), || {
+            Ok(std::mem::take(&mut once).then(|| frame(0, 10)))
+        })
+        .unwrap_err();
+        assert!(short.to_string().contains("ended after 0 of 10"), "{short}");
+        let crossing = write_parts(dir.path(), "s", 30, 10, &schema(), || {
+            Ok(Some(frame(0, 15)))
+        })
+        .unwrap_err();
+        assert!(
+            crossing.to_string().contains("crosses the end"),
+            "{crossing}"
+        );
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+    }
+}
