@@ -7,7 +7,7 @@
 #   sbatch --dependency=afterok:"$jobid" --wrap "urkin merge results/ur5e-large"
 #
 # Instead of merging, polars (or any Parquet reader) can read the parts as one dataset, e.g. in
-# Python: polars.scan_parquet("results/ur5e-large/box-1cm.shard-*-of-32*.parquet").sort("sample")
+# Python: polars.scan_parquet("results/ur5e-large/box-1cm.shard-*-of-32.*parquet").sort("sample")
 # (a shard of more than 1,048,576 samples is itself written as part files).
 #SBATCH --job-name=urkin-sweep
 #SBATCH --array=1-32

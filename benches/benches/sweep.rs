@@ -1,8 +1,9 @@
 //! Sweep throughput on 1 and 2 worker threads (samples per second, Parquet output included).
 //!
 //! `cargo bench -p urkin-benches --bench sweep` (add `-- --quick` for a fast pass). The sweep is
-//! a box grid of 20 x 20 x 10 points times 4 random orientations (16,000 samples) on ur5e, the
-//! shape of a workspace map; the output goes to a temporary directory.
+//! a box grid of 39 x 39 x 19 points times 8 random orientations (231,192 samples, seven full
+//! chunks and a part, so computing one chunk overlaps encoding the previous one as in a long
+//! sweep) on ur5e, the shape of a workspace map; the output goes to a temporary directory.
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use urkin_analysis::sweep::{SweepContext, run_sweep};
@@ -15,8 +16,8 @@ robot = "ur5e"
 previous = "ur-home"
 [[sweep]]
 name = "box"
-region = { type = "box", min = [-0.95, -0.95, -0.2], max = [0.95, 0.95, 0.7], resolution = 0.1 }
-orientations = { type = "random", count = 4, seed = 3 }
+region = { type = "box", min = [-0.95, -0.95, -0.2], max = [0.95, 0.95, 0.7], resolution = 0.05 }
+orientations = { type = "random", count = 8, seed = 3 }
 "#;
 
 fn sweep_throughput(c: &mut Criterion) {

@@ -12,8 +12,8 @@ use std::path::{Path, PathBuf};
 use polars::prelude::*;
 
 use crate::error::{AnalysisError, Result};
-use crate::parts::{part_sizes, remove_stale, write_parts};
-use crate::run::{RunManifest, RunOutput, finish_run, record_tables};
+use crate::parts::{part_sizes, write_parts};
+use crate::run::{RunManifest, RunOutput, finish_run, record_tables, remove_stale_sweep_files};
 use crate::sample::sweep_schema;
 use crate::summary::SweepSummary;
 use crate::sweep::{Shard, SweepRecord};
@@ -92,10 +92,30 @@ fn merge_sweep(dir: &Path, parts: &[&SweepRecord]) -> Result<SweepRecord> {
     let first = parts[0];
     let mut expected = 0;
     for p in parts {
-        if p.range.0 != expected || p.total_samples != first.total_samples {
+        let file = format!("run.shard-{}-of-{}.json", p.shard.index, p.shard.count);
+        if p.chunk_rows == 0 || p.part_rows == 0 || p.part_rows % p.chunk_rows != 0 {
             return Err(bad(format!(
-                "sweep {}: shard {} covers samples {:?}, expected to start at {expected}",
-                first.sweep, p.shard.index, p.range
+                "{file}: sweep {}: chunk size {} and part size {} must be positive, the part a \
+                 multiple of the chunk",
+                first.sweep, p.chunk_rows, p.part_rows
+            )));
+        }
+        if (p.chunk_rows, p.part_rows) != (first.chunk_rows, first.part_rows) {
+            return Err(bad(format!(
+                "{file}: sweep {}: chunk and part sizes {} and {} differ from shard {}'s {} and {}",
+                first.sweep,
+                p.chunk_rows,
+                p.part_rows,
+                first.shard.index,
+                first.chunk_rows,
+                first.part_rows
+            )));
+        }
+        if p.range.0 != expected || p.range.1 < p.range.0 || p.total_samples != first.total_samples
+        {
+            return Err(bad(format!(
+                "{file}: sweep {} covers samples {:?}, expected a range starting at {expected}",
+                first.sweep, p.range
             )));
         }
         expected = p.range.1;
@@ -175,7 +195,6 @@ fn merge_sweep(dir: &Path, parts: &[&SweepRecord]) -> Result<SweepRecord> {
             }
         },
     )?;
-    remove_stale(dir, &first.sweep, &files)?;
     let mut added = SweepSummary::default();
     for p in parts {
         added.merge(&p.summary);
@@ -249,5 +268,7 @@ pub fn merge_shards(dir: &Path) -> Result<RunOutput> {
         paths_file,
         ..first.clone()
     };
-    finish_run(dir, "", &text, manifest, tables, files)
+    let out = finish_run(dir, "", &text, manifest, tables, files)?;
+    remove_stale_sweep_files(dir, "", &out.manifest.sweeps)?;
+    Ok(out)
 }

@@ -14,9 +14,11 @@
 //! an unsharded run.
 
 use std::io::{BufWriter, Write};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use polars::prelude::*;
+
+use urkin_export::{StagedFile, stage_with};
 
 use crate::error::{AnalysisError, Result};
 
@@ -99,9 +101,11 @@ pub fn parquet_writer<W: Write>(
 }
 
 /// Writes the `rows` rows that `next` yields (one row group per frame, in order) as the part
-/// files of `stem` in `dir`; returns their names. Each part is written atomically; if anything
-/// fails (including `next` ending early or a frame crossing a part boundary), the parts already
-/// written by this call are removed, so a failure leaves no partial set of parts.
+/// files of `stem` in `dir`; returns their names. Every part is first written and synced under a
+/// hidden temporary name, and all are renamed into place only when the last one is complete: if
+/// anything fails (including `next` ending early, a frame crossing a part boundary, a panic, or
+/// the process being killed), no part is renamed and any earlier files of the same names are
+/// left as they were.
 pub fn write_parts<F>(
     dir: &Path,
     stem: &str,
@@ -115,50 +119,43 @@ where
 {
     let names = part_names(stem, rows, part_rows);
     let sizes = part_sizes(rows, part_rows);
-    let mut written: Vec<PathBuf> = Vec::new();
-    let outcome = (|| -> Result<()> {
-        for (name, &size) in names.iter().zip(&sizes) {
-            let path = dir.join(name);
-            urkin_export::write_atomic_with(
-                &path,
-                |p, e| AnalysisError::io(p, e),
-                |file| {
-                    let mut buffered = BufWriter::with_capacity(1 << 20, file);
-                    let mut writer = parquet_writer(&mut buffered, schema)?;
-                    let mut filled = 0u64;
-                    while filled < size {
-                        let frame = next()?.ok_or_else(|| {
-                            AnalysisError::Experiment(format!(
-                                "{name}: the rows ended after {filled} of {size}"
-                            ))
-                        })?;
-                        filled += frame.height() as u64;
-                        if filled > size {
-                            return Err(AnalysisError::Experiment(format!(
-                                "{name}: a row group crosses the end of the part ({filled} > \
-                                 {size} rows)"
-                            )));
-                        }
-                        writer
-                            .write_batch(&frame)
-                            .map_err(|e| AnalysisError::polars("writing a row group", e))?;
+    let mut staged: Vec<StagedFile> = Vec::with_capacity(names.len());
+    for (name, &size) in names.iter().zip(&sizes) {
+        let path = dir.join(name);
+        staged.push(stage_with(
+            &path,
+            |p, e| AnalysisError::io(p, e),
+            |file| {
+                let mut buffered = BufWriter::with_capacity(1 << 20, file);
+                let mut writer = parquet_writer(&mut buffered, schema)?;
+                let mut filled = 0u64;
+                while filled < size {
+                    let frame = next()?.ok_or_else(|| {
+                        AnalysisError::Experiment(format!(
+                            "{name}: the rows ended after {filled} of {size}"
+                        ))
+                    })?;
+                    filled += frame.height() as u64;
+                    if filled > size {
+                        return Err(AnalysisError::Experiment(format!(
+                            "{name}: a row group crosses the end of the part ({filled} > {size} \
+                             rows)"
+                        )));
                     }
                     writer
-                        .finish()
-                        .map_err(|e| AnalysisError::polars("finishing the Parquet file", e))?;
-                    drop(writer);
-                    buffered.flush().map_err(|e| AnalysisError::io(&path, e))
-                },
-            )?;
-            written.push(path);
-        }
-        Ok(())
-    })();
-    if let Err(e) = outcome {
-        for path in &written {
-            let _ = std::fs::remove_file(path);
-        }
-        return Err(e);
+                        .write_batch(&frame)
+                        .map_err(|e| AnalysisError::polars("writing a row group", e))?;
+                }
+                writer
+                    .finish()
+                    .map_err(|e| AnalysisError::polars("finishing the Parquet file", e))?;
+                drop(writer);
+                buffered.flush().map_err(|e| AnalysisError::io(&path, e))
+            },
+        )?);
+    }
+    for file in staged {
+        file.commit(|p, e| AnalysisError::io(p, e))?;
     }
     Ok(names)
 }
@@ -266,5 +263,68 @@ mod tests {
             "{crossing}"
         );
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+    }
+    #[test]
+    fn a_failed_rewrite_keeps_the_previous_parts() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut at = 0;
+        let names = write_parts(dir.path(), "s", 30, 10, &schema(), || {
+            at += 10;
+            Ok(Some(frame(at - 10, 10)))
+        })
+        .unwrap();
+        let before: Vec<Vec<u8>> = names
+            .iter()
+            .map(|n| std::fs::read(dir.path().join(n)).unwrap())
+            .collect();
+        // The rewrite fails in its last part, after two parts are complete.
+        let mut calls = 0;
+        write_parts(dir.path(), "s", 30, 10, &schema(), || {
+            calls += 1;
+            if calls == 3 {
+                return Err(AnalysisError::Experiment("computing failed".into()));
+            }
+            Ok(Some(frame(100, 10)))
+        })
+        .unwrap_err();
+        for (name, bytes) in names.iter().zip(&before) {
+            assert!(
+                &std::fs::read(dir.path().join(name)).unwrap() == bytes,
+                "{name} changed"
+            );
+        }
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 3);
+    }
+
+    #[test]
+    fn stale_files_are_only_those_of_the_same_stem() {
+        let dir = tempfile::tempdir().unwrap();
+        let all = [
+            "s.parquet",
+            "s.part-1-of-2.parquet",
+            "s.part-2-of-2.parquet",
+            "s.shard-1-of-2.parquet",
+            "s.shard-1-of-2.part-1-of-2.parquet",
+            "s-1cm.parquet",
+            "s.b.parquet",
+            ".s.parquet.x1.tmp",
+            "run.json",
+        ];
+        for name in all {
+            std::fs::write(dir.path().join(name), b"x").unwrap();
+        }
+        remove_stale(dir.path(), "s", &["s.parquet".to_string()]).unwrap();
+        let mut left: Vec<String> = std::fs::read_dir(dir.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        left.sort();
+        let mut expected: Vec<&str> = all
+            .iter()
+            .copied()
+            .filter(|n| !n.starts_with("s.part-"))
+            .collect();
+        expected.sort();
+        assert_eq!(left, expected);
     }
 }

@@ -151,7 +151,27 @@ pub fn run_experiment(
         sweeps: records,
         paths_file,
     };
-    finish_run(out_dir, &suffix, text, manifest, tables, files)
+    let out = finish_run(out_dir, &suffix, text, manifest, tables, files)?;
+    remove_stale_sweep_files(out_dir, &suffix, &out.manifest.sweeps)?;
+    Ok(out)
+}
+
+/// Removes the files of each sweep in `records` that this run did not write (the single file or
+/// parts of an earlier run of another size), once the manifest naming the new files is written.
+pub(crate) fn remove_stale_sweep_files(
+    dir: &Path,
+    suffix: &str,
+    records: &[SweepRecord],
+) -> Result<()> {
+    for record in records {
+        let keep: Vec<String> = record
+            .files
+            .iter()
+            .map(|f| f.to_string_lossy().into_owned())
+            .collect();
+        crate::parts::remove_stale(dir, &format!("{}{suffix}", record.sweep), &keep)?;
+    }
+    Ok(())
 }
 
 /// The summary tables of the sweeps in `records`.

@@ -25,7 +25,7 @@ use urkin_kinematics::{
 
 use crate::error::{AnalysisError, Result};
 use crate::experiment::SweepSpec;
-use crate::parts::{DEFAULT_PART_ROW_GROUPS, remove_stale, write_parts};
+use crate::parts::{DEFAULT_PART_ROW_GROUPS, write_parts};
 use crate::region::{SamplePoint, Sampler};
 use crate::sample::{SampleRow, evaluate, rows_frame, sweep_schema};
 use crate::summary::SweepSummary;
@@ -302,7 +302,7 @@ where
         });
     }
     std::thread::scope(|scope| -> Result<Vec<String>> {
-        let (send, receive) = sync_channel::<DataFrame>(1);
+        let (send, receive) = sync_channel::<DataFrame>(0);
         let writing = scope.spawn(move || {
             write_parts(dir, stem, rows, options.part_rows(), schema, || {
                 Ok(receive.recv().ok())
@@ -333,8 +333,10 @@ where
     })
 }
 
-/// Runs one sweep (or one shard of it) and writes `<out_dir>/<name>[.shard-K-of-N].parquet`
-/// atomically: a failure leaves no file behind.
+/// Runs one sweep (or one shard of it) and writes `<out_dir>/<name>[.shard-K-of-N].parquet`, or
+/// its parts `...part-K-of-N.parquet` ([`crate::parts`]), atomically: a failure renames no file
+/// into place. Files of the sweep left by earlier runs are not touched here
+/// ([`crate::run::run_experiment`] removes them once its manifest is written).
 pub fn run_sweep(
     ctx: &SweepContext<'_>,
     sweep: &SweepSpec,
@@ -368,7 +370,6 @@ pub fn run_sweep(
             Ok(frame)
         },
     )?;
-    remove_stale(out_dir, &stem, &files)?;
     bar.finish_and_clear();
     Ok(SweepRecord {
         sweep: sweep.name.clone(),

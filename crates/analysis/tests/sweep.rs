@@ -109,51 +109,76 @@ fn large_sweeps_are_cut_into_parts_that_read_back_as_the_whole() {
 #[test]
 fn parted_shards_merge_into_the_unsharded_parts() {
     // Parts of 400 rows: every shard (about 500 rows) is cut into two parts, and no shard
-    // boundary falls on a part boundary of the whole.
-    let small_parts = |threads, shard| SweepOptions {
-        chunk_rows: 200,
-        part_row_groups: 2,
-        ..options(threads, shard)
-    };
-    let exp = experiment(SMALL);
-    let whole = tempfile::tempdir().unwrap();
-    let reference =
-        run_experiment(&exp, SMALL, whole.path(), &small_parts(2, Shard::WHOLE)).unwrap();
-    let shards = tempfile::tempdir().unwrap();
-    for k in 1..=3 {
-        let out = run_experiment(
-            &exp,
-            SMALL,
-            shards.path(),
-            &small_parts(1, Shard { index: k, count: 3 }),
-        )
-        .unwrap();
-        assert!(out.manifest.sweeps.iter().all(|r| r.files.len() == 2));
-    }
-    let merged = merge_shards(shards.path()).unwrap();
-    for (a, b) in merged
-        .manifest
-        .sweeps
-        .iter()
-        .zip(&reference.manifest.sweeps)
-    {
-        assert_eq!(a.files, b.files);
-        assert_eq!(a.files.len(), 4, "{}", a.sweep);
-        for f in &a.files {
-            let x = std::fs::read(shards.path().join(f)).unwrap();
-            let y = std::fs::read(whole.path().join(f)).unwrap();
-            assert!(
-                x == y,
-                "merged {} differs from the unsharded part",
-                f.display()
-            );
+    // boundary falls on a part boundary of the whole. Parts of 481 rows (13 groups of 37): the
+    // slice's shards (481, 481, 482 rows) have one, one and two parts.
+    for (chunk_rows, part_row_groups) in [(200, 2), (37, 13)] {
+        let small_parts = |threads, shard| SweepOptions {
+            chunk_rows,
+            part_row_groups,
+            ..options(threads, shard)
+        };
+        let exp = experiment(SMALL);
+        let whole = tempfile::tempdir().unwrap();
+        let reference =
+            run_experiment(&exp, SMALL, whole.path(), &small_parts(2, Shard::WHOLE)).unwrap();
+        let shards = tempfile::tempdir().unwrap();
+        let mut part_counts = Vec::new();
+        for k in 1..=3 {
+            let shard = Shard { index: k, count: 3 };
+            let out = run_experiment(&exp, SMALL, shards.path(), &small_parts(1, shard)).unwrap();
+            part_counts.push(out.manifest.sweeps[0].files.len());
         }
+        let expected_counts = if chunk_rows == 200 {
+            [2, 2, 2]
+        } else {
+            [1, 1, 2]
+        };
+        assert_eq!(part_counts, expected_counts);
+        let merged = merge_shards(shards.path()).unwrap();
+        for (a, b) in merged
+            .manifest
+            .sweeps
+            .iter()
+            .zip(&reference.manifest.sweeps)
+        {
+            assert_eq!(a.files, b.files);
+            assert!(a.files.len() >= 3, "{}: {:?}", a.sweep, a.files);
+            for f in &a.files {
+                let x = std::fs::read(shards.path().join(f)).unwrap();
+                let y = std::fs::read(whole.path().join(f)).unwrap();
+                assert!(
+                    x == y,
+                    "merged {} differs from the unsharded part",
+                    f.display()
+                );
+            }
+        }
+        let a: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(whole.path().join("run.json")).unwrap()).unwrap();
+        let b: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(shards.path().join("run.json")).unwrap())
+                .unwrap();
+        assert_eq!(a, b, "merged manifest differs");
     }
-    let a: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(whole.path().join("run.json")).unwrap()).unwrap();
-    let b: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(shards.path().join("run.json")).unwrap()).unwrap();
-    assert_eq!(a, b, "merged manifest differs");
+}
+
+#[test]
+fn merge_refuses_shards_with_other_chunk_sizes() {
+    let exp = experiment(SMALL);
+    let shards = tempfile::tempdir().unwrap();
+    for (k, chunk_rows) in [(1, 500), (2, 250)] {
+        let options = SweepOptions {
+            chunk_rows,
+            ..options(1, Shard { index: k, count: 2 })
+        };
+        run_experiment(&exp, SMALL, shards.path(), &options).unwrap();
+    }
+    let error = merge_shards(shards.path()).unwrap_err().to_string();
+    assert!(
+        error.contains("run.shard-2-of-2.json") && error.contains("differ"),
+        "{error}"
+    );
+    assert!(!shards.path().join("slice.parquet").exists());
 }
 
 #[test]
@@ -472,6 +497,10 @@ fn bad_experiments_give_clear_errors() {
         (
             "name = \"x\"\nrobot = \"ur5e\"\n[[sweep]]\nname = \"a.part-1-of-2\"\nregion = { type = \"joint-random\", count = 3, seed = 1 }\n",
             "must not contain \".part-\"",
+        ),
+        (
+            "name = \"x.shard-1-of-2\"\nrobot = \"ur5e\"\n[[sweep]]\nname = \"a\"\nregion = { type = \"joint-random\", count = 3, seed = 1 }\n",
+            "\".shard-\"",
         ),
         ("name = \"x\"\nrobot = \"ur5e\"\n", "neither"),
     ];

@@ -6,7 +6,7 @@
 
 use std::fs::File;
 use std::io::Write;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use crate::error::ExportError;
 
@@ -30,10 +30,58 @@ pub fn write_atomic_with<E, F>(
 where
     F: FnOnce(&mut File) -> Result<(), E>,
 {
-    let dir = match path.parent() {
+    stage_with(path, &io_error, write)?.commit(io_error)
+}
+
+/// A file written and synced under a hidden temporary name beside its target, not yet renamed
+/// into place: [`StagedFile::commit`] does that. Dropping it (an error elsewhere, a panic)
+/// removes the temporary file, so a set of files can be staged one by one and committed only
+/// when all of them are complete.
+#[derive(Debug)]
+pub struct StagedFile {
+    temp: tempfile::NamedTempFile,
+    path: PathBuf,
+}
+
+impl StagedFile {
+    /// The target path.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Renames the file over its target (atomic within the directory) and syncs the directory.
+    pub fn commit<E>(self, io_error: impl Fn(&Path, std::io::Error) -> E) -> Result<(), E> {
+        let dir = parent_dir(&self.path).to_path_buf();
+        self.temp
+            .persist(&self.path)
+            .map_err(|e| io_error(&self.path, e.error))?;
+        // Make the rename itself durable. Best effort: not every platform can open a directory.
+        #[cfg(unix)]
+        if let Ok(d) = File::open(dir) {
+            let _ = d.sync_all();
+        }
+        Ok(())
+    }
+}
+
+fn parent_dir(path: &Path) -> &Path {
+    match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => Path::new("."),
-    };
+    }
+}
+
+/// Runs `write` on a fresh temporary file beside `path` and syncs it; the result is committed
+/// (renamed over `path`) by [`StagedFile::commit`]. On any error the temporary file is removed.
+pub fn stage_with<E, F>(
+    path: &Path,
+    io_error: impl Fn(&Path, std::io::Error) -> E,
+    write: F,
+) -> Result<StagedFile, E>
+where
+    F: FnOnce(&mut File) -> Result<(), E>,
+{
+    let dir = parent_dir(path);
     let file_name = path
         .file_name()
         .ok_or_else(|| {
@@ -71,12 +119,8 @@ where
     let file = temp.as_file_mut();
     file.flush().map_err(|e| io_error(path, e))?;
     file.sync_all().map_err(|e| io_error(path, e))?;
-    temp.persist(path).map_err(|e| io_error(path, e.error))?;
-
-    // Make the rename itself durable. Best effort: not every platform can open a directory.
-    #[cfg(unix)]
-    if let Ok(d) = File::open(dir) {
-        let _ = d.sync_all();
-    }
-    Ok(())
+    Ok(StagedFile {
+        temp,
+        path: path.to_path_buf(),
+    })
 }

@@ -268,10 +268,58 @@ fn tiny_report_is_complete_and_rebuilds_from_its_data() {
     assert!(md2.contains("stored results"));
     assert!(md2.contains("read stored results"));
 
+    // Stored results whose sweeps are split into part files give the same figures.
+    let parted = tmp.path().join("parted");
+    copy_tree(&out.join("data"), &parted);
+    let text = fs::read_to_string(parted.join("tiny-ur5e/experiment.toml")).unwrap();
+    let experiment = urkin_analysis::parse_experiment(&text, |name| {
+        urkin_kinematics::RobotModel::preset(name).map_err(|e| e.to_string())
+    })
+    .unwrap();
+    let sweep_options = urkin_analysis::SweepOptions {
+        chunk_rows: 100,
+        part_row_groups: 1,
+        ..urkin_analysis::SweepOptions::default()
+    };
+    let run = urkin_analysis::run_experiment(
+        &experiment,
+        &text,
+        &parted.join("tiny-ur5e"),
+        &sweep_options,
+    )
+    .unwrap();
+    assert!(run.manifest.sweeps.iter().all(|r| r.files.len() >= 4));
+    assert!(!parted.join("tiny-ur5e/z0.4.parquet").exists());
+    let out3 = tmp.path().join("from-parts");
+    build_report(&set, &options(&out3, Some(parted))).unwrap();
+    let files3 = tree(&out3);
+    for (name, bytes) in &files {
+        if name.ends_with(".png") || name.ends_with(".svg") {
+            assert!(
+                files3[name] == *bytes,
+                "{name} differs when read from parts"
+            );
+        }
+    }
+    assert!(files3.contains_key("data/tiny-ur5e/z0.4.part-1-of-5.parquet"));
+
     // Building again in place replaces the report, from its own data.
     build_report(&set, &options(&out, Some(out.join("data")))).unwrap();
     assert!(out.join("index.html").is_file());
     assert!(leftovers(out.parent().unwrap()).is_empty());
+}
+
+fn copy_tree(from: &Path, to: &Path) {
+    fs::create_dir_all(to).unwrap();
+    for entry in fs::read_dir(from).unwrap() {
+        let entry = entry.unwrap();
+        let target = to.join(entry.file_name());
+        if entry.file_type().unwrap().is_dir() {
+            copy_tree(&entry.path(), &target);
+        } else {
+            fs::copy(entry.path(), &target).unwrap();
+        }
+    }
 }
 
 #[test]

@@ -205,10 +205,16 @@ pub(crate) fn obtain(
     files.sort();
     for f in &files {
         let what = if f.ends_with(".parquet") && f != urkin_analysis::run::PATHS_FILE {
-            format!(
-                "per-sample results of sweep {}",
-                f.trim_end_matches(".parquet")
-            )
+            let stem = f.trim_end_matches(".parquet");
+            match stem.split_once(".part-") {
+                Some((sweep, part)) => {
+                    format!(
+                        "per-sample results of sweep {sweep}, part {}",
+                        part.replace("-of-", " of ")
+                    )
+                }
+                None => format!("per-sample results of sweep {stem}"),
+            }
         } else if f == urkin_analysis::run::PATHS_FILE {
             "random-path statistics per strategy".to_string()
         } else if f.starts_with("run") {
@@ -235,7 +241,6 @@ pub(crate) fn obtain(
     })
 }
 
-/// Reads `columns` of a Parquet file.
 /// Reads `columns` of a sweep's rows, from its one file or all its parts in order; returns the
 /// frame and the path that names it in errors (the first file).
 pub(crate) fn read_sweep(
@@ -255,10 +260,23 @@ pub(crate) fn read_sweep(
             .vstack_mut(&read_parquet(&part, columns)?)
             .map_err(|e| stage_err(format!("reading {}", part.display()), e))?;
     }
+    let expected = record.range.1 - record.range.0;
+    if frame.height() as u64 != expected {
+        return Err(stage_err(
+            format!(
+                "sweep {} ({} file(s) from {})",
+                record.sweep,
+                record.files.len(),
+                path.display()
+            ),
+            format!("holds {} rows, run.json counts {expected}", frame.height()),
+        ));
+    }
     frame.rechunk_mut();
     Ok((frame, path))
 }
 
+/// Reads `columns` of a Parquet file.
 pub(crate) fn read_parquet(path: &Path, columns: &[String]) -> Result<DataFrame> {
     let file = fs::File::open(path).map_err(|e| ReportError::io(path, e))?;
     ParquetReader::new(file)
