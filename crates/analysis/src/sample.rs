@@ -307,7 +307,7 @@ impl ColumnSpec {
         }
     }
 
-    fn build(self, rows: &[SampleRow]) -> Column {
+    fn build(self, rows: &[Vec<SampleRow>]) -> Column {
         use ColumnSpec::*;
         let name = self.name();
         match self {
@@ -338,7 +338,7 @@ impl ColumnSpec {
                 Alg::Two => r.alg2_diff,
             }),
             Trace => {
-                let traces: Vec<&str> = rows.iter().map(|r| r.alg2_trace.as_str()).collect();
+                let traces: Vec<&str> = gather(rows, |r| r.alg2_trace.as_str());
                 Column::new(name.into(), traces)
             }
             TraceLen => col(&name, rows, |r| r.alg2_trace_len),
@@ -351,21 +351,35 @@ impl ColumnSpec {
     }
 }
 
-fn col<T, F>(name: &str, rows: &[SampleRow], f: F) -> Column
+fn col<T, F>(name: &str, rows: &[Vec<SampleRow>], f: F) -> Column
 where
     F: Fn(&SampleRow) -> T,
     Series: NamedFrom<Vec<T>, [T]>,
 {
-    Column::new(name.into(), rows.iter().map(f).collect::<Vec<T>>())
+    Column::new(name.into(), gather(rows, f))
 }
 
-/// The rows as a data frame with exactly the [`sweep_columns`] schema. Columns are built in
-/// parallel on the current rayon pool.
-pub fn rows_frame(rows: &[SampleRow]) -> Result<DataFrame> {
+/// `f` of every row of the blocks, in order, into one exactly sized vector.
+fn gather<'a, T, F>(rows: &'a [Vec<SampleRow>], f: F) -> Vec<T>
+where
+    F: Fn(&'a SampleRow) -> T,
+{
+    let mut out = Vec::with_capacity(rows.iter().map(Vec::len).sum());
+    for block in rows {
+        out.extend(block.iter().map(&f));
+    }
+    out
+}
+
+/// The rows, given as consecutive blocks, as a data frame with exactly the [`sweep_columns`]
+/// schema. Columns are built in parallel on the current rayon pool, each straight from the
+/// blocks (joining the blocks first would copy every row on one thread).
+pub fn rows_frame(blocks: &[Vec<SampleRow>]) -> Result<DataFrame> {
     use rayon::prelude::*;
+    let height = blocks.iter().map(Vec::len).sum();
     let columns: Vec<Column> = column_specs()
         .par_iter()
-        .map(|spec| spec.build(rows))
+        .map(|spec| spec.build(blocks))
         .collect();
-    DataFrame::new(rows.len(), columns).map_err(|e| AnalysisError::polars("building sweep rows", e))
+    DataFrame::new(height, columns).map_err(|e| AnalysisError::polars("building sweep rows", e))
 }

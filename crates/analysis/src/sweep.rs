@@ -214,15 +214,16 @@ pub fn compute_block(
     Ok(())
 }
 
-/// Computes samples `start..end` in parallel (call inside the pool), in sample order.
+/// Computes samples `start..end` in parallel (call inside the pool): the rows in sample order, in
+/// consecutive blocks of [`BLOCK`] (the last may be shorter).
 pub fn compute_range(
     ctx: &SweepContext<'_>,
     sampler: &Sampler<'_>,
     start: u64,
     end: u64,
-) -> Result<Vec<SampleRow>> {
+) -> Result<Vec<Vec<SampleRow>>> {
     let blocks = (end - start).div_ceil(BLOCK as u64);
-    let parts: Vec<Vec<SampleRow>> = (0..blocks)
+    (0..blocks)
         .into_par_iter()
         .map_init(Scratch::default, |scratch, b| {
             let a = start + b * BLOCK as u64;
@@ -230,8 +231,7 @@ pub fn compute_range(
             let mut rows = Vec::with_capacity((z - a) as usize);
             compute_block(ctx, sampler, a, z, scratch, &mut rows).map(|()| rows)
         })
-        .collect::<Result<_>>()?;
-    Ok(parts.into_iter().flatten().collect())
+        .collect()
 }
 
 /// What a finished sweep wrote.
