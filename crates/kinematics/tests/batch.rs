@@ -9,7 +9,7 @@ use std::f64::consts::PI;
 use common::*;
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use proptest::prelude::*;
-use urkin_kinematics::ik::solve_flange;
+use urkin_kinematics::ik::{solve_flange, solve_flange_into};
 use urkin_kinematics::{
     FlangeBatch, FlangeFrame, IkSolutions, JointLimits, RobotModel, SolverSettings,
     solve_flange_batch,
@@ -52,12 +52,21 @@ fn compare(model: &RobotModel, settings: &SolverSettings, frames: &[FlangeFrame]
     let mut out = vec![solve_flange(model, &frames[0], settings)];
     solve_flange_batch(model, &batch, settings, &mut out);
     assert_eq!(out.len(), frames.len());
+    // The in-place scalar solver, over a value left from another pose, agrees too.
+    let mut reused = solve_flange(model, &frames[frames.len() - 1], settings);
     for (k, (b, frame)) in out.iter().zip(frames).enumerate() {
         assert_same(
             model,
             b,
             &solve_flange(model, frame, settings),
             &format!("{what} #{k}"),
+        );
+        solve_flange_into(model, frame, settings, &mut reused);
+        assert_eq!(
+            &reused,
+            b,
+            "{} {what} #{k}: solve_flange_into",
+            model.name()
         );
     }
 }

@@ -235,12 +235,25 @@ pub fn solve_flange(
     target: &FlangeFrame,
     settings: &SolverSettings,
 ) -> IkSolutions {
+    let mut out = IkSolutions::unreachable();
+    solve_flange_into(model, target, settings, &mut out);
+    out
+}
+
+/// [`solve_flange`] writing into `out` (whatever it held before), so that a caller solving
+/// many poses reuses one [`IkSolutions`] instead of receiving a fresh one each time.
+pub fn solve_flange_into(
+    model: &RobotModel,
+    target: &FlangeFrame,
+    settings: &SolverSettings,
+    out: &mut IkSolutions,
+) {
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: the CPU supports AVX2, checked just above.
-        return unsafe { solve_flange_avx2(model, target, settings) };
+        return unsafe { solve_flange_avx2(model, target, settings, out) };
     }
-    solve_flange_generic(model, target, settings)
+    solve_flange_generic(model, target, settings, out)
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -249,8 +262,9 @@ fn solve_flange_avx2(
     model: &RobotModel,
     target: &FlangeFrame,
     settings: &SolverSettings,
-) -> IkSolutions {
-    solve_flange_generic(model, target, settings)
+    out: &mut IkSolutions,
+) {
+    solve_flange_generic(model, target, settings, out)
 }
 
 #[inline(always)]
@@ -258,12 +272,11 @@ fn solve_flange_generic(
     model: &RobotModel,
     target: &FlangeFrame,
     settings: &SolverSettings,
-) -> IkSolutions {
+    out: &mut IkSolutions,
+) {
     let k = Consts::new(model, settings);
     let core = kernel::solve_one(&k, &Target::of(target));
-    let mut out = IkSolutions::unreachable();
-    kernel::assemble_into(&core, &settings.angles, model.limits(), &mut out);
-    out
+    kernel::assemble_into(&core, &settings.angles, model.limits(), out);
 }
 
 fn same_angle(a: f64, b: f64) -> bool {
