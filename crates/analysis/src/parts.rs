@@ -87,15 +87,21 @@ pub fn remove_stale(dir: &Path, stem: &str, keep: &[String]) -> Result<()> {
     Ok(())
 }
 
-/// Opens a Parquet writer with this crate's settings (zstd, statistics, serial encoding so the
-/// bytes do not depend on polars' own thread pool and `--threads 1` uses one core).
+/// A Parquet writer with this crate's settings (zstd, statistics, serial encoding so the bytes
+/// do not depend on polars' own thread pool and `--threads 1` uses one core).
+pub(crate) fn configured_writer<W: Write>(sink: W) -> ParquetWriter<W> {
+    ParquetWriter::new(sink)
+        .with_compression(ParquetCompression::Zstd(None))
+        .set_parallel(false)
+}
+
+/// Opens a row-group-at-a-time Parquet writer with this crate's settings
+/// ([`configured_writer`]).
 pub fn parquet_writer<W: Write>(
     sink: W,
     schema: &Schema,
 ) -> Result<polars::io::parquet::write::BatchedWriter<W>> {
-    ParquetWriter::new(sink)
-        .with_compression(ParquetCompression::Zstd(None))
-        .set_parallel(false)
+    configured_writer(sink)
         .batched(schema)
         .map_err(|e| AnalysisError::polars("opening the Parquet writer", e))
 }

@@ -82,9 +82,7 @@ pub fn write_parquet(dir: &Path, name: &str, frame: &mut DataFrame) -> Result<()
         &dir.join(name),
         |p, e| AnalysisError::io(p, e),
         |f| {
-            ParquetWriter::new(f)
-                .with_compression(ParquetCompression::Zstd(None))
-                .set_parallel(false)
+            crate::parts::configured_writer(f)
                 .finish(frame)
                 .map(|_| ())
                 .map_err(|e| AnalysisError::polars(format!("writing {name}"), e))

@@ -186,17 +186,16 @@ pub fn compute_block(
 ) -> Result<()> {
     scratch.points.clear();
     scratch.targets.clear();
+    scratch.batch.clear();
     for s in start..end {
         let point = sampler.at(s)?;
-        scratch.targets.push(ctx.model.flange_target(&point.pose)?);
+        let target = ctx.model.flange_target(&point.pose)?;
+        scratch.batch.push(&target);
+        scratch.targets.push(target);
         scratch.points.push(point);
     }
     // The batched solver: all eight slots of a block of poses at once (structure of arrays,
     // vectorised), the same results as the scalar solver.
-    scratch.batch.clear();
-    for t in &scratch.targets {
-        scratch.batch.push(t);
-    }
     solve_flange_batch(
         ctx.model,
         &scratch.batch,
@@ -289,16 +288,12 @@ where
 {
     let rows = end - start;
     let chunk = options.chunk_rows as u64;
+    let mut chunks = (start..end)
+        .step_by(options.chunk_rows)
+        .map(move |at| (at, (at + chunk).min(end)));
     if !overlap {
-        let mut at = start;
         return write_parts(dir, stem, rows, options.part_rows(), schema, || {
-            if at >= end {
-                return Ok(None);
-            }
-            let stop = (at + chunk).min(end);
-            let frame = make(at, stop)?;
-            at = stop;
-            Ok(Some(frame))
+            chunks.next().map(|(at, stop)| make(at, stop)).transpose()
         });
     }
     std::thread::scope(|scope| -> Result<Vec<String>> {
@@ -309,14 +304,10 @@ where
             })
         });
         let computing = (|| -> Result<()> {
-            let mut at = start;
-            while at < end {
-                let stop = (at + chunk).min(end);
-                let frame = make(at, stop)?;
-                if send.send(frame).is_err() {
+            for (at, stop) in chunks {
+                if send.send(make(at, stop)?).is_err() {
                     break; // the writer failed; its error is reported below
                 }
-                at = stop;
             }
             Ok(())
         })();
