@@ -47,6 +47,11 @@ fn benches(c: &mut Criterion) {
     group.bench_function("ik_all_slots", |b| {
         b.iter(|| robot.inverse(black_box(next()), &settings))
     });
+    let mut next = cycling(&poses);
+    let mut reused = robot.inverse(&poses[0], &settings).expect("valid pose");
+    group.bench_function("ik_all_slots_into", |b| {
+        b.iter(|| robot.inverse_into(black_box(next()), &settings, &mut reused))
+    });
     let mut next = cycling(&targets);
     group.bench_function("ik_all_slots_flange", |b| {
         b.iter(|| solve_flange(&robot, black_box(next()), &settings))

@@ -3,7 +3,7 @@
 //! [`solve_flange_batch`] solves several poses side by side on SIMD lanes (8 with AVX-512, 4
 //! with AVX2, 2 otherwise) with the same per-lane arithmetic as [`crate::ik::solve_flange`], so
 //! every result is bit-identical to the scalar solver's (statuses, duplicates, branches and
-//! angles). On x86-64 it picks AVX-512 or AVX2 at run time when the CPU has them; elsewhere
+//! angles). On x86-64 it picks AVX-512 or AVX2 (each with FMA) at run time when the CPU has them; elsewhere
 //! LLVM's auto-vectorisation of the baseline target applies. Everything is stable Rust: the
 //! kernel is plain lane-by-lane arithmetic on fixed-size arrays, which LLVM vectorises.
 
@@ -218,12 +218,13 @@ pub fn solve_flange_batch(
     out.reserve(targets.len());
     #[cfg(target_arch = "x86_64")]
     {
-        if std::arch::is_x86_feature_detected!("avx512f") {
-            // SAFETY: the CPU supports AVX-512F, checked just above.
+        let fma = std::arch::is_x86_feature_detected!("fma");
+        if fma && std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the CPU supports AVX-512F and FMA, checked just above.
             return unsafe { batch_avx512(model, targets, settings, out) };
         }
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU supports AVX2, checked just above.
+        if fma && std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2 and FMA, checked just above.
             return unsafe { batch_avx2(model, targets, settings, out) };
         }
     }
@@ -232,7 +233,7 @@ pub fn solve_flange_batch(
 
 /// Eight lanes fill a 512-bit register (measured fastest here; 16 spill).
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
+#[target_feature(enable = "avx512f,fma")]
 fn batch_avx512(
     model: &RobotModel,
     targets: &FlangeBatch,
@@ -243,7 +244,7 @@ fn batch_avx512(
 }
 
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 fn batch_avx2(
     model: &RobotModel,
     targets: &FlangeBatch,
@@ -327,21 +328,22 @@ mod tests {
             assert_eq!(out, scalar, "baseline path");
             #[cfg(target_arch = "x86_64")]
             {
-                if std::arch::is_x86_feature_detected!("avx2") {
+                let fma = std::arch::is_x86_feature_detected!("fma");
+                if fma && std::arch::is_x86_feature_detected!("avx2") {
                     out.clear();
-                    // SAFETY: AVX2 is available, checked just above.
+                    // SAFETY: AVX2 and FMA are available, checked just above.
                     unsafe { batch_avx2(&model, &batch, &settings, &mut out) };
                     assert_eq!(out, scalar, "AVX2 path");
                 } else {
-                    eprintln!("AVX2 path not tested: this CPU lacks AVX2");
+                    eprintln!("AVX2 path not tested: this CPU lacks AVX2 or FMA");
                 }
-                if std::arch::is_x86_feature_detected!("avx512f") {
+                if fma && std::arch::is_x86_feature_detected!("avx512f") {
                     out.clear();
-                    // SAFETY: AVX-512F is available, checked just above.
+                    // SAFETY: AVX-512F and FMA are available, checked just above.
                     unsafe { batch_avx512(&model, &batch, &settings, &mut out) };
                     assert_eq!(out, scalar, "AVX-512 path");
                 } else {
-                    eprintln!("AVX-512 path not tested: this CPU lacks AVX-512F");
+                    eprintln!("AVX-512 path not tested: this CPU lacks AVX-512F or FMA");
                 }
             }
         }

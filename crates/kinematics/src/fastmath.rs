@@ -2,10 +2,14 @@
 //! lane abstraction, so that one piece of code runs on one value (`f64`) or on `W` values at once
 //! (`Lanes`, crate-internal), which LLVM turns into SIMD instructions on stable Rust.
 //!
-//! Every lane operation is a plain IEEE operation (add, subtract, multiply, divide, square root,
-//! compare, select, sign manipulation), never a fused multiply-add, so a value computed on a lane
-//! of a `Lanes` is bit-identical to the same value computed on an `f64`. That is what makes the
-//! batched IK ([`crate::solve_flange_batch`]) give exactly the scalar solver's results.
+//! Every lane operation is a correctly rounded IEEE operation (add, subtract, multiply, divide,
+//! square root, the fused multiply-add of `atan2`'s polynomial, compare, select, sign
+//! manipulation), so a value computed on a lane of a `Lanes` is bit-identical to the same value
+//! computed on an `f64`, on any CPU. That is what makes the batched IK
+//! ([`crate::solve_flange_batch`]) give exactly the scalar solver's results. The multiply-adds are
+//! written explicitly (`mul_add`, never contracted by the compiler); the solvers run them as
+//! hardware FMA instructions where the CPU has them (chosen at run time on x86-64) and otherwise
+//! through libm's exactly rounded `fma`, which gives the same bits more slowly.
 
 // Every lane operation is `out[i] = f(a[i], b[i])` over fixed-size arrays: indexing by lane
 // number reads as the per-lane arithmetic it is, and LLVM vectorises it.
@@ -86,9 +90,9 @@ pub(crate) fn atan2_lanes<V: Lane>(y: V, x: V) -> V {
     let z = t * t;
     let mut q = V::splat(ATAN_Q[9]);
     for c in ATAN_Q[..9].iter().rev() {
-        q = q * z + V::splat(*c);
+        q = q.mul_add(z, V::splat(*c));
     }
-    let atan_t = t + t * (z * q);
+    let atan_t = t.mul_add(z * q, t);
     let offset = V::select(
         high,
         V::splat(FRAC_PI_2),
@@ -119,6 +123,8 @@ pub(crate) trait Lane:
         + Not<Output = Self::Mask>;
     /// Every lane `x`.
     fn splat(x: f64) -> Self;
+    /// `self * a + b` rounded once (a fused multiply-add; exactly rounded on every target).
+    fn mul_add(self, a: Self, b: Self) -> Self;
     /// Square root.
     fn sqrt(self) -> Self;
     /// Absolute value.
@@ -148,6 +154,10 @@ impl Lane for f64 {
     #[inline(always)]
     fn splat(x: f64) -> Self {
         x
+    }
+    #[inline(always)]
+    fn mul_add(self, a: Self, b: Self) -> Self {
+        f64::mul_add(self, a, b)
     }
     #[inline(always)]
     fn sqrt(self) -> Self {
@@ -310,6 +320,14 @@ impl<const W: usize> Lane for Lanes<W> {
     #[inline(always)]
     fn splat(x: f64) -> Self {
         Lanes([x; W])
+    }
+    #[inline(always)]
+    fn mul_add(self, a: Self, b: Self) -> Self {
+        let mut out = self.0;
+        for i in 0..W {
+            out[i] = f64::mul_add(out[i], a.0[i], b.0[i]);
+        }
+        Lanes(out)
     }
     #[inline(always)]
     fn sqrt(self) -> Self {

@@ -70,6 +70,18 @@ fn an_unchecked_pose_with_nan_is_refused_by_ik() {
         matches!(e, KinematicsError::NotUnitQuaternion { .. }),
         "{e}"
     );
+    // The in-place form refuses the same poses and leaves the caller's result untouched.
+    let good = robot.forward(&[0.2, -1.0, 1.1, -0.7, 1.2, 0.1]).unwrap();
+    let mut solutions = robot.inverse(&good, &SolverSettings::DEFAULT).unwrap();
+    let before = solutions.clone();
+    for bad in [pose, not_unit] {
+        assert!(
+            robot
+                .inverse_into(&bad, &SolverSettings::DEFAULT, &mut solutions)
+                .is_err()
+        );
+        assert_eq!(solutions, before);
+    }
 }
 
 #[test]

@@ -249,15 +249,15 @@ pub fn solve_flange_into(
     out: &mut IkSolutions,
 ) {
     #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") {
-        // SAFETY: the CPU supports AVX2, checked just above.
+    if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+        // SAFETY: the CPU supports AVX2 and FMA, checked just above.
         return unsafe { solve_flange_avx2(model, target, settings, out) };
     }
     solve_flange_generic(model, target, settings, out)
 }
 
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 fn solve_flange_avx2(
     model: &RobotModel,
     target: &FlangeFrame,
@@ -328,9 +328,35 @@ impl RobotModel {
         tcp_in_world: &Isometry3<f64>,
         settings: &SolverSettings,
     ) -> Result<IkSolutions> {
+        let mut solutions = IkSolutions::unreachable();
+        self.inverse_into(tcp_in_world, settings, &mut solutions)?;
+        Ok(solutions)
+    }
+
+    /// [`RobotModel::inverse`] writing into `out` (whatever it held before), so that a caller
+    /// solving many poses reuses one [`IkSolutions`] instead of receiving (and copying) a fresh
+    /// one each time. On an error `out` is left as it was.
+    ///
+    /// ```
+    /// use urkin_kinematics::{IkSolutions, RobotModel, SolverSettings};
+    /// let robot = RobotModel::preset("ur10e").unwrap();
+    /// let mut solutions = robot.inverse(&robot.forward(&[0.0; 6]).unwrap(), &SolverSettings::DEFAULT).unwrap();
+    /// for q3 in [0.5, 1.0, 1.5] {
+    ///     let pose = robot.forward(&[0.2, -1.0, q3, -0.7, 1.2, 0.1]).unwrap();
+    ///     robot.inverse_into(&pose, &SolverSettings::DEFAULT, &mut solutions).unwrap();
+    ///     assert_eq!(solutions, robot.inverse(&pose, &SolverSettings::DEFAULT).unwrap());
+    /// }
+    /// ```
+    pub fn inverse_into(
+        &self,
+        tcp_in_world: &Isometry3<f64>,
+        settings: &SolverSettings,
+        out: &mut IkSolutions,
+    ) -> Result<()> {
         settings.validate()?;
         let target = self.flange_target(tcp_in_world)?;
-        Ok(solve_flange(self, &target, settings))
+        solve_flange_into(self, &target, settings, out);
+        Ok(())
     }
 
     /// The flange pose in the base frame for a TCP pose in the world frame, after validation.

@@ -149,6 +149,7 @@ impl Machine<'_> {
         }
     }
 
+    #[inline(always)]
     fn state1(&mut self) -> Step {
         let shoulder = shoulder_terms(&self.consts, &self.target);
         if !shoulder.reachable {
@@ -168,6 +169,7 @@ impl Machine<'_> {
         self.q1.expect("State 1 runs before any other state").sign
     }
 
+    #[inline(always)]
     fn state5(&mut self) -> Step {
         let (s1, c1) = self.q1_directions[self.q1_sign().index()];
         let wrist = wrist_terms(&self.consts, &self.target, s1, c1);
@@ -189,6 +191,7 @@ impl Machine<'_> {
         self.wrist.expect("State 5 runs before States 6, 3 and 24")
     }
 
+    #[inline(always)]
     fn state6(&mut self) -> Step {
         // The q5 `-` branch turns the `+` branch's q6 and q234 by pi, so only the `+` angles
         // are computed; their atan2 arguments are cached per q1.
@@ -204,6 +207,7 @@ impl Machine<'_> {
         Step::Go(FsmState::State3)
     }
 
+    #[inline(always)]
     fn state3(&mut self) -> Step {
         let angles = self.wrist_angles.expect("State 6 runs before State 3");
         let wrist = self.wrist();
@@ -231,6 +235,7 @@ impl Machine<'_> {
         Step::Go(FsmState::State24)
     }
 
+    #[inline(always)]
     fn state24(&mut self) -> Step {
         let elbow = self.elbow.expect("State 3 runs before State 24");
         let (y, x) = q2_args(&self.consts, elbow.planar(), self.q3.sign.factor());
@@ -272,6 +277,34 @@ impl Machine<'_> {
 
 /// Runs Algorithm 2 on a flange pose in the robot base frame.
 pub fn algorithm2(
+    model: &RobotModel,
+    target: &FlangeFrame,
+    previous: &Joints,
+    settings: &SolverSettings,
+) -> Alg2Outcome {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+        // SAFETY: the CPU supports AVX2 and FMA, checked just above.
+        return unsafe { algorithm2_fma(model, target, previous, settings) };
+    }
+    run(model, target, previous, settings)
+}
+
+/// The FSM compiled with hardware fused multiply-adds for urkin's atan2 (the same values as
+/// without: a fused multiply-add is exactly rounded either way).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn algorithm2_fma(
+    model: &RobotModel,
+    target: &FlangeFrame,
+    previous: &Joints,
+    settings: &SolverSettings,
+) -> Alg2Outcome {
+    run(model, target, previous, settings)
+}
+
+#[inline(always)]
+fn run(
     model: &RobotModel,
     target: &FlangeFrame,
     previous: &Joints,
