@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 use polars::prelude::*;
 
 use crate::error::{AnalysisError, Result};
-use crate::parts::{part_sizes, write_parts};
+use crate::parts::{RowGroupEncoder, part_sizes, write_parts};
 use crate::run::{RunManifest, RunOutput, finish_run, record_tables, remove_stale_sweep_files};
 use crate::sample::sweep_schema;
 use crate::summary::SweepSummary;
@@ -143,6 +143,7 @@ fn merge_sweep(dir: &Path, parts: &[&SweepRecord]) -> Result<SweepRecord> {
     }
     let chunk = first.chunk_rows;
     let schema = sweep_schema();
+    let encoder = RowGroupEncoder::new(&schema)?;
     let mut summary = SweepSummary::default();
     let mut source = 0;
     let mut offset = 0u64;
@@ -189,7 +190,7 @@ fn merge_sweep(dir: &Path, parts: &[&SweepRecord]) -> Result<SweepRecord> {
                 Some(mut frame) if frame.height() > 0 => {
                     frame.rechunk_mut();
                     summary.add_frame(&frame)?;
-                    Ok(Some(frame))
+                    encoder.encode(&frame).map(Some)
                 }
                 _ => Ok(None),
             }

@@ -17,6 +17,11 @@ use std::io::{BufWriter, Write};
 use std::path::Path;
 
 use polars::prelude::*;
+use polars_parquet::write::{
+    CompressedPage, CompressionOptions, Encoding, ParquetType, StatisticsOptions, Version,
+    WriteOptions, array_to_columns, compress, get_dtype_encoding, to_parquet_schema,
+};
+use rayon::prelude::*;
 
 use urkin_export::{StagedFile, stage_with};
 
@@ -95,6 +100,111 @@ pub(crate) fn configured_writer<W: Write>(sink: W) -> ParquetWriter<W> {
         .set_parallel(false)
 }
 
+/// The page options [`configured_writer`] gives its encoder: zstd at its default level,
+/// polars' default statistics, format version 1, default page size.
+fn encoding_options() -> WriteOptions {
+    WriteOptions {
+        statistics: StatisticsOptions::default(),
+        compression: CompressionOptions::Zstd(None),
+        version: Version::V1,
+        data_page_size: None,
+    }
+}
+
+/// One row group, encoded and compressed, ready to be appended to a part file by
+/// [`write_parts`].
+pub struct EncodedRowGroup {
+    rows: u64,
+    /// The pages of each leaf column, in schema order.
+    columns: Vec<Vec<CompressedPage>>,
+}
+
+impl EncodedRowGroup {
+    /// Rows in the group.
+    pub fn rows(&self) -> u64 {
+        self.rows
+    }
+}
+
+/// Encodes frames of one schema into row groups, each column encoded and compressed as its own
+/// task on the current rayon pool, giving the same pages as [`configured_writer`]'s serial
+/// encoder. Encoding is a third of a sweep's work; done by the workers, it is shared by all
+/// threads instead of falling to the one thread that writes the file.
+pub struct RowGroupEncoder {
+    types: Vec<ParquetType>,
+    encodings: Vec<Vec<Encoding>>,
+    options: WriteOptions,
+}
+
+impl RowGroupEncoder {
+    /// An encoder for frames of `schema`.
+    pub fn new(schema: &Schema) -> Result<Self> {
+        let arrow = schema.to_arrow(CompatLevel::newest());
+        let parquet = to_parquet_schema(&arrow)
+            .map_err(|e| AnalysisError::polars("the Parquet schema", e))?;
+        Ok(Self {
+            types: parquet.fields().to_vec(),
+            encodings: arrow
+                .iter_values()
+                .map(|field| get_dtype_encoding(&field.dtype))
+                .collect(),
+            options: encoding_options(),
+        })
+    }
+
+    /// Encodes `frame` (whose columns must each be one chunk, as frames built in one piece or
+    /// rechunked are) as one row group.
+    pub fn encode(&self, frame: &DataFrame) -> Result<EncodedRowGroup> {
+        if frame.width() != self.types.len() {
+            return Err(AnalysisError::Experiment(format!(
+                "a row group of {} columns for a schema of {}",
+                frame.width(),
+                self.types.len()
+            )));
+        }
+        if frame.should_rechunk() || frame.first_col_n_chunks() > 1 {
+            return Err(AnalysisError::Experiment(
+                "a row group of several chunks (rechunk the frame first)".into(),
+            ));
+        }
+        let rows = frame.height() as u64;
+        let Some(batch) = frame.iter_chunks(CompatLevel::newest(), false).next() else {
+            return Ok(EncodedRowGroup {
+                rows,
+                columns: Vec::new(),
+            });
+        };
+        let leaves: Vec<Vec<Vec<CompressedPage>>> = batch
+            .columns()
+            .par_iter()
+            .zip(&self.types)
+            .zip(&self.encodings)
+            .map(|((array, type_), encoding)| {
+                let encoded = array_to_columns(array, type_.clone(), self.options, encoding)
+                    .map_err(|e| AnalysisError::polars("encoding a column", e))?;
+                encoded
+                    .into_iter()
+                    .map(|pages| {
+                        pages
+                            .map(|page| {
+                                let page =
+                                    page.map_err(|e| AnalysisError::polars("encoding a page", e))?;
+                                compress(page, Vec::new(), self.options.compression).map_err(|e| {
+                                    AnalysisError::polars("compressing a page", e.into())
+                                })
+                            })
+                            .collect::<Result<Vec<_>>>()
+                    })
+                    .collect::<Result<Vec<_>>>()
+            })
+            .collect::<Result<_>>()?;
+        Ok(EncodedRowGroup {
+            rows,
+            columns: leaves.into_iter().flatten().collect(),
+        })
+    }
+}
+
 /// Opens a row-group-at-a-time Parquet writer with this crate's settings
 /// ([`configured_writer`]).
 pub fn parquet_writer<W: Write>(
@@ -106,10 +216,10 @@ pub fn parquet_writer<W: Write>(
         .map_err(|e| AnalysisError::polars("opening the Parquet writer", e))
 }
 
-/// Writes the `rows` rows that `next` yields (one row group per frame, in order) as the part
+/// Writes the `rows` rows that `next` yields (row groups from [`RowGroupEncoder`], in order) as the part
 /// files of `stem` in `dir`; returns their names. Every part is first written and synced under a
 /// hidden temporary name, and all are renamed into place only when the last one is complete: if
-/// anything fails (including `next` ending early, a frame crossing a part boundary, a panic, or
+/// anything fails (including `next` ending early, a row group crossing a part boundary, a panic, or
 /// the process being killed), no part is renamed and any earlier files of the same names are
 /// left as they were.
 pub fn write_parts<F>(
@@ -121,7 +231,7 @@ pub fn write_parts<F>(
     mut next: F,
 ) -> Result<Vec<String>>
 where
-    F: FnMut() -> Result<Option<DataFrame>>,
+    F: FnMut() -> Result<Option<EncodedRowGroup>>,
 {
     let names = part_names(stem, rows, part_rows);
     let sizes = part_sizes(rows, part_rows);
@@ -136,12 +246,12 @@ where
                 let mut writer = parquet_writer(&mut buffered, schema)?;
                 let mut filled = 0u64;
                 while filled < size {
-                    let frame = next()?.ok_or_else(|| {
+                    let group = next()?.ok_or_else(|| {
                         AnalysisError::Experiment(format!(
                             "{name}: the rows ended after {filled} of {size}"
                         ))
                     })?;
-                    filled += frame.height() as u64;
+                    filled += group.rows;
                     if filled > size {
                         return Err(AnalysisError::Experiment(format!(
                             "{name}: a row group crosses the end of the part ({filled} > {size} \
@@ -149,7 +259,7 @@ where
                         )));
                     }
                     writer
-                        .write_batch(&frame)
+                        .write_row_group(group.rows, &group.columns)
                         .map_err(|e| AnalysisError::polars("writing a row group", e))?;
                 }
                 writer
@@ -203,15 +313,19 @@ mod tests {
         assert!(!belongs_to("a.parquet.tmp", "a"));
     }
 
-    fn frame(start: u64, rows: u64) -> DataFrame {
-        DataFrame::new(
+    fn frame(start: u64, rows: u64) -> EncodedRowGroup {
+        let frame = DataFrame::new(
             rows as usize,
             vec![Column::new(
                 "x".into(),
                 (start..start + rows).collect::<Vec<u64>>(),
             )],
         )
-        .unwrap()
+        .unwrap();
+        RowGroupEncoder::new(&schema())
+            .unwrap()
+            .encode(&frame)
+            .unwrap()
     }
 
     fn schema() -> Schema {
@@ -237,6 +351,61 @@ mod tests {
             seen.extend(part.column("x").unwrap().u64().unwrap().into_no_null_iter());
         }
         assert_eq!(seen, (0..25).collect::<Vec<u64>>());
+    }
+
+    /// The pool-encoded row groups make the same file, byte for byte, as polars' own serial
+    /// writer with the same settings, for the sweep's schema (every column type it has: floats,
+    /// integers, booleans, strings, nulls) and several row groups.
+    #[test]
+    fn encoded_row_groups_write_the_bytes_of_the_serial_writer() {
+        use crate::experiment::parse_experiment;
+        use crate::sample::{rows_frame, sweep_schema};
+        use crate::sweep::{SweepContext, compute_range};
+        let experiment = parse_experiment(
+            r#"
+name = "bytes"
+robot = "ur5e"
+previous = "ur-home"
+[[sweep]]
+name = "mixed"
+region = { type = "joint-random", count = 700, seed = 5 }
+[[sweep]]
+name = "map"
+region = { type = "slice", origin = [0.0, 0.0, 0.3], u_axis = [1.0, 0.0, 0.0], v_axis = [0.0, 1.0, 0.0], u_range = [-1.2, 1.2], v_range = [-1.2, 1.2], resolution = 0.1 }
+orientations = { type = "random", count = 2, seed = 1 }
+"#,
+            |n| urkin_kinematics::RobotModel::preset(n).map_err(|e| e.to_string()),
+        )
+        .unwrap();
+        let ctx = SweepContext {
+            model: &experiment.model,
+            settings: &experiment.settings,
+            previous: &experiment.previous,
+        };
+        let schema = sweep_schema();
+        let encoder = RowGroupEncoder::new(&schema).unwrap();
+        for sweep in &experiment.sweeps {
+            let sampler = crate::region::Sampler::new(ctx.model, &sweep.region);
+            let frames: Vec<DataFrame> = [(0, 300), (300, sweep.len())]
+                .iter()
+                .map(|&(a, b)| rows_frame(&compute_range(&ctx, &sampler, a, b).unwrap()).unwrap())
+                .collect();
+            let mut serial = Vec::new();
+            let mut writer = parquet_writer(&mut serial, &schema).unwrap();
+            for f in &frames {
+                writer.write_batch(f).unwrap();
+            }
+            writer.finish().unwrap();
+            drop(writer);
+            let dir = tempfile::tempdir().unwrap();
+            let mut groups = frames.iter().map(|f| encoder.encode(f).unwrap());
+            let names = write_parts(dir.path(), "s", sweep.len(), 1 << 20, &schema, || {
+                Ok(groups.next())
+            })
+            .unwrap();
+            let pooled = std::fs::read(dir.path().join(&names[0])).unwrap();
+            assert!(pooled == serial, "{}: the files differ", sweep.name);
+        }
     }
 
     #[test]

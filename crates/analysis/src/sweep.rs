@@ -3,10 +3,11 @@
 //! The sample range is cut into chunks of [`SweepOptions::chunk_rows`] samples. Each chunk is
 //! computed by the rayon pool in blocks of [`BLOCK`] samples (one immutable robot model shared
 //! by reference; per-worker scratch buffers) and turned into one data frame (columns built in
-//! parallel), which becomes one Parquet row group. With two or more threads a writer thread
-//! encodes a chunk while the pool computes the next (at most two chunks in memory); with one
-//! thread the same thread does both in turn (one chunk in memory), so `--threads 1` really uses
-//! one core. The rows never pile up, whatever the sweep's size, and a large sweep is cut into
+//! parallel), which the pool also encodes and compresses, one column per task, into one Parquet
+//! row group ([`crate::parts::RowGroupEncoder`]). With two or more threads a writer thread writes
+//! a chunk's pages while the pool makes the next (at most two chunks in memory); with one thread
+//! the same thread does both in turn (one chunk in memory), so `--threads 1` really uses one
+//! core. The rows never pile up, whatever the sweep's size, and a large sweep is cut into
 //! part files ([`crate::parts`]) so the Parquet writer's per-row-group metadata does not pile
 //! up either. Every value depends only on the sample number and chunks and parts are cut at
 //! fixed sample numbers, so the files are byte-identical for any thread count.
@@ -25,7 +26,7 @@ use urkin_kinematics::{
 
 use crate::error::{AnalysisError, Result};
 use crate::experiment::SweepSpec;
-use crate::parts::{DEFAULT_PART_ROW_GROUPS, write_parts};
+use crate::parts::{DEFAULT_PART_ROW_GROUPS, EncodedRowGroup, RowGroupEncoder, write_parts};
 use crate::region::{SamplePoint, Sampler};
 use crate::sample::{SampleRow, evaluate, rows_frame, sweep_schema};
 use crate::summary::SweepSummary;
@@ -272,9 +273,9 @@ fn progress_bar(show: bool, total: u64, label: &str) -> ProgressBar {
 }
 
 /// Streams the chunks `make(at, stop)` for `start..end` into the part files of `stem` in
-/// `dir` ([`crate::parts`]); returns their names. With `overlap`, the next chunk is computed
-/// while a writer thread encodes the previous one (at most two chunks alive); without, one
-/// thread does both in turn (one chunk alive).
+/// `dir` ([`crate::parts`]); returns their names. `make` computes and encodes a chunk (on the
+/// pool). With `overlap`, the next chunk is made while a writer thread writes the previous one's
+/// pages (at most two chunks alive); without, one thread does both in turn (one chunk alive).
 fn stream_chunks<F>(
     options: &SweepOptions,
     overlap: bool,
@@ -284,7 +285,7 @@ fn stream_chunks<F>(
     mut make: F,
 ) -> Result<Vec<String>>
 where
-    F: FnMut(u64, u64) -> Result<DataFrame>,
+    F: FnMut(u64, u64) -> Result<EncodedRowGroup>,
 {
     let rows = end - start;
     let chunk = options.chunk_rows as u64;
@@ -297,7 +298,7 @@ where
         });
     }
     std::thread::scope(|scope| -> Result<Vec<String>> {
-        let (send, receive) = sync_channel::<DataFrame>(0);
+        let (send, receive) = sync_channel::<EncodedRowGroup>(0);
         let writing = scope.spawn(move || {
             write_parts(dir, stem, rows, options.part_rows(), schema, || {
                 Ok(receive.recv().ok())
@@ -344,6 +345,7 @@ pub fn run_sweep(
     let mut summary = SweepSummary::default();
 
     let schema = sweep_schema();
+    let encoder = RowGroupEncoder::new(&schema)?;
     let stem = format!("{}{}", sweep.name, options.shard.suffix());
     let overlap = pool.current_num_threads() > 1;
     let files = stream_chunks(
@@ -353,12 +355,15 @@ pub fn run_sweep(
         (out_dir, &stem),
         &schema,
         |at, stop| {
-            let frame = pool.install(|| {
-                compute_range(ctx, &sampler, at, stop).and_then(|rows| rows_frame(&rows))
+            let encoded = pool.install(|| {
+                let frame = compute_range(ctx, &sampler, at, stop).and_then(|r| rows_frame(&r))?;
+                // The counts on one worker while the others encode the columns.
+                let (counted, encoded) =
+                    rayon::join(|| summary.add_frame(&frame), || encoder.encode(&frame));
+                counted.and(encoded)
             })?;
-            summary.add_frame(&frame)?;
             bar.inc(stop - at);
-            Ok(frame)
+            Ok(encoded)
         },
     )?;
     bar.finish_and_clear();

@@ -9,7 +9,8 @@
 //! ([`crate::solve_flange_batch`]) give exactly the scalar solver's results. The multiply-adds are
 //! written explicitly (`mul_add`, never contracted by the compiler); the solvers run them as
 //! hardware FMA instructions where the CPU has them (chosen at run time on x86-64) and otherwise
-//! through libm's exactly rounded `fma`, which gives the same bits more slowly.
+//! through libm's `fma`, which gives the same bits more slowly where it is exactly rounded, as
+//! IEEE 754 requires and glibc and musl provide (some older Windows C runtimes do not).
 
 // Every lane operation is `out[i] = f(a[i], b[i])` over fixed-size arrays: indexing by lane
 // number reads as the per-lane arithmetic it is, and LLVM vectorises it.
@@ -41,6 +42,10 @@ const ATAN_Q: [f64; 10] = [
 /// `atan2(y, x)` without branches, as accurate as the IK needs; unlike `f64::atan2` (a call into
 /// libm) it inlines and vectorises when many are evaluated together.
 ///
+/// Its polynomial uses fused multiply-adds: in code compiled with FMA (as urkin's solvers are,
+/// chosen at run time) they are single instructions; in code compiled for a target without FMA
+/// (the default x86-64 target) each is a call to libm's `fma`, with the same result but slower.
+///
 /// The quadrant is reduced with `|x|`, `|y|` to an angle in `[0, pi/2]`, that angle to
 /// `atan(t)` with `|t| <= tan(pi/8)` plus a multiple of `pi/4` (one division), and `atan(t)` is a
 /// degree-21 odd polynomial. Error: at most 3 units in the last place of `f64::atan2`'s result
@@ -57,7 +62,7 @@ const ATAN_Q: [f64; 10] = [
 /// assert!((atan2(y, x) - y.atan2(x)).abs() <= 4.5e-16);
 /// assert_eq!(atan2(-0.0, -1.0), -std::f64::consts::PI);
 /// ```
-#[inline]
+#[inline(always)]
 pub fn atan2(y: f64, x: f64) -> f64 {
     atan2_lanes(y, x)
 }
@@ -123,7 +128,7 @@ pub(crate) trait Lane:
         + Not<Output = Self::Mask>;
     /// Every lane `x`.
     fn splat(x: f64) -> Self;
-    /// `self * a + b` rounded once (a fused multiply-add; exactly rounded on every target).
+    /// `self * a + b` rounded once (a fused multiply-add).
     fn mul_add(self, a: Self, b: Self) -> Self;
     /// Square root.
     fn sqrt(self) -> Self;

@@ -156,7 +156,10 @@ impl Machine<'_> {
             return Step::End(None);
         }
         self.q1_directions = Sign::BOTH.map(|sign| shoulder.root(sign.factor()));
-        let roots = self.q1_directions.map(|(s1, c1)| atan2(s1, c1));
+        // Written out rather than through `map`, whose closure would not be inlined into the
+        // FMA-enabled caller.
+        let [(s_plus, c_plus), (s_minus, c_minus)] = self.q1_directions;
+        let roots = [atan2(s_plus, c_plus), atan2(s_minus, c_minus)];
         self.angles_computed += 2;
         self.q1_roots = roots;
         if self.q1.is_none() {
@@ -291,7 +294,7 @@ pub fn algorithm2(
 }
 
 /// The FSM compiled with hardware fused multiply-adds for urkin's atan2 (the same values as
-/// without: a fused multiply-add is exactly rounded either way).
+/// libm's exactly rounded `fma` gives without them).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 fn algorithm2_fma(
