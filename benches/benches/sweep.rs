@@ -2,7 +2,7 @@
 //!
 //! `cargo bench -p urkin-benches --bench sweep` (add `-- --quick` for a fast pass). The sweep is
 //! a box grid of 39 x 39 x 19 points times 8 random orientations (231,192 samples, seven full
-//! chunks and a part, so computing one chunk overlaps encoding the previous one as in a long
+//! chunks and a part, so computing one chunk overlaps writing the previous one as in a long
 //! sweep) on ur5e, the shape of a workspace map; the output goes to a temporary directory.
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
