@@ -131,6 +131,7 @@ impl EncodedRowGroup {
 /// encoder. Encoding is a third of a sweep's work; done by the workers, it is shared by all
 /// threads instead of falling to the one thread that writes the file.
 pub struct RowGroupEncoder {
+    schema: Schema,
     types: Vec<ParquetType>,
     encodings: Vec<Vec<Encoding>>,
     options: WriteOptions,
@@ -143,6 +144,7 @@ impl RowGroupEncoder {
         let parquet = to_parquet_schema(&arrow)
             .map_err(|e| AnalysisError::polars("the Parquet schema", e))?;
         Ok(Self {
+            schema: schema.clone(),
             types: parquet.fields().to_vec(),
             encodings: arrow
                 .iter_values()
@@ -155,11 +157,15 @@ impl RowGroupEncoder {
     /// Encodes `frame` (whose columns must each be one chunk, as frames built in one piece or
     /// rechunked are) as one row group.
     pub fn encode(&self, frame: &DataFrame) -> Result<EncodedRowGroup> {
-        if frame.width() != self.types.len() {
+        if **frame.schema() != self.schema {
+            let found: Vec<String> = frame
+                .schema()
+                .iter()
+                .map(|(name, dtype)| format!("{name}: {dtype}"))
+                .collect();
             return Err(AnalysisError::Experiment(format!(
-                "a row group of {} columns for a schema of {}",
-                frame.width(),
-                self.types.len()
+                "a row group's columns ({}) do not match the file's schema",
+                found.join(", ")
             )));
         }
         if frame.should_rechunk() || frame.first_col_n_chunks() > 1 {
@@ -406,6 +412,16 @@ orientations = { type = "random", count = 2, seed = 1 }
             let pooled = std::fs::read(dir.path().join(&names[0])).unwrap();
             assert!(pooled == serial, "{}: the files differ", sweep.name);
         }
+    }
+
+    #[test]
+    fn a_frame_of_another_schema_is_refused() {
+        let encoder = RowGroupEncoder::new(&schema()).unwrap();
+        let floats = DataFrame::new(2, vec![Column::new("x".into(), [1.0f64, 2.0])]).unwrap();
+        let error = encoder.encode(&floats).err().expect("refused");
+        assert!(error.to_string().contains("x: f64"), "{error}");
+        let renamed = DataFrame::new(1, vec![Column::new("y".into(), [1u64])]).unwrap();
+        assert!(encoder.encode(&renamed).is_err());
     }
 
     #[test]
