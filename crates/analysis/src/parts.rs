@@ -27,8 +27,8 @@ use urkin_export::{StagedFile, stage_with};
 
 use crate::error::{AnalysisError, Result};
 
-/// Default row groups per part file: with the default chunk size 1,048,576 rows (about 460 MB
-/// of Parquet for dense random joint samples, less for maps).
+/// Default row groups per part file: with the default chunk size (32,768 rows) 1,048,576 rows per
+/// part (about 460 MB of Parquet for dense random joint samples, less for maps).
 pub const DEFAULT_PART_ROW_GROUPS: usize = 32;
 
 /// Default rows per part file.
@@ -93,7 +93,8 @@ pub fn remove_stale(dir: &Path, stem: &str, keep: &[String]) -> Result<()> {
 }
 
 /// A Parquet writer with this crate's settings (zstd, statistics, serial encoding so the bytes
-/// do not depend on polars' own thread pool and `--threads 1` uses one core).
+/// do not depend on polars' own thread pool), for the small tables written in one piece; sweep
+/// row groups are encoded by [`RowGroupEncoder`] with the same settings.
 pub(crate) fn configured_writer<W: Write>(sink: W) -> ParquetWriter<W> {
     ParquetWriter::new(sink)
         .with_compression(ParquetCompression::Zstd(None))
@@ -263,6 +264,9 @@ where
                             "{name}: a row group crosses the end of the part ({filled} > {size} \
                              rows)"
                         )));
+                    }
+                    if group.rows == 0 {
+                        continue; // as polars' writer does, no empty row group
                     }
                     writer
                         .write_row_group(group.rows, &group.columns)
