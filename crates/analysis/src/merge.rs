@@ -152,7 +152,7 @@ fn merge_sweep(dir: &Path, parts: &[&SweepRecord]) -> Result<SweepRecord> {
         &first.sweep,
         first.total_samples,
         first.part_rows,
-        &schema,
+        &encoder,
         || {
             // Re-cut the shards' rows into the row groups of an unsharded run.
             let mut acc: Option<DataFrame> = None;

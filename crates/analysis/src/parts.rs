@@ -18,8 +18,8 @@ use std::path::Path;
 
 use polars::prelude::*;
 use polars_parquet::write::{
-    CompressedPage, CompressionOptions, Encoding, ParquetType, StatisticsOptions, Version,
-    WriteOptions, array_to_columns, compress, get_dtype_encoding, to_parquet_schema,
+    CompressedPage, Encoding, ParquetType, StatisticsOptions, Version, WriteOptions,
+    array_to_columns, compress, get_dtype_encoding, to_parquet_schema,
 };
 use rayon::prelude::*;
 
@@ -97,16 +97,19 @@ pub fn remove_stale(dir: &Path, stem: &str, keep: &[String]) -> Result<()> {
 /// row groups are encoded by [`RowGroupEncoder`] with the same settings.
 pub(crate) fn configured_writer<W: Write>(sink: W) -> ParquetWriter<W> {
     ParquetWriter::new(sink)
-        .with_compression(ParquetCompression::Zstd(None))
+        .with_compression(COMPRESSION)
         .set_parallel(false)
 }
+
+/// zstd at its default level, for every Parquet file this crate writes.
+const COMPRESSION: ParquetCompression = ParquetCompression::Zstd(None);
 
 /// The page options [`configured_writer`] gives its encoder: zstd at its default level,
 /// polars' default statistics, format version 1, default page size.
 fn encoding_options() -> WriteOptions {
     WriteOptions {
         statistics: StatisticsOptions::default(),
-        compression: CompressionOptions::Zstd(None),
+        compression: COMPRESSION.into(),
         version: Version::V1,
         data_page_size: None,
     }
@@ -118,13 +121,6 @@ pub struct EncodedRowGroup {
     rows: u64,
     /// The pages of each leaf column, in schema order.
     columns: Vec<Vec<CompressedPage>>,
-}
-
-impl EncodedRowGroup {
-    /// Rows in the group.
-    pub fn rows(&self) -> u64 {
-        self.rows
-    }
 }
 
 /// Encodes frames of one schema into row groups, each column encoded and compressed as its own
@@ -223,7 +219,7 @@ pub fn parquet_writer<W: Write>(
         .map_err(|e| AnalysisError::polars("opening the Parquet writer", e))
 }
 
-/// Writes the `rows` rows that `next` yields (row groups from [`RowGroupEncoder`], in order) as the part
+/// Writes the `rows` rows that `next` yields (row groups from `encoder`, in order) as the part
 /// files of `stem` in `dir`; returns their names. Every part is first written and synced under a
 /// hidden temporary name, and all are renamed into place only when the last one is complete: if
 /// anything fails (including `next` ending early, a row group crossing a part boundary, a panic, or
@@ -234,7 +230,7 @@ pub fn write_parts<F>(
     stem: &str,
     rows: u64,
     part_rows: usize,
-    schema: &Schema,
+    encoder: &RowGroupEncoder,
     mut next: F,
 ) -> Result<Vec<String>>
 where
@@ -250,7 +246,7 @@ where
             |p, e| AnalysisError::io(p, e),
             |file| {
                 let mut buffered = BufWriter::with_capacity(1 << 20, file);
-                let mut writer = parquet_writer(&mut buffered, schema)?;
+                let mut writer = parquet_writer(&mut buffered, &encoder.schema)?;
                 let mut filled = 0u64;
                 while filled < size {
                     let group = next()?.ok_or_else(|| {
@@ -332,10 +328,11 @@ mod tests {
             )],
         )
         .unwrap();
-        RowGroupEncoder::new(&schema())
-            .unwrap()
-            .encode(&frame)
-            .unwrap()
+        encoder().encode(&frame).unwrap()
+    }
+
+    fn encoder() -> RowGroupEncoder {
+        RowGroupEncoder::new(&schema()).unwrap()
     }
 
     fn schema() -> Schema {
@@ -346,7 +343,7 @@ mod tests {
     fn parts_hold_the_rows_in_order() {
         let dir = tempfile::tempdir().unwrap();
         let mut at = 0;
-        let names = write_parts(dir.path(), "s", 25, 10, &schema(), || {
+        let names = write_parts(dir.path(), "s", 25, 10, &encoder(), || {
             let f = (at < 25).then(|| frame(at, 5.min(25 - at)));
             at += 5;
             Ok(f)
@@ -409,7 +406,7 @@ orientations = { type = "random", count = 2, seed = 1 }
             drop(writer);
             let dir = tempfile::tempdir().unwrap();
             let mut groups = frames.iter().map(|f| encoder.encode(f).unwrap());
-            let names = write_parts(dir.path(), "s", sweep.len(), 1 << 20, &schema, || {
+            let names = write_parts(dir.path(), "s", sweep.len(), 1 << 20, &encoder, || {
                 Ok(groups.next())
             })
             .unwrap();
@@ -420,7 +417,7 @@ orientations = { type = "random", count = 2, seed = 1 }
 
     #[test]
     fn a_frame_of_another_schema_is_refused() {
-        let encoder = RowGroupEncoder::new(&schema()).unwrap();
+        let encoder = encoder();
         let floats = DataFrame::new(2, vec![Column::new("x".into(), [1.0f64, 2.0])]).unwrap();
         let error = encoder.encode(&floats).err().expect("refused");
         assert!(error.to_string().contains("x: f64"), "{error}");
@@ -432,7 +429,7 @@ orientations = { type = "random", count = 2, seed = 1 }
     fn a_failure_leaves_no_part_behind() {
         let dir = tempfile::tempdir().unwrap();
         let mut calls = 0;
-        let error = write_parts(dir.path(), "s", 30, 10, &schema(), || {
+        let error = write_parts(dir.path(), "s", 30, 10, &encoder(), || {
             calls += 1;
             if calls == 4 {
                 return Err(AnalysisError::Experiment("computing failed".into()));
@@ -444,12 +441,12 @@ orientations = { type = "random", count = 2, seed = 1 }
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
         // Rows ending early and a row group crossing a part's end are errors too.
         let mut once = true;
-        let short = write_parts(dir.path(), "s", 30, 10, &schema(), || {
+        let short = write_parts(dir.path(), "s", 30, 10, &encoder(), || {
             Ok(std::mem::take(&mut once).then(|| frame(0, 10)))
         })
         .unwrap_err();
         assert!(short.to_string().contains("ended after 0 of 10"), "{short}");
-        let crossing = write_parts(dir.path(), "s", 30, 10, &schema(), || {
+        let crossing = write_parts(dir.path(), "s", 30, 10, &encoder(), || {
             Ok(Some(frame(0, 15)))
         })
         .unwrap_err();
@@ -463,7 +460,7 @@ orientations = { type = "random", count = 2, seed = 1 }
     fn a_failed_rewrite_keeps_the_previous_parts() {
         let dir = tempfile::tempdir().unwrap();
         let mut at = 0;
-        let names = write_parts(dir.path(), "s", 30, 10, &schema(), || {
+        let names = write_parts(dir.path(), "s", 30, 10, &encoder(), || {
             at += 10;
             Ok(Some(frame(at - 10, 10)))
         })
@@ -474,7 +471,7 @@ orientations = { type = "random", count = 2, seed = 1 }
             .collect();
         // The rewrite fails in its last part, after two parts are complete.
         let mut calls = 0;
-        write_parts(dir.path(), "s", 30, 10, &schema(), || {
+        write_parts(dir.path(), "s", 30, 10, &encoder(), || {
             calls += 1;
             if calls == 3 {
                 return Err(AnalysisError::Experiment("computing failed".into()));

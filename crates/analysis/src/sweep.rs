@@ -17,7 +17,6 @@ use std::path::{Path, PathBuf};
 use std::sync::mpsc::sync_channel;
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use polars::prelude::*;
 use rayon::prelude::*;
 use urkin_kinematics::fk::FlangeFrame;
 use urkin_kinematics::{
@@ -281,7 +280,7 @@ fn stream_chunks<F>(
     overlap: bool,
     (start, end): (u64, u64),
     (dir, stem): (&Path, &str),
-    schema: &Schema,
+    encoder: &RowGroupEncoder,
     mut make: F,
 ) -> Result<Vec<String>>
 where
@@ -293,14 +292,14 @@ where
         .step_by(options.chunk_rows)
         .map(move |at| (at, (at + chunk).min(end)));
     if !overlap {
-        return write_parts(dir, stem, rows, options.part_rows(), schema, || {
+        return write_parts(dir, stem, rows, options.part_rows(), encoder, || {
             chunks.next().map(|(at, stop)| make(at, stop)).transpose()
         });
     }
     std::thread::scope(|scope| -> Result<Vec<String>> {
         let (send, receive) = sync_channel::<EncodedRowGroup>(0);
         let writing = scope.spawn(move || {
-            write_parts(dir, stem, rows, options.part_rows(), schema, || {
+            write_parts(dir, stem, rows, options.part_rows(), encoder, || {
                 Ok(receive.recv().ok())
             })
         });
@@ -344,8 +343,7 @@ pub fn run_sweep(
     let bar = progress_bar(options.progress, end - start, &sweep.name);
     let mut summary = SweepSummary::default();
 
-    let schema = sweep_schema();
-    let encoder = RowGroupEncoder::new(&schema)?;
+    let encoder = RowGroupEncoder::new(&sweep_schema())?;
     let stem = format!("{}{}", sweep.name, options.shard.suffix());
     let overlap = pool.current_num_threads() > 1;
     let files = stream_chunks(
@@ -353,7 +351,7 @@ pub fn run_sweep(
         overlap,
         (start, end),
         (out_dir, &stem),
-        &schema,
+        &encoder,
         |at, stop| {
             let encoded = pool.install(|| {
                 let frame = compute_range(ctx, &sampler, at, stop).and_then(|r| rows_frame(&r))?;

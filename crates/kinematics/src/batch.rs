@@ -218,12 +218,11 @@ pub fn solve_flange_batch(
     out.reserve(targets.len());
     #[cfg(target_arch = "x86_64")]
     {
-        let fma = std::arch::is_x86_feature_detected!("fma");
-        if fma && std::arch::is_x86_feature_detected!("avx512f") {
+        if crate::fastmath::has_avx512_fma() {
             // SAFETY: the CPU supports AVX-512F and FMA, checked just above.
             return unsafe { batch_avx512(model, targets, settings, out) };
         }
-        if fma && std::arch::is_x86_feature_detected!("avx2") {
+        if crate::fastmath::has_avx2_fma() {
             // SAFETY: the CPU supports AVX2 and FMA, checked just above.
             return unsafe { batch_avx2(model, targets, settings, out) };
         }
@@ -328,8 +327,7 @@ mod tests {
             assert_eq!(out, scalar, "baseline path");
             #[cfg(target_arch = "x86_64")]
             {
-                let fma = std::arch::is_x86_feature_detected!("fma");
-                if fma && std::arch::is_x86_feature_detected!("avx2") {
+                if crate::fastmath::has_avx2_fma() {
                     out.clear();
                     // SAFETY: AVX2 and FMA are available, checked just above.
                     unsafe { batch_avx2(&model, &batch, &settings, &mut out) };
@@ -337,7 +335,7 @@ mod tests {
                 } else {
                     eprintln!("AVX2 path not tested: this CPU lacks AVX2 or FMA");
                 }
-                if fma && std::arch::is_x86_feature_detected!("avx512f") {
+                if crate::fastmath::has_avx512_fma() {
                     out.clear();
                     // SAFETY: AVX-512F and FMA are available, checked just above.
                     unsafe { batch_avx512(&model, &batch, &settings, &mut out) };

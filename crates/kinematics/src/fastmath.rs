@@ -112,6 +112,20 @@ pub(crate) fn atan2_lanes<V: Lane>(y: V, x: V) -> V {
     half_plane.copysign(y)
 }
 
+/// Whether the CPU runs the `"avx2,fma"` kernels: the precondition of every call into a function
+/// compiled with `#[target_feature(enable = "avx2,fma")]`.
+#[cfg(target_arch = "x86_64")]
+pub(crate) fn has_avx2_fma() -> bool {
+    std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+}
+
+/// Whether the CPU runs the `"avx512f,fma"` kernels: the precondition of every call into a
+/// function compiled with `#[target_feature(enable = "avx512f,fma")]`.
+#[cfg(target_arch = "x86_64")]
+pub(crate) fn has_avx512_fma() -> bool {
+    std::arch::is_x86_feature_detected!("avx512f") && std::arch::is_x86_feature_detected!("fma")
+}
+
 /// A number or a fixed group of numbers that every kernel operation applies to lane by lane.
 pub(crate) trait Lane:
     Copy

@@ -249,7 +249,7 @@ pub fn solve_flange_into(
     out: &mut IkSolutions,
 ) {
     #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+    if crate::fastmath::has_avx2_fma() {
         // SAFETY: the CPU supports AVX2 and FMA, checked just above.
         return unsafe { solve_flange_avx2(model, target, settings, out) };
     }

@@ -286,7 +286,7 @@ pub fn algorithm2(
     settings: &SolverSettings,
 ) -> Alg2Outcome {
     #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+    if crate::fastmath::has_avx2_fma() {
         // SAFETY: the CPU supports AVX2 and FMA, checked just above.
         return unsafe { algorithm2_fma(model, target, previous, settings) };
     }
