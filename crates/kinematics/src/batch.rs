@@ -177,7 +177,7 @@ impl FromIterator<FlangeFrame> for FlangeBatch {
     }
 }
 
-/// Solves every pose of `targets`: clears `out` and fills it with one [`IkSolutions`] per pose,
+/// Solves every pose of `targets`: replaces the contents of `out` with one [`IkSolutions`] per pose,
 /// in order, identical to what [`crate::ik::solve_flange`] returns for that pose (bit for bit).
 ///
 /// Like `solve_flange`, the poses must hold finite numbers and rotation matrices (as
@@ -211,11 +211,6 @@ pub fn solve_flange_batch(
     settings: &SolverSettings,
     out: &mut Vec<IkSolutions>,
 ) {
-    out.clear();
-    if targets.is_empty() {
-        return;
-    }
-    out.reserve(targets.len());
     #[cfg(target_arch = "x86_64")]
     {
         if crate::fastmath::has_avx512_fma() {
@@ -263,14 +258,16 @@ fn batch_generic<const W: usize>(
 ) {
     let k = Consts::new(model, settings);
     let n = targets.len();
+    // Every field of every result is overwritten, so results left from an earlier call are
+    // reused as they are: only a batch longer than before initialises new ones.
+    out.resize(n, IkSolutions::unreachable());
     let mut start = 0;
     while start < n {
         let core = solve_lanes::<W>(&k, &targets.lanes(start));
-        for l in 0..W.min(n - start) {
+        let results = &mut out[start..(start + W).min(n)];
+        for (l, solutions) in results.iter_mut().enumerate() {
             let view = LaneView { core: &core, l };
-            out.push(IkSolutions::unreachable());
-            let last = out.last_mut().expect("just pushed");
-            assemble_into(&view, &settings.angles, model.limits(), last);
+            assemble_into(&view, &settings.angles, model.limits(), solutions);
         }
         start += W;
     }
@@ -322,13 +319,18 @@ mod tests {
                 .iter()
                 .map(|f| crate::ik::solve_flange(&model, f, &settings))
                 .collect();
+            // Each path starts from stale results of other poses, which it must overwrite.
+            let stale: Vec<IkSolutions> = scalar.iter().rev().cloned().collect();
             let mut out = Vec::new();
             batch_generic::<2>(&model, &batch, &settings, &mut out);
             assert_eq!(out, scalar, "baseline path");
+            out.clone_from(&stale);
+            batch_generic::<2>(&model, &batch, &settings, &mut out);
+            assert_eq!(out, scalar, "baseline path over stale results");
             #[cfg(target_arch = "x86_64")]
             {
                 if crate::fastmath::has_avx2_fma() {
-                    out.clear();
+                    out.clone_from(&stale);
                     // SAFETY: AVX2 and FMA are available, checked just above.
                     unsafe { batch_avx2(&model, &batch, &settings, &mut out) };
                     assert_eq!(out, scalar, "AVX2 path");
@@ -336,7 +338,7 @@ mod tests {
                     eprintln!("AVX2 path not tested: this CPU lacks AVX2 or FMA");
                 }
                 if crate::fastmath::has_avx512_fma() {
-                    out.clear();
+                    out.clone_from(&stale);
                     // SAFETY: AVX-512F and FMA are available, checked just above.
                     unsafe { batch_avx512(&model, &batch, &settings, &mut out) };
                     assert_eq!(out, scalar, "AVX-512 path");

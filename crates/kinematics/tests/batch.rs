@@ -48,8 +48,14 @@ fn assert_same(model: &RobotModel, batch: &IkSolutions, scalar: &IkSolutions, wh
 
 fn compare(model: &RobotModel, settings: &SolverSettings, frames: &[FlangeFrame], what: &str) {
     let batch = FlangeBatch::from_frames(frames);
-    // A stale entry in `out`, which the solver must clear.
-    let mut out = vec![solve_flange(model, &frames[0], settings)];
+    // Stale results in `out` (of other poses), which the solver must overwrite, and fewer of
+    // them than poses, so that it also grows the vector.
+    let mut out: Vec<_> = frames
+        .iter()
+        .rev()
+        .take(frames.len() / 2 + 1)
+        .map(|f| solve_flange(model, f, settings))
+        .collect();
     solve_flange_batch(model, &batch, settings, &mut out);
     assert_eq!(out.len(), frames.len());
     // The in-place scalar solver, over a value left from another pose, agrees too.
@@ -143,6 +149,26 @@ fn every_batch_length_gives_one_result_per_pose() {
         &mut out,
     );
     assert!(out.is_empty(), "the output is cleared");
+    // More stale results than poses: the rest are dropped.
+    let settings = SolverSettings::DEFAULT;
+    let mut out: Vec<_> = frames
+        .iter()
+        .rev()
+        .map(|f| solve_flange(&model, f, &settings))
+        .collect();
+    for n in [17, 5, 1] {
+        solve_flange_batch(
+            &model,
+            &FlangeBatch::from_frames(&frames[..n]),
+            &settings,
+            &mut out,
+        );
+        let scalar: Vec<_> = frames[..n]
+            .iter()
+            .map(|f| solve_flange(&model, f, &settings))
+            .collect();
+        assert_eq!(out, scalar, "n = {n} over longer stale output");
+    }
 }
 
 #[test]

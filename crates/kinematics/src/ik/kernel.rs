@@ -466,34 +466,46 @@ pub(crate) fn assemble_into<S: SlotSource>(
 ) {
     let reachable = src.reachable();
     let continuous = matches!(policy, AnglePolicy::Continuous);
+    // Every field of every slot is written on every path, and the status is picked from flags
+    // rather than by nested branches: the statuses of neighbouring poses differ unpredictably
+    // (out-of-reach groups are common), and mispredicted branches cost more than the stores.
     for (i, slot) in out.slots.iter_mut().enumerate() {
         let g = i >> 1;
+        let wrist = src.wrist_singular(g >> 1);
+        let far = src.out_of_reach(g);
+        let elbow = src.elbow_singular(g);
+        let shoulder = src.shoulder_singular(g);
+        let determined = reachable & !wrist & !far;
         slot.branch = Branch::of_slot(i);
         slot.duplicate_of = None;
-        slot.joints = None;
-        slot.shoulder_term = None;
+        // Written in place, element by element (a temporary array would be copied).
+        let q = slot.joints.insert([0.0; 6]);
+        for (j, v) in q.iter_mut().enumerate() {
+            *v = src.joint(i, j);
+        }
+        // Only where the canonical angles leave the limits does another winding need a look
+        // (never for limits that cover a turn).
+        let inside = src.in_limits(i)
+            || (determined && continuous && policy.place_all(q, q, limits).is_some());
+        slot.shoulder_term = Some(src.shoulder_term(g));
+        if !determined {
+            slot.joints = None;
+            slot.shoulder_term = None;
+        }
         slot.status = if !reachable {
             SlotStatus::Unreachable
-        } else if src.wrist_singular(g >> 1) {
+        } else if wrist {
             SlotStatus::WristSingular
-        } else if src.out_of_reach(g) {
+        } else if far {
             SlotStatus::OutOfReach
+        } else if elbow {
+            SlotStatus::ElbowSingular
+        } else if shoulder {
+            SlotStatus::ShoulderSingular
+        } else if inside {
+            SlotStatus::Valid
         } else {
-            // Written in place, element by element (a temporary array would be copied).
-            let q = slot.joints.insert([0.0; 6]);
-            for (j, v) in q.iter_mut().enumerate() {
-                *v = src.joint(i, j);
-            }
-            slot.shoulder_term = Some(src.shoulder_term(g));
-            if src.elbow_singular(g) {
-                SlotStatus::ElbowSingular
-            } else if src.shoulder_singular(g) {
-                SlotStatus::ShoulderSingular
-            } else if src.in_limits(i) || (continuous && policy.place_all(q, q, limits).is_some()) {
-                SlotStatus::Valid
-            } else {
-                SlotStatus::OutsideLimits
-            }
+            SlotStatus::OutsideLimits
         };
     }
     if !reachable {
