@@ -5,9 +5,9 @@
 //! by reference; per-worker scratch buffers) and turned into one data frame (columns built in
 //! parallel), which the pool also encodes and compresses, one column per task, into one Parquet
 //! row group ([`crate::parts::RowGroupEncoder`]). With two or more threads a writer thread writes
-//! a chunk's pages while the pool makes the next (at most two chunks in memory); with one thread
-//! the same thread does both in turn (one chunk in memory), so `--threads 1` really uses one
-//! core. The rows never pile up, whatever the sweep's size, and a large sweep is cut into
+//! a chunk's pages while the pool encodes the next and computes the one after (at most three
+//! chunks in memory); with one thread the same thread does everything in turn (one chunk in
+//! memory), so `--threads 1` really uses one core. The rows never pile up, whatever the sweep's size, and a large sweep is cut into
 //! part files ([`crate::parts`]) so the Parquet writer's per-row-group metadata does not pile
 //! up either. Every value depends only on the sample number and chunks and parts are cut at
 //! fixed sample numbers, so the files are byte-identical for any thread count.
@@ -17,6 +17,7 @@ use std::path::{Path, PathBuf};
 use std::sync::mpsc::sync_channel;
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use polars::prelude::DataFrame;
 use rayon::prelude::*;
 use urkin_kinematics::fk::FlangeFrame;
 use urkin_kinematics::{
@@ -271,30 +272,23 @@ fn progress_bar(show: bool, total: u64, label: &str) -> ProgressBar {
     bar
 }
 
-/// Streams the chunks `make(at, stop)` for `start..end` into the part files of `stem` in
-/// `dir` ([`crate::parts`]); returns their names. `make` computes and encodes a chunk (on the
-/// pool). With `overlap`, the next chunk is made while a writer thread writes the previous one's
-/// pages (at most two chunks alive); without, one thread does both in turn (one chunk alive).
+/// Streams the encoded chunks that `produce` returns (in row order, `None` after the last) into
+/// the part files of `stem` in `dir` ([`crate::parts`]) for the `rows` rows of the range;
+/// returns their names. With `overlap`, a writer thread writes one chunk's pages while
+/// `produce` makes the next; without, one thread does both in turn.
 fn stream_chunks<F>(
     options: &SweepOptions,
     overlap: bool,
-    (start, end): (u64, u64),
+    rows: u64,
     (dir, stem): (&Path, &str),
     encoder: &RowGroupEncoder,
-    mut make: F,
+    mut produce: F,
 ) -> Result<Vec<String>>
 where
-    F: FnMut(u64, u64) -> Result<EncodedRowGroup>,
+    F: FnMut() -> Result<Option<EncodedRowGroup>>,
 {
-    let rows = end - start;
-    let chunk = options.chunk_rows as u64;
-    let mut chunks = (start..end)
-        .step_by(options.chunk_rows)
-        .map(move |at| (at, (at + chunk).min(end)));
     if !overlap {
-        return write_parts(dir, stem, rows, options.part_rows(), encoder, || {
-            chunks.next().map(|(at, stop)| make(at, stop)).transpose()
-        });
+        return write_parts(dir, stem, rows, options.part_rows(), encoder, produce);
     }
     std::thread::scope(|scope| -> Result<Vec<String>> {
         let (send, receive) = sync_channel::<EncodedRowGroup>(0);
@@ -304,8 +298,8 @@ where
             })
         });
         let computing = (|| -> Result<()> {
-            for (at, stop) in chunks {
-                if send.send(make(at, stop)?).is_err() {
+            while let Some(encoded) = produce()? {
+                if send.send(encoded).is_err() {
                     break; // the writer failed; its error is reported below
                 }
             }
@@ -346,23 +340,56 @@ pub fn run_sweep(
     let encoder = RowGroupEncoder::new(&sweep_schema())?;
     let stem = format!("{}{}", sweep.name, options.shard.suffix());
     let overlap = pool.current_num_threads() > 1;
+    let chunk = options.chunk_rows as u64;
+    let mut ranges = (start..end)
+        .step_by(options.chunk_rows)
+        .map(move |at| (at, (at + chunk).min(end)));
+    let compute = |(at, stop): (u64, u64)| {
+        compute_range(ctx, &sampler, at, stop).and_then(|r| rows_frame(&r))
+    };
+    let mut encode = |frame: DataFrame| {
+        // The counts on one worker while the others encode the columns.
+        let (counted, encoded) =
+            rayon::join(|| summary.add_frame(&frame), || encoder.encode(&frame));
+        bar.inc(frame.height() as u64);
+        counted.and(encoded)
+    };
+    // With a writer thread, a two-stage pipeline on the pool: chunk k is counted and encoded
+    // while chunk k + 1 is computed, so that neither stage's last, unevenly sized tasks leave
+    // workers idle (at most three chunks alive: one computed, one encoded, one being written).
+    // On one thread there is nothing to fill: one chunk at a time, one chunk alive.
+    let mut computed: Option<DataFrame> = None;
+    let mut produce = || -> Result<Option<EncodedRowGroup>> {
+        if !overlap {
+            return ranges
+                .next()
+                .map(|range| pool.install(|| compute(range).and_then(&mut encode)))
+                .transpose();
+        }
+        loop {
+            let next = ranges.next();
+            let (encoded, frame) = pool.install(|| {
+                rayon::join(
+                    || computed.take().map(&mut encode).transpose(),
+                    || next.map(compute).transpose(),
+                )
+            });
+            computed = frame?;
+            match encoded? {
+                Some(encoded) => return Ok(Some(encoded)),
+                // The first call has computed the first chunk and encoded nothing yet.
+                None if computed.is_some() => continue,
+                None => return Ok(None),
+            }
+        }
+    };
     let files = stream_chunks(
         options,
         overlap,
-        (start, end),
+        end - start,
         (out_dir, &stem),
         &encoder,
-        |at, stop| {
-            let encoded = pool.install(|| {
-                let frame = compute_range(ctx, &sampler, at, stop).and_then(|r| rows_frame(&r))?;
-                // The counts on one worker while the others encode the columns.
-                let (counted, encoded) =
-                    rayon::join(|| summary.add_frame(&frame), || encoder.encode(&frame));
-                counted.and(encoded)
-            })?;
-            bar.inc(stop - at);
-            Ok(encoded)
-        },
+        &mut produce,
     )?;
     bar.finish_and_clear();
     Ok(SweepRecord {
