@@ -7,10 +7,11 @@
 //! row group ([`crate::parts::RowGroupEncoder`]). With two or more threads a writer thread writes
 //! a chunk's pages while the pool encodes the next and computes the one after (at most three
 //! chunks in memory); with one thread the same thread does everything in turn (one chunk in
-//! memory), so `--threads 1` really uses one core. The rows never pile up, whatever the sweep's size, and a large sweep is cut into
-//! part files ([`crate::parts`]) so the Parquet writer's per-row-group metadata does not pile
-//! up either. Every value depends only on the sample number and chunks and parts are cut at
-//! fixed sample numbers, so the files are byte-identical for any thread count.
+//! memory), so `--threads 1` really uses one core. The rows never pile up, whatever the
+//! sweep's size, and a large sweep is cut into part files ([`crate::parts`]) so the Parquet
+//! writer's per-row-group metadata does not pile up either. Every value depends only on the
+//! sample number and chunks and parts are cut at fixed sample numbers, so the files are
+//! byte-identical for any thread count.
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};

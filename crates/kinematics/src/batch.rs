@@ -177,8 +177,9 @@ impl FromIterator<FlangeFrame> for FlangeBatch {
     }
 }
 
-/// Solves every pose of `targets`: replaces the contents of `out` with one [`IkSolutions`] per pose,
-/// in order, identical to what [`crate::ik::solve_flange`] returns for that pose (bit for bit).
+/// Solves every pose of `targets`: replaces the contents of `out` with one [`IkSolutions`] per
+/// pose, in order, identical to what [`crate::ik::solve_flange`] returns for that pose (bit for
+/// bit).
 ///
 /// Like `solve_flange`, the poses must hold finite numbers and rotation matrices (as
 /// [`RobotModel::flange_target`] gives them) and `settings` should be valid
