@@ -219,6 +219,33 @@ pub fn parquet_writer<W: Write>(
         .map_err(|e| AnalysisError::polars("opening the Parquet writer", e))
 }
 
+/// A buffered file writer that, given `sync_every`, flushes and syncs the file's data whenever
+/// that many bytes have been written since the last sync.
+struct SyncingWriter<'f> {
+    buffer: BufWriter<&'f mut std::fs::File>,
+    sync_every: Option<u64>,
+    unsynced: u64,
+}
+
+impl Write for SyncingWriter<'_> {
+    fn write(&mut self, bytes: &[u8]) -> std::io::Result<usize> {
+        let written = self.buffer.write(bytes)?;
+        self.unsynced += written as u64;
+        if let Some(every) = self.sync_every
+            && self.unsynced >= every
+        {
+            self.buffer.flush()?;
+            self.buffer.get_ref().sync_data()?;
+            self.unsynced = 0;
+        }
+        Ok(written)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.buffer.flush()
+    }
+}
+
 /// Writes the `rows` rows that `next` yields (row groups from `encoder`, in order) as the part
 /// files of `stem` in `dir`; returns their names. Every part is first written and synced under a
 /// hidden temporary name, and all are renamed into place only when the last one is complete: if
@@ -231,6 +258,28 @@ pub fn write_parts<F>(
     rows: u64,
     part_rows: usize,
     encoder: &RowGroupEncoder,
+    next: F,
+) -> Result<Vec<String>>
+where
+    F: FnMut() -> Result<Option<EncodedRowGroup>>,
+{
+    write_parts_syncing(dir, stem, rows, part_rows, encoder, None, next)
+}
+
+/// [`write_parts`], syncing each part's data to disk whenever `sync_every` bytes have been
+/// written since the last sync (`None`: once, when the part is complete).
+///
+/// For a writer on its own thread: the syncs then wait beside the computation of the next rows
+/// instead of after the last of them. Syncing only at the end leaves the whole part in the page
+/// cache (a 180 MB part took 0.19 s to sync here), during which the computing threads wait for
+/// the writer and, after the last part, sit idle.
+pub fn write_parts_syncing<F>(
+    dir: &Path,
+    stem: &str,
+    rows: u64,
+    part_rows: usize,
+    encoder: &RowGroupEncoder,
+    sync_every: Option<u64>,
     mut next: F,
 ) -> Result<Vec<String>>
 where
@@ -245,7 +294,11 @@ where
             &path,
             |p, e| AnalysisError::io(p, e),
             |file| {
-                let mut buffered = BufWriter::with_capacity(1 << 20, file);
+                let mut buffered = SyncingWriter {
+                    buffer: BufWriter::with_capacity(1 << 20, file),
+                    sync_every,
+                    unsynced: 0,
+                };
                 let mut writer = parquet_writer(&mut buffered, &encoder.schema)?;
                 let mut filled = 0u64;
                 while filled < size {
@@ -361,7 +414,7 @@ mod tests {
     }
 
     /// The pool-encoded row groups make the same file, byte for byte, as polars' own serial
-    /// writer with the same settings, for the sweep's schema (every column type it has: floats,
+    /// writer with the same settings (also when synced along the way), for the sweep's schema (every column type it has: floats,
     /// integers, booleans, strings, nulls) and several row groups.
     #[test]
     fn encoded_row_groups_write_the_bytes_of_the_serial_writer() {
@@ -412,6 +465,27 @@ orientations = { type = "random", count = 2, seed = 1 }
             .unwrap();
             let pooled = std::fs::read(dir.path().join(&names[0])).unwrap();
             assert!(pooled == serial, "{}: the files differ", sweep.name);
+            // Syncing along the way (here every 4 KiB, many times per file) changes no byte.
+            let synced_dir = tempfile::tempdir().unwrap();
+            let mut groups = frames.iter().map(|f| encoder.encode(f).unwrap());
+            let every = Some(4096);
+            let names = write_parts_syncing(
+                synced_dir.path(),
+                "s",
+                sweep.len(),
+                1 << 20,
+                &encoder,
+                every,
+                || Ok(groups.next()),
+            )
+            .unwrap();
+            assert!(
+                serial.len() > 10 * 4096,
+                "{}: too small to sync often",
+                sweep.name
+            );
+            let synced = std::fs::read(synced_dir.path().join(&names[0])).unwrap();
+            assert!(synced == serial, "{}: the synced file differs", sweep.name);
         }
     }
 

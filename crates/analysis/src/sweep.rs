@@ -27,7 +27,9 @@ use urkin_kinematics::{
 
 use crate::error::{AnalysisError, Result};
 use crate::experiment::SweepSpec;
-use crate::parts::{DEFAULT_PART_ROW_GROUPS, EncodedRowGroup, RowGroupEncoder, write_parts};
+use crate::parts::{
+    DEFAULT_PART_ROW_GROUPS, EncodedRowGroup, RowGroupEncoder, write_parts, write_parts_syncing,
+};
 use crate::region::{SamplePoint, Sampler};
 use crate::sample::{SampleRow, evaluate, rows_frame, sweep_schema};
 use crate::summary::SweepSummary;
@@ -273,6 +275,10 @@ fn progress_bar(show: bool, total: u64, label: &str) -> ProgressBar {
     bar
 }
 
+/// How much the writer thread writes between syncs of a part's data: about one row group of
+/// dense rows, so each sync is short and overlaps the computation of the next chunk.
+const WRITER_SYNC_BYTES: u64 = 8 << 20;
+
 /// Streams the encoded chunks that `produce` returns (in row order, `None` after the last) into
 /// the part files of `stem` in `dir` ([`crate::parts`]) for the `rows` rows of the range;
 /// returns their names. With `overlap`, a writer thread writes one chunk's pages while
@@ -294,9 +300,16 @@ where
     std::thread::scope(|scope| -> Result<Vec<String>> {
         let (send, receive) = sync_channel::<EncodedRowGroup>(0);
         let writing = scope.spawn(move || {
-            write_parts(dir, stem, rows, options.part_rows(), encoder, || {
-                Ok(receive.recv().ok())
-            })
+            let sync_every = Some(WRITER_SYNC_BYTES);
+            write_parts_syncing(
+                dir,
+                stem,
+                rows,
+                options.part_rows(),
+                encoder,
+                sync_every,
+                || Ok(receive.recv().ok()),
+            )
         });
         let computing = (|| -> Result<()> {
             while let Some(encoded) = produce()? {
