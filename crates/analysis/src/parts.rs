@@ -414,8 +414,9 @@ mod tests {
     }
 
     /// The pool-encoded row groups make the same file, byte for byte, as polars' own serial
-    /// writer with the same settings (also when synced along the way), for the sweep's schema (every column type it has: floats,
-    /// integers, booleans, strings, nulls) and several row groups.
+    /// writer with the same settings (also when synced along the way), for the sweep's schema
+    /// (every column type it has: floats, integers, booleans, strings, nulls) and several row
+    /// groups.
     #[test]
     fn encoded_row_groups_write_the_bytes_of_the_serial_writer() {
         use crate::experiment::parse_experiment;
