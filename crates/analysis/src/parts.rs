@@ -182,6 +182,8 @@ impl RowGroupEncoder {
             .par_iter()
             .zip(&self.types)
             .zip(&self.encodings)
+            // One task per column: their sizes differ a lot (see `crate::sweep::compute_range`).
+            .with_max_len(1)
             .map(|((array, type_), encoding)| {
                 let encoded = array_to_columns(array, type_.clone(), self.options, encoding)
                     .map_err(|e| AnalysisError::polars("encoding a column", e))?;

@@ -379,6 +379,8 @@ pub fn rows_frame(blocks: &[Vec<SampleRow>]) -> Result<DataFrame> {
     let height = blocks.iter().map(Vec::len).sum();
     let columns: Vec<Column> = column_specs()
         .par_iter()
+        // One task per column: their sizes differ a lot (see `crate::sweep::compute_range`).
+        .with_max_len(1)
         .map(|spec| spec.build(blocks))
         .collect();
     DataFrame::new(height, columns).map_err(|e| AnalysisError::polars("building sweep rows", e))

@@ -13,6 +13,7 @@
 //! sample number and chunks and parts are cut at fixed sample numbers, so the files are
 //! byte-identical for any thread count.
 
+use std::cell::RefCell;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::mpsc::sync_channel;
@@ -217,22 +218,44 @@ pub fn compute_block(
     Ok(())
 }
 
+thread_local! {
+    /// Each worker thread's [`Scratch`], kept between tasks (it holds a few hundred KiB once
+    /// grown, freed when the thread ends: a sweep's pool lives as long as the sweep).
+    static SCRATCH: RefCell<Scratch> = RefCell::default();
+}
+
 /// Computes samples `start..end` in parallel (call inside the pool): the rows in sample order, in
 /// consecutive blocks of [`BLOCK`] (the last may be shorter).
+///
+/// Every block is its own task (`with_max_len(1)`): with rayon's adaptive splitting a worker
+/// would otherwise run a long run of blocks as one task that an idle worker cannot take a share
+/// of, and the pool would wait for it at the end of each chunk. Each worker keeps its scratch
+/// buffers in a thread-local, so one task per block costs no allocation.
 pub fn compute_range(
     ctx: &SweepContext<'_>,
     sampler: &Sampler<'_>,
     start: u64,
     end: u64,
 ) -> Result<Vec<Vec<SampleRow>>> {
-    let blocks = (end - start).div_ceil(BLOCK as u64);
+    let blocks = usize::try_from((end - start).div_ceil(BLOCK as u64)).map_err(|_| {
+        AnalysisError::Experiment(format!(
+            "{} samples in one range do not fit in memory",
+            end - start
+        ))
+    })?;
     (0..blocks)
         .into_par_iter()
-        .map_init(Scratch::default, |scratch, b| {
-            let a = start + b * BLOCK as u64;
+        .with_max_len(1)
+        .map(|b| {
+            let a = start + b as u64 * BLOCK as u64;
             let z = (a + BLOCK as u64).min(end);
             let mut rows = Vec::with_capacity((z - a) as usize);
-            compute_block(ctx, sampler, a, z, scratch, &mut rows).map(|()| rows)
+            SCRATCH.with(|cell| match cell.try_borrow_mut() {
+                Ok(mut scratch) => compute_block(ctx, sampler, a, z, &mut scratch, &mut rows),
+                // Only if a task ran inside another on this thread: fresh buffers then.
+                Err(_) => compute_block(ctx, sampler, a, z, &mut Scratch::default(), &mut rows),
+            })?;
+            Ok(rows)
         })
         .collect()
 }
