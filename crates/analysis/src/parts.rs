@@ -145,7 +145,14 @@ impl RowGroupEncoder {
             types: parquet.fields().to_vec(),
             encodings: arrow
                 .iter_values()
-                .map(|field| get_dtype_encoding(&field.dtype))
+                .map(|field| match field.dtype {
+                    // polars-parquet tries a dictionary for a Float64 column: it estimates the
+                    // column's cardinality (a hash of every value), then cannot build a Float64
+                    // dictionary and writes Plain. Asking for Plain writes the same bytes (the
+                    // test against the serial writer below) without that pass.
+                    ArrowDataType::Float64 => vec![Encoding::Plain],
+                    _ => get_dtype_encoding(&field.dtype),
+                })
                 .collect(),
             options: encoding_options(),
         })
@@ -422,7 +429,7 @@ mod tests {
     #[test]
     fn encoded_row_groups_write_the_bytes_of_the_serial_writer() {
         use crate::experiment::parse_experiment;
-        use crate::sample::{rows_frame, sweep_schema};
+        use crate::sample::sweep_schema;
         use crate::sweep::{SweepContext, compute_range};
         let experiment = parse_experiment(
             r#"
@@ -451,7 +458,7 @@ orientations = { type = "random", count = 2, seed = 1 }
             let sampler = crate::region::Sampler::new(ctx.model, &sweep.region);
             let frames: Vec<DataFrame> = [(0, 300), (300, sweep.len())]
                 .iter()
-                .map(|&(a, b)| rows_frame(&compute_range(&ctx, &sampler, a, b).unwrap()).unwrap())
+                .map(|&(a, b)| compute_range(&ctx, &sampler, a, b).unwrap())
                 .collect();
             let mut serial = Vec::new();
             let mut writer = parquet_writer(&mut serial, &schema).unwrap();

@@ -2,8 +2,8 @@
 //! Parquet schema those rows are written with.
 
 use polars::prelude::*;
+use polars_arrow::bitmap::Bitmap;
 use urkin_kinematics::fk::FlangeFrame;
-use urkin_kinematics::jacobian::det_closed_form;
 use urkin_kinematics::{
     Family, IkSolutions, Joints, Margins, RobotModel, SLOT_COUNT, Selected, SlotStatus,
     SolverSettings, WeightedDistance, algorithm1, algorithm2, joint_distance,
@@ -66,8 +66,8 @@ pub fn evaluate(
     let mut min_margin: Option<(Family, f64)> = None;
     let mut min_family_margin: [Option<f64>; 3] = [None; 3];
     for (slot, q) in solutions.valid() {
-        let m = Margins::of(model, &q);
-        det[slot] = Some(det_closed_form(model.dh(), &q));
+        let (m, det_j) = Margins::with_det(model, &q);
+        det[slot] = Some(det_j);
         margins[slot] = Some(m);
         let nearest = m.nearest();
         if min_margin.is_none_or(|(_, v)| nearest.1 < v) {
@@ -93,12 +93,13 @@ pub fn evaluate(
         (None, None) => true,
         _ => false,
     };
-    let trace = outcome
-        .trace
-        .iter()
-        .map(|s| s.number().to_string())
-        .collect::<Vec<_>>()
-        .join(" ");
+    let mut trace = String::with_capacity(3 * outcome.trace.len());
+    for state in &outcome.trace {
+        if !trace.is_empty() {
+            trace.push(' ');
+        }
+        push_decimal(&mut trace, state.number());
+    }
     SampleRow {
         point: *point,
         reachable: solutions.reachable(),
@@ -120,6 +121,17 @@ pub fn evaluate(
         alg2_angles_computed: outcome.angles_computed as u32,
         agree,
     }
+}
+
+/// Appends `n` in decimal (`format!` costs more than the rest of a sample's trace).
+fn push_decimal(text: &mut String, n: u8) {
+    if n >= 100 {
+        text.push(char::from(b'0' + n / 100));
+    }
+    if n >= 10 {
+        text.push(char::from(b'0' + n / 10 % 10));
+    }
+    text.push(char::from(b'0' + n % 10));
 }
 
 /// Kind of a column's values.
@@ -294,94 +306,493 @@ impl ColumnSpec {
     }
 
     fn kind(self) -> ColumnKind {
-        use ColumnSpec::*;
-        match self {
-            Sample | PositionId => ColumnKind::U64,
-            OrientationId | Grid(_) | ValidCount | Slot(_) | TraceLen | AnglesComputed(_) => {
-                ColumnKind::U32
-            }
-            Coordinate(_) | Position(_) | Quaternion(_) | Det(_) | Margin(..) | MinMargin
-            | MinFamilyMargin(_) | Joint(..) | Diff(_) => ColumnKind::F64,
-            Reachable | Agree => ColumnKind::Bool,
-            Status(_) | MinMarginFamily | Trace => ColumnKind::Str,
-        }
+        let mut kind = KindOf(ColumnKind::U64);
+        self.visit(&mut kind);
+        kind.0
     }
 
-    fn build(self, rows: &[Vec<SampleRow>]) -> Column {
+    /// Hands `visitor` this column's reader of a row, by the kind of its values. The schema, the
+    /// storage and the values of a column all come from this one match.
+    fn visit<V: ColumnVisitor>(self, visitor: &mut V) {
         use ColumnSpec::*;
-        let name = self.name();
         match self {
-            Sample => col(&name, rows, |r| r.point.sample),
-            PositionId => col(&name, rows, |r| r.point.position_id),
-            OrientationId => col(&name, rows, |r| r.point.orientation_id),
-            Grid(a) => col(&name, rows, |r| r.point.grid[a] as u32),
-            Coordinate(a) => col(&name, rows, |r| r.point.coordinates[a]),
-            Position(a) => col(&name, rows, |r| r.point.pose.translation.vector[a]),
-            Quaternion(a) => col(&name, rows, |r| {
+            Sample => visitor.unsigned(|r| r.point.sample),
+            PositionId => visitor.unsigned(|r| r.point.position_id),
+            OrientationId => visitor.count(|r| Some(r.point.orientation_id)),
+            Grid(a) => visitor.count(move |r| Some(r.point.grid[a] as u32)),
+            Coordinate(a) => visitor.real(move |r| Some(r.point.coordinates[a])),
+            Position(a) => visitor.real(move |r| Some(r.point.pose.translation.vector[a])),
+            Quaternion(a) => visitor.real(move |r| {
                 let q = r.point.pose.rotation;
-                [q.w, q.i, q.j, q.k][a]
+                Some([q.w, q.i, q.j, q.k][a])
             }),
-            Reachable => col(&name, rows, |r| r.reachable),
-            ValidCount => col(&name, rows, |r| r.valid_count),
-            Status(s) => col(&name, rows, |r| r.statuses[s].name()),
-            Det(s) => col(&name, rows, |r| r.det[s]),
-            Margin(f, s) => col(&name, rows, |r| {
-                r.margins[s].map(|m| [m.wrist, m.elbow, m.shoulder][f])
-            }),
-            MinMargin => col(&name, rows, |r| r.min_margin.map(|m| m.1)),
-            MinMarginFamily => col(&name, rows, |r| r.min_margin.map(|m| m.0.name())),
-            MinFamilyMargin(f) => col(&name, rows, |r| r.min_family_margin[f]),
-            Slot(alg) => col(&name, rows, |r| alg.pick(r).map(|s| s.slot as u32)),
-            Joint(alg, j) => col(&name, rows, |r| alg.pick(r).map(|s| s.joints[j])),
-            Diff(alg) => col(&name, rows, |r| match alg {
+            Reachable => visitor.flag(|r| r.reachable),
+            ValidCount => visitor.count(|r| Some(r.valid_count)),
+            Status(s) => visitor.label(move |r| Some(r.statuses[s].name())),
+            Det(s) => visitor.real(move |r| r.det[s]),
+            Margin(f, s) => {
+                visitor.real(move |r| r.margins[s].map(|m| [m.wrist, m.elbow, m.shoulder][f]))
+            }
+            MinMargin => visitor.real(|r| r.min_margin.map(|m| m.1)),
+            MinMarginFamily => visitor.label(|r| r.min_margin.map(|m| m.0.name())),
+            MinFamilyMargin(f) => visitor.real(move |r| r.min_family_margin[f]),
+            Slot(alg) => visitor.count(move |r| alg.pick(r).map(|s| s.slot as u32)),
+            Joint(alg, j) => visitor.real(move |r| alg.pick(r).map(|s| s.joints[j])),
+            Diff(alg) => visitor.real(move |r| match alg {
                 Alg::One => r.alg1_diff,
                 Alg::Two => r.alg2_diff,
             }),
-            Trace => {
-                let traces: Vec<&str> = gather(rows, |r| r.alg2_trace.as_str());
-                Column::new(name.into(), traces)
-            }
-            TraceLen => col(&name, rows, |r| r.alg2_trace_len),
-            AnglesComputed(alg) => col(&name, rows, |r| match alg {
-                Alg::One => r.alg1_angles_computed,
-                Alg::Two => r.alg2_angles_computed,
+            Trace => visitor.text(|r| r.alg2_trace.as_str()),
+            TraceLen => visitor.count(|r| Some(r.alg2_trace_len)),
+            AnglesComputed(alg) => visitor.count(move |r| {
+                Some(match alg {
+                    Alg::One => r.alg1_angles_computed,
+                    Alg::Two => r.alg2_angles_computed,
+                })
             }),
-            Agree => col(&name, rows, |r| r.agree),
+            Agree => visitor.flag(|r| r.agree),
         }
     }
 }
 
-fn col<T, F>(name: &str, rows: &[Vec<SampleRow>], f: F) -> Column
-where
-    F: Fn(&SampleRow) -> T,
-    Series: NamedFrom<Vec<T>, [T]>,
-{
-    Column::new(name.into(), gather(rows, f))
+/// Receives a column's reader of a row ([`ColumnSpec::visit`]); one method per stored kind.
+trait ColumnVisitor {
+    /// UInt64, never null.
+    fn unsigned(&mut self, value: impl Fn(&SampleRow) -> u64);
+    /// UInt32, null where `None`.
+    fn count(&mut self, value: impl Fn(&SampleRow) -> Option<u32>);
+    /// Float64, null where `None`.
+    fn real(&mut self, value: impl Fn(&SampleRow) -> Option<f64>);
+    /// Boolean, never null.
+    fn flag(&mut self, value: impl Fn(&SampleRow) -> bool);
+    /// A name from a fixed set, null where `None`.
+    fn label(&mut self, value: impl Fn(&SampleRow) -> Option<&'static str>);
+    /// Free text, never null.
+    fn text(&mut self, value: impl Fn(&SampleRow) -> &str);
 }
 
-/// `f` of every row of the blocks, in order, into one exactly sized vector.
-fn gather<'a, T, F>(rows: &'a [Vec<SampleRow>], f: F) -> Vec<T>
-where
-    F: Fn(&'a SampleRow) -> T,
-{
-    let mut out = Vec::with_capacity(rows.iter().map(Vec::len).sum());
-    for block in rows {
-        out.extend(block.iter().map(&f));
+/// Finds a column's [`ColumnKind`].
+struct KindOf(ColumnKind);
+
+impl ColumnVisitor for KindOf {
+    fn unsigned(&mut self, _: impl Fn(&SampleRow) -> u64) {
+        self.0 = ColumnKind::U64;
     }
-    out
+    fn count(&mut self, _: impl Fn(&SampleRow) -> Option<u32>) {
+        self.0 = ColumnKind::U32;
+    }
+    fn real(&mut self, _: impl Fn(&SampleRow) -> Option<f64>) {
+        self.0 = ColumnKind::F64;
+    }
+    fn flag(&mut self, _: impl Fn(&SampleRow) -> bool) {
+        self.0 = ColumnKind::Bool;
+    }
+    fn label(&mut self, _: impl Fn(&SampleRow) -> Option<&'static str>) {
+        self.0 = ColumnKind::Str;
+    }
+    fn text(&mut self, _: impl Fn(&SampleRow) -> &str) {
+        self.0 = ColumnKind::Str;
+    }
 }
 
-/// The rows, given as consecutive blocks, as a data frame with exactly the [`sweep_columns`]
-/// schema. Columns are built in parallel on the current rayon pool, each straight from the
-/// blocks (joining the blocks first would copy every row on one thread).
-pub fn rows_frame(blocks: &[Vec<SampleRow>]) -> Result<DataFrame> {
-    use rayon::prelude::*;
-    let height = blocks.iter().map(Vec::len).sum();
-    let columns: Vec<Column> = column_specs()
-        .par_iter()
-        // One task per column: their sizes differ a lot (see `crate::sweep::compute_range`).
-        .with_max_len(1)
-        .map(|spec| spec.build(blocks))
-        .collect();
-    DataFrame::new(height, columns).map_err(|e| AnalysisError::polars("building sweep rows", e))
+/// One column of a run of rows: the values, and for nullable kinds which are present (a null's
+/// value is the type's zero, as polars stores it).
+enum ColumnValues {
+    Unsigned(Vec<u64>),
+    Count(Vec<u32>, Vec<bool>),
+    Real(Vec<f64>, Vec<bool>),
+    Flag(Vec<bool>),
+    Label(Vec<Option<&'static str>>),
+    Text(Vec<String>),
+}
+
+/// The rows of one block within a [`ColumnValues`].
+enum BlockValues<'a> {
+    Unsigned(&'a mut [u64]),
+    Count(&'a mut [u32], &'a mut [bool]),
+    Real(&'a mut [f64], &'a mut [bool]),
+    Flag(&'a mut [bool]),
+    Label(&'a mut [Option<&'static str>]),
+    Text(&'a mut [String]),
+}
+
+/// Allocates each column's storage for `rows` rows.
+struct Allocate {
+    rows: usize,
+    columns: Vec<ColumnValues>,
+}
+
+impl ColumnVisitor for Allocate {
+    fn unsigned(&mut self, _: impl Fn(&SampleRow) -> u64) {
+        self.columns
+            .push(ColumnValues::Unsigned(vec![0; self.rows]));
+    }
+    fn count(&mut self, _: impl Fn(&SampleRow) -> Option<u32>) {
+        let n = self.rows;
+        self.columns
+            .push(ColumnValues::Count(vec![0; n], vec![false; n]));
+    }
+    fn real(&mut self, _: impl Fn(&SampleRow) -> Option<f64>) {
+        let n = self.rows;
+        self.columns
+            .push(ColumnValues::Real(vec![0.0; n], vec![false; n]));
+    }
+    fn flag(&mut self, _: impl Fn(&SampleRow) -> bool) {
+        self.columns
+            .push(ColumnValues::Flag(vec![false; self.rows]));
+    }
+    fn label(&mut self, _: impl Fn(&SampleRow) -> Option<&'static str>) {
+        self.columns
+            .push(ColumnValues::Label(vec![None; self.rows]));
+    }
+    fn text(&mut self, _: impl Fn(&SampleRow) -> &str) {
+        self.columns
+            .push(ColumnValues::Text(vec![String::new(); self.rows]));
+    }
+}
+
+/// Writes one block's rows into its share of every column, in column order.
+struct Fill<'r, 'a> {
+    rows: &'r [SampleRow],
+    columns: std::vec::IntoIter<BlockValues<'a>>,
+    /// Set if a column's storage is not of its reader's kind (cannot happen: both come from
+    /// [`ColumnSpec::visit`]); reported instead of writing a wrong column.
+    mismatch: bool,
+}
+
+impl Fill<'_, '_> {
+    fn nullable<T: Default>(
+        &self,
+        values: &mut [T],
+        present: &mut [bool],
+        value: impl Fn(&SampleRow) -> Option<T>,
+    ) {
+        for ((out, ok), row) in values.iter_mut().zip(present.iter_mut()).zip(self.rows) {
+            let v = value(row);
+            *ok = v.is_some();
+            *out = v.unwrap_or_default();
+        }
+    }
+}
+
+fn put<T>(out: &mut [T], rows: &[SampleRow], value: impl Fn(&SampleRow) -> T) {
+    for (out, row) in out.iter_mut().zip(rows) {
+        *out = value(row);
+    }
+}
+
+impl ColumnVisitor for Fill<'_, '_> {
+    fn unsigned(&mut self, value: impl Fn(&SampleRow) -> u64) {
+        match self.columns.next() {
+            Some(BlockValues::Unsigned(out)) => put(out, self.rows, value),
+            _ => self.mismatch = true,
+        }
+    }
+    fn count(&mut self, value: impl Fn(&SampleRow) -> Option<u32>) {
+        match self.columns.next() {
+            Some(BlockValues::Count(out, present)) => self.nullable(out, present, value),
+            _ => self.mismatch = true,
+        }
+    }
+    fn real(&mut self, value: impl Fn(&SampleRow) -> Option<f64>) {
+        match self.columns.next() {
+            Some(BlockValues::Real(out, present)) => self.nullable(out, present, value),
+            _ => self.mismatch = true,
+        }
+    }
+    fn flag(&mut self, value: impl Fn(&SampleRow) -> bool) {
+        match self.columns.next() {
+            Some(BlockValues::Flag(out)) => put(out, self.rows, value),
+            _ => self.mismatch = true,
+        }
+    }
+    fn label(&mut self, value: impl Fn(&SampleRow) -> Option<&'static str>) {
+        match self.columns.next() {
+            Some(BlockValues::Label(out)) => put(out, self.rows, value),
+            _ => self.mismatch = true,
+        }
+    }
+    fn text(&mut self, value: impl Fn(&SampleRow) -> &str) {
+        match self.columns.next() {
+            Some(BlockValues::Text(out)) => {
+                for (out, row) in out.iter_mut().zip(self.rows) {
+                    out.push_str(value(row));
+                }
+            }
+            _ => self.mismatch = true,
+        }
+    }
+}
+
+impl ColumnValues {
+    /// Cuts the storage into consecutive blocks of `block` rows.
+    fn blocks(&mut self, block: usize) -> Vec<BlockValues<'_>> {
+        match self {
+            ColumnValues::Unsigned(v) => v.chunks_mut(block).map(BlockValues::Unsigned).collect(),
+            ColumnValues::Count(v, p) => (v.chunks_mut(block).zip(p.chunks_mut(block)))
+                .map(|(v, p)| BlockValues::Count(v, p))
+                .collect(),
+            ColumnValues::Real(v, p) => (v.chunks_mut(block).zip(p.chunks_mut(block)))
+                .map(|(v, p)| BlockValues::Real(v, p))
+                .collect(),
+            ColumnValues::Flag(v) => v.chunks_mut(block).map(BlockValues::Flag).collect(),
+            ColumnValues::Label(v) => v.chunks_mut(block).map(BlockValues::Label).collect(),
+            ColumnValues::Text(v) => v.chunks_mut(block).map(BlockValues::Text).collect(),
+        }
+    }
+
+    /// The polars column, taking the values without a copy where polars allows it.
+    fn into_column(self, name: &str) -> Column {
+        let name = PlSmallStr::from(name);
+        match self {
+            ColumnValues::Unsigned(v) => UInt64Chunked::from_vec(name, v).into_column(),
+            ColumnValues::Count(v, p) => {
+                UInt32Chunked::from_vec_validity(name, v, validity(&p)).into_column()
+            }
+            ColumnValues::Real(v, p) => {
+                Float64Chunked::from_vec_validity(name, v, validity(&p)).into_column()
+            }
+            ColumnValues::Flag(v) => Column::new(name, v),
+            ColumnValues::Label(v) => Column::new(name, v),
+            ColumnValues::Text(v) => {
+                StringChunked::from_iter_values(name, v.iter().map(String::as_str)).into_column()
+            }
+        }
+    }
+}
+
+/// The validity mask of `present`, or none if every value is present.
+fn validity(present: &[bool]) -> Option<Bitmap> {
+    if present.iter().all(|&p| p) {
+        None
+    } else {
+        Some(present.iter().copied().collect())
+    }
+}
+
+/// A run of rows stored column by column in [`column_specs`] order, filled block by block
+/// (each block's rows are written while they are still in the worker's cache, instead of
+/// every column reading through all rows of a chunk afterwards).
+pub struct ColumnChunk {
+    rows: usize,
+    columns: Vec<ColumnValues>,
+}
+
+/// The share of a [`ColumnChunk`] that one block of rows fills ([`ColumnChunk::blocks`]).
+pub struct ColumnBlock<'a> {
+    rows: usize,
+    columns: Vec<BlockValues<'a>>,
+}
+
+impl ColumnChunk {
+    /// Storage for `rows` rows.
+    pub fn new(rows: usize) -> Self {
+        let mut allocate = Allocate {
+            rows,
+            columns: Vec::new(),
+        };
+        for spec in column_specs() {
+            spec.visit(&mut allocate);
+        }
+        ColumnChunk {
+            rows,
+            columns: allocate.columns,
+        }
+    }
+
+    /// The chunk cut into consecutive blocks of `block` rows (the last may be shorter), each to
+    /// be filled by [`ColumnBlock::fill`], in any order and on any thread.
+    pub fn blocks(&mut self, block: usize) -> Vec<ColumnBlock<'_>> {
+        let count = self.rows.div_ceil(block.max(1));
+        let mut blocks: Vec<ColumnBlock<'_>> = (0..count)
+            .map(|b| ColumnBlock {
+                rows: block.min(self.rows - b * block),
+                columns: Vec::with_capacity(self.columns.len()),
+            })
+            .collect();
+        for column in &mut self.columns {
+            for (share, values) in blocks.iter_mut().zip(column.blocks(block.max(1))) {
+                share.columns.push(values);
+            }
+        }
+        blocks
+    }
+
+    /// The data frame with exactly the [`sweep_columns`] schema; columns are made in parallel
+    /// on the current rayon pool.
+    pub fn into_frame(self) -> Result<DataFrame> {
+        use rayon::prelude::*;
+        let columns: Vec<Column> = self
+            .columns
+            .into_par_iter()
+            .zip(column_specs())
+            // One task per column: their sizes differ a lot (see `crate::sweep::compute_range`).
+            .with_max_len(1)
+            .map(|(values, spec)| values.into_column(&spec.name()))
+            .collect();
+        DataFrame::new(self.rows, columns)
+            .map_err(|e| AnalysisError::polars("building sweep rows", e))
+    }
+}
+
+impl ColumnBlock<'_> {
+    /// Rows in this block.
+    pub fn rows(&self) -> usize {
+        self.rows
+    }
+
+    /// Writes `rows` (exactly [`Self::rows`] of them) into the block's share of every column.
+    pub fn fill(self, rows: &[SampleRow]) -> Result<()> {
+        if rows.len() != self.rows {
+            return Err(AnalysisError::Experiment(format!(
+                "a block of {} rows was given {} rows",
+                self.rows,
+                rows.len()
+            )));
+        }
+        let mut fill = Fill {
+            rows,
+            columns: self.columns.into_iter(),
+            mismatch: false,
+        };
+        for spec in column_specs() {
+            spec.visit(&mut fill);
+        }
+        if fill.mismatch || fill.columns.next().is_some() {
+            return Err(AnalysisError::Experiment(
+                "internal error: the sweep's column storage does not match its schema".into(),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// The rows as a data frame with exactly the [`sweep_columns`] schema.
+pub fn rows_frame(rows: &[SampleRow]) -> Result<DataFrame> {
+    let mut chunk = ColumnChunk::new(rows.len());
+    for block in chunk.blocks(rows.len().max(1)) {
+        block.fill(rows)?;
+    }
+    chunk.into_frame()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::experiment::parse_experiment;
+    use crate::region::Sampler;
+    use crate::sweep::{BLOCK, SweepContext, compute_range};
+    use urkin_kinematics::ik::solve_flange;
+
+    #[test]
+    fn decimal_digits_are_those_of_display() {
+        for n in 0..=u8::MAX {
+            let mut text = String::from("x");
+            push_decimal(&mut text, n);
+            assert_eq!(text, format!("x{n}"));
+        }
+    }
+
+    /// The sweep's frame (blocks computed in parallel with the batched solver, each written
+    /// into its share of the columns) holds, row for row, what the scalar solver and
+    /// [`evaluate`] give sample by sample; every stored kind is checked against the rows
+    /// themselves, nulls included.
+    #[test]
+    fn parallel_blocks_give_the_rows_of_the_scalar_solver_in_order() {
+        let experiment = parse_experiment(
+            r#"
+name = "blocks"
+robot = "ur5e"
+previous = "ur-home"
+[[sweep]]
+name = "box"
+region = { type = "box", min = [-0.9, -0.9, -0.1], max = [0.9, 0.9, 0.7], resolution = 0.15 }
+orientations = { type = "random", count = 3, seed = 2 }
+"#,
+            |n| RobotModel::preset(n).map_err(|e| e.to_string()),
+        )
+        .unwrap();
+        let ctx = SweepContext {
+            model: &experiment.model,
+            settings: &experiment.settings,
+            previous: &experiment.previous,
+        };
+        let sweep = &experiment.sweeps[0];
+        let sampler = Sampler::new(ctx.model, &sweep.region);
+        // Several full blocks and a short one, starting off a block boundary.
+        let (start, end) = (17, 17 + 3 * BLOCK as u64 + 101);
+        assert!(end <= sweep.len());
+        let rows: Vec<SampleRow> = (start..end)
+            .map(|s| {
+                let point = sampler.at(s).unwrap();
+                let target = ctx.model.flange_target(&point.pose).unwrap();
+                let solutions = solve_flange(ctx.model, &target, ctx.settings);
+                evaluate(
+                    ctx.model,
+                    ctx.settings,
+                    ctx.previous,
+                    &point,
+                    &target,
+                    &solutions,
+                )
+            })
+            .collect();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(3)
+            .build()
+            .unwrap();
+        let frame = pool
+            .install(|| compute_range(&ctx, &sampler, start, end))
+            .unwrap();
+        assert!(frame.equals_missing(&rows_frame(&rows).unwrap()));
+        assert_eq!(frame.schema().as_ref(), &sweep_schema());
+
+        let column = |name: &str| frame.column(name).unwrap().as_materialized_series().clone();
+        let samples: Vec<Option<u64>> = column("sample").u64().unwrap().iter().collect();
+        let slots: Vec<Option<u32>> = column("alg1_slot").u32().unwrap().iter().collect();
+        let dets: Vec<Option<f64>> = column("det_j_5").f64().unwrap().iter().collect();
+        let agree: Vec<Option<bool>> = column("agree").bool().unwrap().iter().collect();
+        let status = column("status_2");
+        let family = column("min_margin_family");
+        let trace = column("alg2_trace");
+        let text = |s: &Series, i: usize| s.str().unwrap().get(i).map(str::to_owned);
+        let mut nulls = [0usize; 3];
+        for (i, row) in rows.iter().enumerate() {
+            assert_eq!(samples[i], Some(start + i as u64));
+            assert_eq!(samples[i], Some(row.point.sample));
+            assert_eq!(slots[i], row.alg1.map(|s| s.slot as u32), "row {i}");
+            assert_eq!(
+                dets[i].map(f64::to_bits),
+                row.det[5].map(f64::to_bits),
+                "row {i}"
+            );
+            assert_eq!(agree[i], Some(row.agree));
+            assert_eq!(text(&status, i).as_deref(), Some(row.statuses[2].name()));
+            let nearest = row.min_margin.map(|m| m.0.name());
+            assert_eq!(text(&family, i).as_deref(), nearest, "row {i}");
+            assert_eq!(text(&trace, i).as_deref(), Some(row.alg2_trace.as_str()));
+            nulls[0] += usize::from(slots[i].is_none());
+            nulls[1] += usize::from(dets[i].is_none());
+            nulls[2] += usize::from(nearest.is_none());
+        }
+        // The region reaches outside the arm's reach, so every nullable kind has nulls here.
+        assert!(nulls.iter().all(|&n| n > 0), "nulls per kind: {nulls:?}");
+        assert!(rows.iter().any(|r| r.alg1.is_some() && r.det[5].is_some()));
+    }
+
+    #[test]
+    fn a_block_given_the_wrong_number_of_rows_is_refused() {
+        let mut chunk = ColumnChunk::new(10);
+        let mut blocks = chunk.blocks(4);
+        assert_eq!(
+            blocks.iter().map(ColumnBlock::rows).collect::<Vec<_>>(),
+            [4, 4, 2]
+        );
+        let last = blocks.pop().unwrap();
+        let error = last.fill(&[]).unwrap_err().to_string();
+        assert!(
+            error.contains("a block of 2 rows was given 0 rows"),
+            "{error}"
+        );
+    }
 }

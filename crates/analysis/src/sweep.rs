@@ -2,10 +2,11 @@
 //!
 //! The sample range is cut into chunks of [`SweepOptions::chunk_rows`] samples. Each chunk is
 //! computed by the rayon pool in blocks of [`BLOCK`] samples (one immutable robot model shared
-//! by reference; per-worker scratch buffers) and turned into one data frame (columns built in
-//! parallel), which the pool also encodes and compresses, one column per task, into one Parquet
-//! row group ([`crate::parts::RowGroupEncoder`]). With two or more threads a writer thread writes
-//! a chunk's pages while the pool encodes the next and computes the one after (at most three
+//! by reference; per-worker scratch buffers), each block writing its rows straight into its
+//! share of the chunk's columns ([`crate::sample::ColumnChunk`]); the pool then encodes and
+//! compresses the chunk, one column per task, into one Parquet row group
+//! ([`crate::parts::RowGroupEncoder`]). With two or more threads a writer thread writes a chunk's
+//! pages while the pool encodes the next and computes the one after (at most three
 //! chunks in memory); with one thread the same thread does everything in turn (one chunk in
 //! memory), so `--threads 1` really uses one core. The rows never pile up, whatever the
 //! sweep's size, and a large sweep is cut into part files ([`crate::parts`]) so the Parquet
@@ -32,10 +33,10 @@ use crate::parts::{
     DEFAULT_PART_ROW_GROUPS, EncodedRowGroup, RowGroupEncoder, write_parts, write_parts_syncing,
 };
 use crate::region::{SamplePoint, Sampler};
-use crate::sample::{SampleRow, evaluate, rows_frame, sweep_schema};
+use crate::sample::{ColumnBlock, ColumnChunk, SampleRow, evaluate, sweep_schema};
 use crate::summary::SweepSummary;
 
-/// Default rows per chunk (one Parquet row group): about 25 MB of rows in memory.
+/// Default rows per chunk (one Parquet row group): about 25 MB of columns in memory.
 pub const DEFAULT_CHUNK_ROWS: usize = 32_768;
 
 /// Samples per parallel task.
@@ -219,45 +220,60 @@ pub fn compute_block(
 }
 
 thread_local! {
-    /// Each worker thread's [`Scratch`], kept between tasks (it holds a few hundred KiB once
-    /// grown, freed when the thread ends: a sweep's pool lives as long as the sweep).
-    static SCRATCH: RefCell<Scratch> = RefCell::default();
+    /// Each worker thread's [`Scratch`] and block of rows, kept between tasks (a few hundred
+    /// KiB once grown, freed when the thread ends: a sweep's pool lives as long as the sweep).
+    static SCRATCH: RefCell<(Scratch, Vec<SampleRow>)> = RefCell::default();
 }
 
-/// Computes samples `start..end` in parallel (call inside the pool): the rows in sample order, in
-/// consecutive blocks of [`BLOCK`] (the last may be shorter).
+/// Computes one block's rows into its share of the chunk's columns.
+fn fill_block(
+    ctx: &SweepContext<'_>,
+    sampler: &Sampler<'_>,
+    (start, end): (u64, u64),
+    (scratch, rows): &mut (Scratch, Vec<SampleRow>),
+    block: ColumnBlock<'_>,
+) -> Result<()> {
+    rows.clear();
+    compute_block(ctx, sampler, start, end, scratch, rows)?;
+    block.fill(rows)
+}
+
+/// Computes samples `start..end` in parallel (call inside the pool) as one data frame of the
+/// sweep's schema, rows in sample order.
 ///
-/// Every block is its own task (`with_max_len(1)`): with rayon's adaptive splitting a worker
-/// would otherwise run a long run of blocks as one task that an idle worker cannot take a share
-/// of, and the pool would wait for it at the end of each chunk. Each worker keeps its scratch
-/// buffers in a thread-local, so one task per block costs no allocation.
+/// Every block of [`BLOCK`] samples is its own task (`with_max_len(1)`): with rayon's adaptive
+/// splitting a worker would otherwise run a long run of blocks as one task that an idle worker
+/// cannot take a share of, and the pool would wait for it at the end of each chunk. A task
+/// writes its rows straight into its share of every column while they are in its cache, and
+/// each worker keeps its buffers in a thread-local, so one task per block allocates nothing.
 pub fn compute_range(
     ctx: &SweepContext<'_>,
     sampler: &Sampler<'_>,
     start: u64,
     end: u64,
-) -> Result<Vec<Vec<SampleRow>>> {
-    let blocks = usize::try_from((end - start).div_ceil(BLOCK as u64)).map_err(|_| {
+) -> Result<DataFrame> {
+    let rows = usize::try_from(end - start).map_err(|_| {
         AnalysisError::Experiment(format!(
             "{} samples in one range do not fit in memory",
             end - start
         ))
     })?;
-    (0..blocks)
+    let mut chunk = ColumnChunk::new(rows);
+    chunk
+        .blocks(BLOCK)
         .into_par_iter()
         .with_max_len(1)
-        .map(|b| {
-            let a = start + b as u64 * BLOCK as u64;
-            let z = (a + BLOCK as u64).min(end);
-            let mut rows = Vec::with_capacity((z - a) as usize);
+        .enumerate()
+        .try_for_each(|(b, block)| {
+            let a = start + (b * BLOCK) as u64;
+            let range = (a, a + block.rows() as u64);
             SCRATCH.with(|cell| match cell.try_borrow_mut() {
-                Ok(mut scratch) => compute_block(ctx, sampler, a, z, &mut scratch, &mut rows),
+                Ok(mut buffers) => fill_block(ctx, sampler, range, &mut buffers, block),
                 // Only if a task ran inside another on this thread: fresh buffers then.
-                Err(_) => compute_block(ctx, sampler, a, z, &mut Scratch::default(), &mut rows),
-            })?;
-            Ok(rows)
-        })
-        .collect()
+                Err(_) => fill_block(ctx, sampler, range, &mut Default::default(), block),
+            })
+        })?;
+    chunk.into_frame()
 }
 
 /// What a finished sweep wrote.
@@ -381,9 +397,7 @@ pub fn run_sweep(
     let mut ranges = (start..end)
         .step_by(options.chunk_rows)
         .map(move |at| (at, (at + chunk).min(end)));
-    let compute = |(at, stop): (u64, u64)| {
-        compute_range(ctx, &sampler, at, stop).and_then(|r| rows_frame(&r))
-    };
+    let compute = |(at, stop): (u64, u64)| compute_range(ctx, &sampler, at, stop);
     let mut encode = |frame: DataFrame| {
         // The counts on one worker while the others encode the columns.
         let (counted, encoded) =

@@ -93,10 +93,23 @@ impl AnglePolicy {
     }
 }
 
+/// `x.ceil() as i64`, without the `ceil` call that x86-64 code without SSE4.1 makes (a few
+/// nanoseconds, twice per placed joint).
+fn ceil_to_i64(x: f64) -> i64 {
+    let truncated = x as i64;
+    truncated.saturating_add(i64::from(x > truncated as f64))
+}
+
+/// `x.floor() as i64`; see [`ceil_to_i64`].
+fn floor_to_i64(x: f64) -> i64 {
+    let truncated = x as i64;
+    truncated.saturating_sub(i64::from(x < truncated as f64))
+}
+
 /// Every value `angle + 2 pi k` inside `[lower, upper]`, lowest first.
 pub fn windings(angle: f64, lower: f64, upper: f64) -> impl Iterator<Item = f64> {
-    let k_low = ((lower - angle) / TAU).ceil() as i64;
-    let k_high = ((upper - angle) / TAU).floor() as i64;
+    let k_low = ceil_to_i64((lower - angle) / TAU);
+    let k_high = floor_to_i64((upper - angle) / TAU);
     // Rounding in the division can admit a k whose value lands just outside: filter it.
     (k_low..=k_high)
         .map(move |k| angle + TAU * k as f64)
@@ -160,7 +173,47 @@ mod tests {
         );
     }
 
+    fn assert_rounds_as_std(x: f64) {
+        assert_eq!(ceil_to_i64(x), x.ceil() as i64, "ceil of {x:e}");
+        assert_eq!(floor_to_i64(x), x.floor() as i64, "floor of {x:e}");
+    }
+
+    #[test]
+    fn integer_rounding_matches_std_at_the_edges() {
+        let edges = [
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            1.0,
+            -1.0,
+            1.0 - f64::EPSILON,
+            -1.0 + f64::EPSILON,
+            f64::MIN_POSITIVE,
+            -f64::MIN_POSITIVE,
+            4_503_599_627_370_495.5,
+            -4_503_599_627_370_495.5,
+            9.223_372_036_854_775e18,
+            -9.223_372_036_854_775e18,
+            1e300,
+            -1e300,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+        ];
+        for x in edges {
+            assert_rounds_as_std(x);
+        }
+    }
+
     proptest! {
+        #[test]
+        fn integer_rounding_matches_std(x in -1e6f64..1e6, bits in any::<u64>()) {
+            assert_rounds_as_std(x);
+            assert_rounds_as_std(x.round());
+            assert_rounds_as_std(f64::from_bits(bits));
+        }
+
         #[test]
         fn wrap_result_is_in_range_and_congruent(a in -100.0f64..100.0) {
             let w = wrap_to_pi(a);

@@ -64,12 +64,30 @@ pub struct Margins {
 impl Margins {
     /// Margins of a joint vector, from the factors of eq 46 only (cheap: no Jacobian).
     pub fn of(model: &RobotModel, q: &Joints) -> Margins {
-        let (s3, s5, shoulder) = singular_factors(model.dh(), q);
-        Margins {
+        Margins::with_det(model, q).0
+    }
+
+    /// The margins and `det J` (eq 46, m^3) of a joint vector, from one evaluation of eq 46's
+    /// factors; the same values as [`Margins::of`] and [`det_closed_form`], for half the sines
+    /// and cosines of calling both.
+    ///
+    /// ```
+    /// use urkin_kinematics::{Margins, RobotModel, jacobian::det_closed_form};
+    /// let robot = RobotModel::preset("ur5e").unwrap();
+    /// let q = [0.3, -1.1, 1.4, -0.6, 0.9, 0.2];
+    /// let (margins, det) = Margins::with_det(&robot, &q);
+    /// assert_eq!(margins, Margins::of(&robot, &q));
+    /// assert_eq!(det, det_closed_form(robot.dh(), &q));
+    /// ```
+    pub fn with_det(model: &RobotModel, q: &Joints) -> (Margins, f64) {
+        let dh = model.dh();
+        let (s3, s5, shoulder) = singular_factors(dh, q);
+        let margins = Margins {
             wrist: s5.abs(),
             elbow: s3.abs(),
-            shoulder: shoulder.abs() / model.dh().characteristic_length(),
-        }
+            shoulder: shoulder.abs() / dh.characteristic_length(),
+        };
+        (margins, s3 * s5 * dh.a2 * dh.a3 * shoulder)
     }
 
     /// The family with the smallest margin and that margin (wrist first on a tie).

@@ -103,3 +103,21 @@ fn the_nearest_family_is_the_one_made_singular() {
         .unwrap();
     assert!(exact.sigma_min < 1e-12 && exact.det_closed_form_m3 == 0.0);
 }
+
+/// The sweep's one-pass margins and det J are exactly `Margins::of` and eq 46 of the same joints.
+#[test]
+fn margins_with_det_are_margins_of_and_the_closed_form_det() {
+    let mut rng = rng(9);
+    for robot in all_presets() {
+        for _ in 0..500 {
+            let q = random_joints(&mut rng, 2.0 * PI);
+            let (margins, det) = urkin_kinematics::Margins::with_det(&robot, &q);
+            assert_eq!(margins, urkin_kinematics::Margins::of(&robot, &q), "{q:?}");
+            assert_eq!(
+                det.to_bits(),
+                det_closed_form(robot.dh(), &q).to_bits(),
+                "{q:?}"
+            );
+        }
+    }
+}
