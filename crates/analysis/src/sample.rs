@@ -601,9 +601,11 @@ impl ColumnChunk {
     }
 
     /// The chunk cut into consecutive blocks of `block` rows (the last may be shorter), each to
-    /// be filled by [`ColumnBlock::fill`], in any order and on any thread.
+    /// be filled by [`ColumnBlock::fill`], in any order and on any thread (a `block` of 0 is
+    /// taken as 1).
     pub fn blocks(&mut self, block: usize) -> Vec<ColumnBlock<'_>> {
-        let count = self.rows.div_ceil(block.max(1));
+        let block = block.max(1);
+        let count = self.rows.div_ceil(block);
         let mut blocks: Vec<ColumnBlock<'_>> = (0..count)
             .map(|b| ColumnBlock {
                 rows: block.min(self.rows - b * block),
@@ -611,7 +613,7 @@ impl ColumnChunk {
             })
             .collect();
         for column in &mut self.columns {
-            for (share, values) in blocks.iter_mut().zip(column.blocks(block.max(1))) {
+            for (share, values) in blocks.iter_mut().zip(column.blocks(block)) {
                 share.columns.push(values);
             }
         }
@@ -670,7 +672,7 @@ impl ColumnBlock<'_> {
 /// The rows as a data frame with exactly the [`sweep_columns`] schema.
 pub fn rows_frame(rows: &[SampleRow]) -> Result<DataFrame> {
     let mut chunk = ColumnChunk::new(rows.len());
-    for block in chunk.blocks(rows.len().max(1)) {
+    for block in chunk.blocks(rows.len()) {
         block.fill(rows)?;
     }
     chunk.into_frame()
@@ -679,7 +681,7 @@ pub fn rows_frame(rows: &[SampleRow]) -> Result<DataFrame> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::experiment::parse_experiment;
+    use crate::experiment::{Experiment, parse_experiment};
     use crate::region::Sampler;
     use crate::sweep::{BLOCK, SweepContext, compute_range};
     use urkin_kinematics::ik::solve_flange;
@@ -693,13 +695,9 @@ mod tests {
         }
     }
 
-    /// The sweep's frame (blocks computed in parallel with the batched solver, each written
-    /// into its share of the columns) holds, row for row, what the scalar solver and
-    /// [`evaluate`] give sample by sample; every stored kind is checked against the rows
-    /// themselves, nulls included.
-    #[test]
-    fn parallel_blocks_give_the_rows_of_the_scalar_solver_in_order() {
-        let experiment = parse_experiment(
+    /// A small box sweep reaching beyond the arm, so that every nullable kind has nulls.
+    fn blocks_experiment() -> Experiment {
+        parse_experiment(
             r#"
 name = "blocks"
 robot = "ur5e"
@@ -711,7 +709,37 @@ orientations = { type = "random", count = 3, seed = 2 }
 "#,
             |n| RobotModel::preset(n).map_err(|e| e.to_string()),
         )
-        .unwrap();
+        .unwrap()
+    }
+
+    /// The rows of the first sweep's `samples`, one by one with the scalar solver.
+    fn scalar_rows(experiment: &Experiment, samples: std::ops::Range<u64>) -> Vec<SampleRow> {
+        let model = &experiment.model;
+        let sampler = Sampler::new(model, &experiment.sweeps[0].region);
+        samples
+            .map(|s| {
+                let point = sampler.at(s).unwrap();
+                let target = model.flange_target(&point.pose).unwrap();
+                let solutions = solve_flange(model, &target, &experiment.settings);
+                evaluate(
+                    model,
+                    &experiment.settings,
+                    &experiment.previous,
+                    &point,
+                    &target,
+                    &solutions,
+                )
+            })
+            .collect()
+    }
+
+    /// The sweep's frame (blocks computed in parallel with the batched solver, each written
+    /// into its share of the columns) holds, row for row, what the scalar solver and
+    /// [`evaluate`] give sample by sample; every stored kind is checked against the rows
+    /// themselves, nulls included.
+    #[test]
+    fn parallel_blocks_give_the_rows_of_the_scalar_solver_in_order() {
+        let experiment = blocks_experiment();
         let ctx = SweepContext {
             model: &experiment.model,
             settings: &experiment.settings,
@@ -722,21 +750,7 @@ orientations = { type = "random", count = 3, seed = 2 }
         // Several full blocks and a short one, starting off a block boundary.
         let (start, end) = (17, 17 + 3 * BLOCK as u64 + 101);
         assert!(end <= sweep.len());
-        let rows: Vec<SampleRow> = (start..end)
-            .map(|s| {
-                let point = sampler.at(s).unwrap();
-                let target = ctx.model.flange_target(&point.pose).unwrap();
-                let solutions = solve_flange(ctx.model, &target, ctx.settings);
-                evaluate(
-                    ctx.model,
-                    ctx.settings,
-                    ctx.previous,
-                    &point,
-                    &target,
-                    &solutions,
-                )
-            })
-            .collect();
+        let rows = scalar_rows(&experiment, start..end);
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(3)
             .build()
@@ -794,5 +808,22 @@ orientations = { type = "random", count = 3, seed = 2 }
             error.contains("a block of 2 rows was given 0 rows"),
             "{error}"
         );
+    }
+
+    #[test]
+    fn blocks_of_zero_rows_are_taken_as_one_row() {
+        let rows = scalar_rows(&blocks_experiment(), 0..3);
+        let mut chunk = ColumnChunk::new(rows.len());
+        let blocks = chunk.blocks(0);
+        assert_eq!(
+            blocks.iter().map(ColumnBlock::rows).collect::<Vec<_>>(),
+            [1, 1, 1]
+        );
+        for (block, row) in blocks.into_iter().zip(rows.chunks(1)) {
+            block.fill(row).unwrap();
+        }
+        let frame = chunk.into_frame().unwrap();
+        assert!(frame.equals_missing(&rows_frame(&rows).unwrap()));
+        assert_eq!(rows_frame(&[]).unwrap().height(), 0);
     }
 }

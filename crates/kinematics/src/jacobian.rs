@@ -44,5 +44,11 @@ pub fn singular_factors(dh: &DhParameters, q: &Joints) -> (f64, f64, f64) {
 /// ```
 pub fn det_closed_form(dh: &DhParameters, q: &Joints) -> f64 {
     let (s3, s5, shoulder) = singular_factors(dh, q);
+    det_from_factors(dh, s3, s5, shoulder)
+}
+
+/// Eq 46 from its factors (as [`singular_factors`] returns them), so that a caller that needs
+/// the factors too evaluates them once.
+pub(crate) fn det_from_factors(dh: &DhParameters, s3: f64, s5: f64, shoulder: f64) -> f64 {
     s3 * s5 * dh.a2 * dh.a3 * shoulder
 }

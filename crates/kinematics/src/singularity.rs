@@ -24,8 +24,8 @@ use faer::Mat;
 
 use crate::error::{KinematicsError, Result, ensure_finite_joints};
 use crate::fk::Joints;
-use crate::jacobian::{det_closed_form, geometric_jacobian, singular_factors};
-use crate::model::RobotModel;
+use crate::jacobian::{det_from_factors, geometric_jacobian, singular_factors};
+use crate::model::{DhParameters, RobotModel};
 
 /// A singularity family (spec section 4).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize)]
@@ -68,7 +68,7 @@ impl Margins {
     }
 
     /// The margins and `det J` (eq 46, m^3) of a joint vector, from one evaluation of eq 46's
-    /// factors; the same values as [`Margins::of`] and [`det_closed_form`], for half the sines
+    /// factors; the same values as [`Margins::of`] and [`det_closed_form`](crate::jacobian::det_closed_form), for half the sines
     /// and cosines of calling both.
     ///
     /// ```
@@ -82,12 +82,19 @@ impl Margins {
     pub fn with_det(model: &RobotModel, q: &Joints) -> (Margins, f64) {
         let dh = model.dh();
         let (s3, s5, shoulder) = singular_factors(dh, q);
-        let margins = Margins {
+        (
+            Margins::from_factors(dh, s3, s5, shoulder),
+            det_from_factors(dh, s3, s5, shoulder),
+        )
+    }
+
+    /// The margins from eq 46's factors (as [`singular_factors`] returns them).
+    fn from_factors(dh: &DhParameters, s3: f64, s5: f64, shoulder: f64) -> Margins {
+        Margins {
             wrist: s5.abs(),
             elbow: s3.abs(),
             shoulder: shoulder.abs() / dh.characteristic_length(),
-        };
-        (margins, s3 * s5 * dh.a2 * dh.a3 * shoulder)
+        }
     }
 
     /// The family with the smallest margin and that margin (wrist first on a tie).
@@ -152,7 +159,7 @@ impl RobotModel {
         let dh = self.dh();
         let length = dh.characteristic_length();
         let (s3, s5, shoulder) = singular_factors(dh, q);
-        let margins = Margins::of(self, q);
+        let margins = Margins::from_factors(dh, s3, s5, shoulder);
         let (nearest, nearest_margin) = margins.nearest();
         let jacobian = geometric_jacobian(dh, q);
         let scaled = Mat::<f64>::from_fn(6, 6, |i, j| {
@@ -175,7 +182,7 @@ impl RobotModel {
             nearest,
             nearest_margin,
             characteristic_length_m: length,
-            det_closed_form_m3: det_closed_form(dh, q),
+            det_closed_form_m3: det_from_factors(dh, s3, s5, shoulder),
             det_numeric_m3: jacobian.determinant(),
             sigma_min,
             sigma_max,

@@ -104,19 +104,34 @@ fn the_nearest_family_is_the_one_made_singular() {
     assert!(exact.sigma_min < 1e-12 && exact.det_closed_form_m3 == 0.0);
 }
 
-/// The sweep's one-pass margins and det J are exactly `Margins::of` and eq 46 of the same joints.
+/// The one-pass margins and det J (the sweep's, and the singularity report's) are exactly eq 46
+/// and the margin definitions of the spec, written out here from the joints.
 #[test]
-fn margins_with_det_are_margins_of_and_the_closed_form_det() {
+fn margins_with_det_are_eq_46_and_the_margin_definitions() {
     let mut rng = rng(9);
     for robot in all_presets() {
+        let dh = *robot.dh();
         for _ in 0..500 {
             let q = random_joints(&mut rng, 2.0 * PI);
+            let (s3, s5) = (q[2].sin(), q[4].sin());
+            let shoulder = q[1].cos() * dh.a2
+                + (q[1] + q[2]).cos() * dh.a3
+                + (q[1] + q[2] + q[3]).sin() * dh.d5;
+            let length = dh.a2.abs() + dh.a3.abs() + dh.d5.abs();
             let (margins, det) = urkin_kinematics::Margins::with_det(&robot, &q);
-            assert_eq!(margins, urkin_kinematics::Margins::of(&robot, &q), "{q:?}");
+            assert_eq!(margins.wrist, s5.abs(), "{q:?}");
+            assert_eq!(margins.elbow, s3.abs(), "{q:?}");
+            assert_eq!(margins.shoulder, shoulder.abs() / length, "{q:?}");
+            let eq_46 = s3 * s5 * dh.a2 * dh.a3 * shoulder;
+            assert_eq!(det.to_bits(), eq_46.to_bits(), "{q:?}");
+            assert_eq!(margins, urkin_kinematics::Margins::of(&robot, &q));
+            assert_eq!(det.to_bits(), det_closed_form(&dh, &q).to_bits());
+            let report = robot.singularity_report(&q).unwrap();
+            assert_eq!(report.margins, margins);
+            assert_eq!(report.det_closed_form_m3.to_bits(), det.to_bits());
             assert_eq!(
-                det.to_bits(),
-                det_closed_form(robot.dh(), &q).to_bits(),
-                "{q:?}"
+                (report.s3, report.s5, report.shoulder_term_m),
+                (s3, s5, shoulder)
             );
         }
     }
