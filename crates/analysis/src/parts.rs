@@ -13,13 +13,17 @@
 //! the files are byte-identical for any thread count, and merged shards give the same parts as
 //! an unsharded run.
 
+use std::cell::RefCell;
 use std::io::{BufWriter, Write};
 use std::path::Path;
 
 use polars::prelude::*;
+use polars_parquet::parquet::CowBuffer;
+use polars_parquet::parquet::page::{CompressedDictPage, DataPageHeader};
 use polars_parquet::write::{
-    CompressedPage, Encoding, ParquetType, StatisticsOptions, Version, WriteOptions,
-    array_to_columns, compress, get_dtype_encoding, to_parquet_schema,
+    CompressedDataPage, CompressedPage, CompressionOptions, Encoding, Page, ParquetType,
+    StatisticsOptions, Version, WriteOptions, array_to_columns, compress, get_dtype_encoding,
+    to_parquet_schema,
 };
 use rayon::prelude::*;
 
@@ -201,9 +205,7 @@ impl RowGroupEncoder {
                             .map(|page| {
                                 let page =
                                     page.map_err(|e| AnalysisError::polars("encoding a page", e))?;
-                                compress(page, Vec::new(), self.options.compression).map_err(|e| {
-                                    AnalysisError::polars("compressing a page", e.into())
-                                })
+                                compress_page(page, self.options.compression)
                             })
                             .collect::<Result<Vec<_>>>()
                     })
@@ -215,6 +217,95 @@ impl RowGroupEncoder {
             columns: leaves.into_iter().flatten().collect(),
         })
     }
+}
+
+/// A worker's zstd context and output buffer, kept between pages.
+struct PageCompressor {
+    /// The level the context was made for.
+    level: i32,
+    context: zstd::bulk::Compressor<'static>,
+    /// Room for the largest output of the pages so far (zstd's bound); never shrunk.
+    output: Vec<u8>,
+}
+
+impl PageCompressor {
+    fn new(level: i32) -> Result<Self> {
+        let context = zstd::bulk::Compressor::new(level)
+            .map_err(|e| AnalysisError::Experiment(format!("starting zstd: {e}")))?;
+        Ok(Self {
+            level,
+            context,
+            output: Vec::new(),
+        })
+    }
+
+    /// `input` compressed into a vector of exactly its compressed size.
+    fn compress(&mut self, input: &[u8]) -> Result<Vec<u8>> {
+        self.output.clear();
+        self.output
+            .reserve(zstd::zstd_safe::compress_bound(input.len()));
+        self.context
+            .compress_to_buffer(input, &mut self.output)
+            .map_err(|e| AnalysisError::Experiment(format!("compressing a page: {e}")))?;
+        Ok(self.output.clone())
+    }
+}
+
+thread_local! {
+    /// Each worker's [`PageCompressor`] (a zstd context of about 1 MB and its output buffer):
+    /// polars-parquet's `compress` makes a fresh context and a zeroed output buffer of zstd's
+    /// bound for every page, which is fresh memory to fault in and zero each time.
+    static PAGE_COMPRESSOR: RefCell<Option<PageCompressor>> = const { RefCell::new(None) };
+}
+
+/// `page` compressed as polars-parquet's `compress` does it (the same bytes and page fields),
+/// with zstd through the worker's reused [`PageCompressor`]; other codecs and format-2 data
+/// pages (which this crate does not write) go through `compress` itself.
+fn compress_page(page: Page, compression: CompressionOptions) -> Result<CompressedPage> {
+    let polars_compress = |page| {
+        compress(page, Vec::new(), compression)
+            .map_err(|e| AnalysisError::polars("compressing a page", e.into()))
+    };
+    let CompressionOptions::Zstd(level) = compression else {
+        return polars_compress(page);
+    };
+    if matches!(&page, Page::Data(data) if !matches!(data.header(), DataPageHeader::V1(_))) {
+        return polars_compress(page);
+    }
+    let level = level.map(|l| l.compression_level()).unwrap_or_default();
+    let squeeze = |input: &[u8]| {
+        PAGE_COMPRESSOR.with(|cell| {
+            // Never borrowed twice: nothing below runs other tasks or calls back.
+            let mut slot = cell.borrow_mut();
+            match slot.as_mut().filter(|c| c.level == level) {
+                Some(compressor) => compressor.compress(input),
+                None => slot.insert(PageCompressor::new(level)?).compress(input),
+            }
+        })
+    };
+    Ok(match page {
+        Page::Data(data) => {
+            let num_rows = data.num_rows.ok_or_else(|| {
+                AnalysisError::Experiment("a data page without its row count".into())
+            })?;
+            let compressed = squeeze(data.buffer())?;
+            CompressedPage::Data(CompressedDataPage::new(
+                data.header().clone(),
+                CowBuffer::Owned(compressed),
+                compression.into(),
+                data.buffer().len(),
+                data.descriptor,
+                num_rows,
+            ))
+        }
+        Page::Dict(dict) => CompressedPage::Dict(CompressedDictPage::new(
+            CowBuffer::Owned(squeeze(&dict.buffer)?),
+            compression.into(),
+            dict.buffer.len(),
+            dict.num_values,
+            dict.is_sorted,
+        )),
+    })
 }
 
 /// Opens a row-group-at-a-time Parquet writer with this crate's settings
@@ -420,6 +511,67 @@ mod tests {
             seen.extend(part.column("x").unwrap().u64().unwrap().into_no_null_iter());
         }
         assert_eq!(seen, (0..25).collect::<Vec<u64>>());
+    }
+
+    /// A worker's reused zstd context gives each page exactly what polars-parquet's `compress`
+    /// gives it, data and dictionary pages alike, also when the level changes between pages.
+    #[test]
+    fn reused_compressors_give_the_pages_of_polars_compress() {
+        use polars_parquet::write::ZstdLevel;
+        let words = ["wrist", "elbow", "shoulder", "none"];
+        let frame = DataFrame::new(
+            4000,
+            vec![
+                Column::new(
+                    "x".into(),
+                    (0..4000)
+                        .map(|i| (i as f64 * 0.37).sin())
+                        .collect::<Vec<_>>(),
+                ),
+                Column::new(
+                    "w".into(),
+                    (0..4000).map(|i| words[i * 7 % 4]).collect::<Vec<_>>(),
+                ),
+            ],
+        )
+        .unwrap();
+        let encoder = RowGroupEncoder::new(frame.schema()).unwrap();
+        let batch = frame
+            .iter_chunks(CompatLevel::newest(), false)
+            .next()
+            .unwrap();
+        let pages = |column: usize| -> Vec<Page> {
+            let array = &batch.columns()[column];
+            let (type_, encoding) = (&encoder.types[column], &encoder.encodings[column]);
+            let columns =
+                array_to_columns(array, type_.clone(), encoder.options, encoding).unwrap();
+            columns
+                .into_iter()
+                .flatten()
+                .map(|page| page.unwrap())
+                .collect()
+        };
+        let mut kinds = [0; 2];
+        for level in [None, Some(1), Some(19), Some(1), None] {
+            let compression =
+                CompressionOptions::Zstd(level.map(|l| ZstdLevel::try_new(l).unwrap()));
+            for column in 0..2 {
+                for (ours, theirs) in pages(column).into_iter().zip(pages(column)) {
+                    kinds[usize::from(matches!(ours, Page::Dict(_)))] += 1;
+                    let ours = compress_page(ours, compression).unwrap();
+                    let theirs = compress(theirs, Vec::new(), compression).unwrap();
+                    assert_eq!(
+                        format!("{ours:?}"),
+                        format!("{theirs:?}"),
+                        "level {level:?}"
+                    );
+                }
+            }
+        }
+        assert!(
+            kinds.iter().all(|&n| n > 0),
+            "data and dictionary pages: {kinds:?}"
+        );
     }
 
     /// The pool-encoded row groups make the same file, byte for byte, as polars' own serial
