@@ -4,6 +4,11 @@
 //! a box grid of 39 x 39 x 19 points times 8 random orientations (231,192 samples, seven full
 //! chunks and a part, so computing one chunk overlaps writing the previous one as in a long
 //! sweep) on ur5e, the shape of a workspace map; the output goes to a temporary directory.
+//!
+//! `sweep/two_at_once/1` runs two one-thread sweeps at the same time, each on its own thread
+//! with its own pool and output directory: the most that two cores of this machine give in the
+//! same run, whatever else shares them. `2 x threads/1 / two_at_once/1` is the ceiling of the
+//! two-thread speed-up `threads/1 / threads/2`.
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use urkin_analysis::sweep::{SweepContext, run_sweep};
@@ -46,6 +51,25 @@ fn sweep_throughput(c: &mut Criterion) {
             b.iter(|| run_sweep(&ctx, sweep, 0, dir.path(), o).expect("sweep runs"))
         });
     }
+    let one = SweepOptions {
+        threads: Some(1),
+        ..SweepOptions::default()
+    };
+    let pair = [
+        tempfile::tempdir().expect("temp dir"),
+        tempfile::tempdir().expect("temp dir"),
+    ];
+    group.throughput(Throughput::Elements(2 * sweep.len()));
+    group.bench_function(BenchmarkId::new("two_at_once", 1), |b| {
+        b.iter(|| {
+            std::thread::scope(|scope| {
+                let runs = pair.each_ref().map(|out| {
+                    scope.spawn(|| run_sweep(&ctx, sweep, 0, out.path(), &one).expect("sweep runs"))
+                });
+                runs.map(|run| run.join().expect("sweep thread"))
+            })
+        })
+    });
     group.finish();
 }
 
