@@ -219,7 +219,10 @@ impl RowGroupEncoder {
     }
 }
 
-/// A worker's zstd context and output buffer, kept between pages.
+/// A worker's zstd context and output buffer, kept between pages. A kept context compresses a
+/// page to the same bytes as a fresh one: zstd resets its tables for every frame, and the salt
+/// of its row match finder (the middle levels), new at each reset, is XORed into every hash
+/// alike, which renames the hash rows without changing which positions share one.
 struct PageCompressor {
     /// The level the context was made for.
     level: i32,
@@ -231,7 +234,7 @@ struct PageCompressor {
 impl PageCompressor {
     fn new(level: i32) -> Result<Self> {
         let context = zstd::bulk::Compressor::new(level)
-            .map_err(|e| AnalysisError::Experiment(format!("starting zstd: {e}")))?;
+            .map_err(|e| AnalysisError::polars("starting zstd", e.into()))?;
         Ok(Self {
             level,
             context,
@@ -246,15 +249,17 @@ impl PageCompressor {
             .reserve(zstd::zstd_safe::compress_bound(input.len()));
         self.context
             .compress_to_buffer(input, &mut self.output)
-            .map_err(|e| AnalysisError::Experiment(format!("compressing a page: {e}")))?;
+            .map_err(|e| AnalysisError::polars("compressing a page", e.into()))?;
         Ok(self.output.clone())
     }
 }
 
 thread_local! {
-    /// Each worker's [`PageCompressor`] (a zstd context of about 1 MB and its output buffer):
-    /// polars-parquet's `compress` makes a fresh context and a zeroed output buffer of zstd's
-    /// bound for every page, which is fresh memory to fault in and zero each time.
+    /// Each worker's [`PageCompressor`] (a zstd context of about 1 MB at the default level and
+    /// its output buffer): polars-parquet's `compress` makes a fresh context and a zeroed output
+    /// buffer of zstd's bound for every page, which is fresh memory to fault in and zero each
+    /// time. A sweep's pool ends with the sweep and takes them along; a thread that lives on
+    /// (rayon's global pool) keeps its own until it ends.
     static PAGE_COMPRESSOR: RefCell<Option<PageCompressor>> = const { RefCell::new(None) };
 }
 
@@ -514,23 +519,24 @@ mod tests {
     }
 
     /// A worker's reused zstd context gives each page exactly what polars-parquet's `compress`
-    /// gives it, data and dictionary pages alike, also when the level changes between pages.
+    /// gives it, data and dictionary pages alike, at fast, middle (row match finder) and strong
+    /// levels, each level twice in a row and changing between pages.
     #[test]
     fn reused_compressors_give_the_pages_of_polars_compress() {
         use polars_parquet::write::ZstdLevel;
         let words = ["wrist", "elbow", "shoulder", "none"];
         let frame = DataFrame::new(
-            4000,
+            40_000,
             vec![
                 Column::new(
                     "x".into(),
-                    (0..4000)
-                        .map(|i| (i as f64 * 0.37).sin())
+                    (0..40_000u64)
+                        .map(|i| (i * 7919 % 251 + i / 1000) as f64 * 0.25)
                         .collect::<Vec<_>>(),
                 ),
                 Column::new(
                     "w".into(),
-                    (0..4000).map(|i| words[i * 7 % 4]).collect::<Vec<_>>(),
+                    (0..40_000).map(|i| words[i * 7 % 4]).collect::<Vec<_>>(),
                 ),
             ],
         )
@@ -552,7 +558,17 @@ mod tests {
                 .collect()
         };
         let mut kinds = [0; 2];
-        for level in [None, Some(1), Some(19), Some(1), None] {
+        for level in [
+            None,
+            None,
+            Some(1),
+            Some(6),
+            Some(6),
+            Some(12),
+            Some(12),
+            Some(19),
+            Some(1),
+        ] {
             let compression =
                 CompressionOptions::Zstd(level.map(|l| ZstdLevel::try_new(l).unwrap()));
             for column in 0..2 {

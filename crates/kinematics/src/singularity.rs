@@ -68,8 +68,9 @@ impl Margins {
     }
 
     /// The margins and `det J` (eq 46, m^3) of a joint vector, from one evaluation of eq 46's
-    /// factors; the same values as [`Margins::of`] and [`det_closed_form`](crate::jacobian::det_closed_form), for half the sines
-    /// and cosines of calling both.
+    /// factors; the same values as [`Margins::of`] and
+    /// [`det_closed_form`](crate::jacobian::det_closed_form), for half the sines and cosines of
+    /// calling both.
     ///
     /// ```
     /// use urkin_kinematics::{Margins, RobotModel, jacobian::det_closed_form};

@@ -124,8 +124,7 @@ fn margins_with_det_are_eq_46_and_the_margin_definitions() {
             assert_eq!(margins.shoulder, shoulder.abs() / length, "{q:?}");
             let eq_46 = s3 * s5 * dh.a2 * dh.a3 * shoulder;
             assert_eq!(det.to_bits(), eq_46.to_bits(), "{q:?}");
-            assert_eq!(margins, urkin_kinematics::Margins::of(&robot, &q));
-            assert_eq!(det.to_bits(), det_closed_form(&dh, &q).to_bits());
+            assert_eq!(det_closed_form(&dh, &q).to_bits(), eq_46.to_bits());
             let report = robot.singularity_report(&q).unwrap();
             assert_eq!(report.margins, margins);
             assert_eq!(report.det_closed_form_m3.to_bits(), det.to_bits());
