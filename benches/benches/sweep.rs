@@ -6,9 +6,10 @@
 //! sweep) on ur5e, the shape of a workspace map; the output goes to a temporary directory.
 //!
 //! `sweep/two_at_once/1` runs two one-thread sweeps at the same time, each on its own thread
-//! with its own pool and output directory: the most that two cores of this machine give in the
-//! same run, whatever else shares them. `2 x threads/1 / two_at_once/1` is the ceiling of the
-//! two-thread speed-up `threads/1 / threads/2`.
+//! with its own pool and output directory: `2 x threads/1 / two_at_once/1` is how much two cores
+//! gave two independent copies of the work in the same run, a reference for the two-thread
+//! speed-up `threads/1 / threads/2`. It is not a strict ceiling: the copies share one allocator
+//! and each holds its own chunk, so they can contend more than one sweep on two threads.
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use urkin_analysis::sweep::{SweepContext, run_sweep};
