@@ -50,7 +50,7 @@ pub use batch::{FlangeBatch, solve_flange_batch};
 pub use error::{KinematicsError, Result};
 pub use fk::{FlangeFrame, Joints};
 pub use ik::{Branch, IkSolutions, SLOT_COUNT, Sign, Slot, SlotStatus};
-pub use model::{DhParameters, JointLimits, RobotModel, ZeroConvention};
+pub use model::{DhParameters, JointLimits, MAX_JOINT_ANGLE, RobotModel, ZeroConvention};
 pub use select::{
     Alg2Outcome, FsmState, JointCost, Selected, WeightedDistance, algorithm1, algorithm2,
     joint_distance,

@@ -94,6 +94,13 @@ impl DhParameters {
     }
 }
 
+/// The widest position limit urkin accepts (rad): two turns each way, past every arm of this
+/// geometry (+-2 pi on Universal Robots' arms, less on Techman's). Every winding of an angle inside
+/// the limits is a candidate for the planner and the selection, so their work grows with the
+/// number of turns the limits span, to the power of six in the planner's search; a joint without
+/// end stops is given as these limits.
+pub const MAX_JOINT_ANGLE: f64 = 2.0 * TAU;
+
 /// Joint position limits (rad) and velocity limits (rad/s), joints 1 to 6.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct JointLimits {
@@ -115,13 +122,21 @@ impl JointLimits {
         }
     }
 
-    /// Checks finiteness, `lower < upper` and positive speeds.
+    /// Checks finiteness, `lower < upper`, limits within [`MAX_JOINT_ANGLE`] and positive speeds.
     pub fn validate(&self) -> Result<()> {
         for j in 0..6 {
             let (lo, hi, v) = (self.lower[j], self.upper[j], self.max_velocity[j]);
             ensure_finite(|| format!("lower limit of joint {}", j + 1), lo)?;
             ensure_finite(|| format!("upper limit of joint {}", j + 1), hi)?;
             ensure_finite(|| format!("velocity limit of joint {}", j + 1), v)?;
+            if let Some(limit) = [lo, hi].into_iter().find(|l| l.abs() > MAX_JOINT_ANGLE) {
+                return Err(KinematicsError::InvalidLimits(format!(
+                    "joint {}: position limit {limit} rad is beyond +-{MAX_JOINT_ANGLE:.6} rad \
+                     (two turns each way, the widest range urkin accepts; +-2 pi is Universal \
+                     Robots' range)",
+                    j + 1
+                )));
+            }
             if lo >= hi {
                 return Err(KinematicsError::InvalidLimits(format!(
                     "joint {}: lower limit {lo} rad is not below upper limit {hi} rad",

@@ -5,8 +5,8 @@ use urkin_kinematics::pose::{
     pose_from_matrix, pose_from_quaternion, pose_from_rotation_vector, pose_from_row_major,
 };
 use urkin_kinematics::{
-    AnglePolicy, DhParameters, JointLimits, KinematicsError, RobotModel, SolverSettings,
-    ValidityThresholds,
+    AnglePolicy, DhParameters, JointLimits, KinematicsError, MAX_JOINT_ANGLE, RobotModel,
+    SolverSettings, ValidityThresholds,
 };
 
 fn ur5e() -> RobotModel {
@@ -217,4 +217,31 @@ fn bad_tool_and_base_transforms_are_refused() {
     );
     assert!(ur5e().with_tool(nan).is_err());
     assert!(ur5e().with_base(nan).is_err());
+}
+
+#[test]
+fn limits_beyond_two_turns_each_way_are_refused() {
+    let dh = *ur5e().dh();
+    for (joint, limit) in [(5, 60.0), (0, -1e300), (3, MAX_JOINT_ANGLE * (1.0 + 1e-15))] {
+        let mut limits = JointLimits::full_turns_with_speeds_deg([180.0; 6]);
+        if limit > 0.0 {
+            limits.upper[joint] = limit;
+        } else {
+            limits.lower[joint] = limit;
+        }
+        let e = RobotModel::new("wide", dh, limits).unwrap_err();
+        assert!(matches!(e, KinematicsError::InvalidLimits(_)), "{e}");
+        let text = e.to_string();
+        assert!(text.contains(&format!("joint {}", joint + 1)), "{text}");
+        assert!(text.contains("two turns"), "{text}");
+    }
+    let mut limits = JointLimits::full_turns_with_speeds_deg([180.0; 6]);
+    limits.lower = [-MAX_JOINT_ANGLE; 6];
+    limits.upper = [MAX_JOINT_ANGLE; 6];
+    let widest = RobotModel::new("widest", dh, limits).unwrap();
+    let q = [0.3, -1.2, 1.1, -0.9, 1.1, 0.2];
+    let solutions = widest
+        .inverse(&widest.forward(&q).unwrap(), &SolverSettings::DEFAULT)
+        .unwrap();
+    assert!(solutions.valid_count() > 0);
 }
