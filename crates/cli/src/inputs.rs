@@ -1,6 +1,6 @@
 //! Turning command-line text into checked values: number lists, robots, settings.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use nalgebra::Isometry3;
 use thiserror::Error;
@@ -80,6 +80,38 @@ pub fn resolve_robot(name: &str, base: &Path) -> Result<RobotModel, CliError> {
                 .collect::<Vec<_>>()
                 .join(", ")
         )))
+    }
+}
+
+/// The model file a robot name in an input file stands for, if it is not a preset (the path
+/// [`resolve_robot`] reads).
+pub fn robot_file(name: &str, base: &Path) -> Option<PathBuf> {
+    let is_preset = urkin_kinematics::presets::preset_names().any(|p| p == name);
+    (!is_preset).then(|| base.join(name))
+}
+
+/// Whether two paths name one existing file (through links and relative parts).
+pub fn same_file(a: &Path, b: &Path) -> bool {
+    match (std::fs::canonicalize(a), std::fs::canonicalize(b)) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => false,
+    }
+}
+
+/// Refuses an output path that is one of the command's input files: the atomic write would
+/// replace the input with the output.
+pub fn refuse_output_over_inputs(
+    option: &str,
+    out: &Path,
+    inputs: &[PathBuf],
+) -> Result<(), CliError> {
+    match inputs.iter().find(|input| same_file(out, input)) {
+        Some(input) => Err(CliError::Input(format!(
+            "{option} {} is the input file {}; writing it would replace the input",
+            out.display(),
+            input.display()
+        ))),
+        None => Ok(()),
     }
 }
 

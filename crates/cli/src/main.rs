@@ -5,6 +5,7 @@ mod commands;
 mod inputs;
 mod markdown;
 
+use std::io::Write;
 use std::process::ExitCode;
 
 use clap::Parser;
@@ -28,12 +29,9 @@ fn main() -> ExitCode {
                 error.kind(),
                 ErrorKind::DisplayHelp | ErrorKind::DisplayVersion
             ) {
-                print!("{error}");
-                return ExitCode::SUCCESS;
+                return print_stdout(&error.to_string());
             }
-            let rendered = error.to_string();
-            let first = rendered.lines().next().unwrap_or("invalid arguments");
-            eprintln!("urkin: {}", first.trim_start_matches("error: "));
+            eprintln!("urkin: {}", usage_error_line(&error.to_string()));
             return ExitCode::from(EXIT_BAD_INPUT);
         }
     };
@@ -48,13 +46,45 @@ fn main() -> ExitCode {
         Command::Report(a) => commands::report::run(a),
     };
     match result {
-        Ok(text) => {
-            print!("{text}");
-            ExitCode::SUCCESS
-        }
+        Ok(text) => print_stdout(&text),
         Err(error) => {
             eprintln!("urkin: {}", error.to_string().replace('\n', " "));
             ExitCode::from(EXIT_BAD_INPUT)
         }
+    }
+}
+
+/// Writes a command's output to standard output. A reader that closed the pipe early (`urkin
+/// paper | head`) wanted no more, so that ends the run quietly, as the shell's tools do; any
+/// other failure (a full disk) is an error, because the output did not arrive.
+fn print_stdout(text: &str) -> ExitCode {
+    let mut stdout = std::io::stdout().lock();
+    match stdout
+        .write_all(text.as_bytes())
+        .and_then(|()| stdout.flush())
+    {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(error) if error.kind() == std::io::ErrorKind::BrokenPipe => ExitCode::SUCCESS,
+        Err(error) => {
+            eprintln!("urkin: writing to standard output: {error}");
+            ExitCode::from(EXIT_BAD_INPUT)
+        }
+    }
+}
+
+/// clap's usage error as one line: its message with the lines that complete it (the missing
+/// arguments, for instance), without the usage block and the pointer to `--help` after them.
+fn usage_error_line(rendered: &str) -> String {
+    let message: Vec<&str> = rendered
+        .lines()
+        .take_while(|line| !line.trim().is_empty())
+        .map(str::trim)
+        .collect();
+    let line = message.join(" ");
+    let line = line.trim_start_matches("error: ");
+    if line.is_empty() {
+        "invalid arguments".to_owned()
+    } else {
+        line.to_owned()
     }
 }

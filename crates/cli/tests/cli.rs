@@ -467,3 +467,134 @@ fn sweep_shards_merge_and_bad_experiments_write_nothing() {
     assert_refused(&["merge", bad.to_str().unwrap()], "no shard manifests");
     std::fs::remove_dir_all(&bad).unwrap();
 }
+
+#[test]
+fn a_closed_pipe_ends_the_output_quietly_and_a_full_device_is_an_error() {
+    use std::io::Read;
+    use std::process::Stdio;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_urkin"))
+        .args(["paper"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // The reader goes away before the first byte, as `urkin paper | true` does.
+    drop(child.stdout.take());
+    let mut stderr = String::new();
+    child
+        .stderr
+        .take()
+        .unwrap()
+        .read_to_string(&mut stderr)
+        .unwrap();
+    let status = child.wait().unwrap();
+    assert_eq!(status.code(), Some(0), "{stderr}");
+    assert!(stderr.is_empty(), "{stderr}");
+
+    let full = std::fs::File::options()
+        .write(true)
+        .open("/dev/full")
+        .unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_urkin"))
+        .arg("robots")
+        .stdout(full)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    assert!(stderr.contains("writing to standard output"), "{stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+}
+
+#[test]
+fn a_missing_argument_is_named_on_the_error_line() {
+    assert_refused(
+        &["fk"],
+        "required arguments were not provided: --joints <Q1,..,Q6>",
+    );
+}
+
+#[test]
+fn outputs_never_replace_their_inputs() {
+    let dir = temp_dir("over-inputs");
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("path.toml");
+    let model = dir.join("arm.toml");
+    std::fs::write(&model, "preset = \"ur5e\"\n").unwrap();
+    let clean = std::fs::read_to_string(experiment("plan-clean.toml")).unwrap();
+    let text = clean.replacen("robot = \"ur5e\"", "robot = \"arm.toml\"", 1);
+    assert_ne!(text, clean);
+    std::fs::write(&path, &text).unwrap();
+    for target in [&path, &model] {
+        let target = target.to_str().unwrap();
+        assert_refused(
+            &[
+                "plan",
+                path.to_str().unwrap(),
+                "--out",
+                target,
+                "--format",
+                "csv",
+            ],
+            "would replace the input",
+        );
+    }
+    assert_eq!(std::fs::read_to_string(&path).unwrap(), text);
+    assert_eq!(
+        std::fs::read_to_string(&model).unwrap(),
+        "preset = \"ur5e\"\n"
+    );
+
+    // An experiment kept in the output directory as summary.md would be replaced by the summary.
+    let out = dir.join("out");
+    std::fs::create_dir_all(&out).unwrap();
+    let sweep = "name = \"t\"\nrobot = \"ur5e\"\n[[sweep]]\nname = \"s\"\n\
+                 region = { type = \"joint-random\", count = 10, seed = 1 }\n";
+    let kept = out.join("summary.md");
+    std::fs::write(&kept, sweep).unwrap();
+    let (kept_arg, out_arg) = (kept.to_str().unwrap(), out.to_str().unwrap());
+    assert_refused(&["sweep", kept_arg, "--out", out_arg], "would be replaced");
+    assert_eq!(std::fs::read_to_string(&kept).unwrap(), sweep);
+    // The stored experiment.toml of an earlier run may be run again into its own directory.
+    let stored = out.join("experiment.toml");
+    std::fs::write(&stored, sweep).unwrap();
+    let rerun = urkin(&[
+        "sweep",
+        stored.to_str().unwrap(),
+        "--out",
+        out_arg,
+        "--json",
+    ]);
+    assert!(
+        rerun.status.success(),
+        "{}",
+        String::from_utf8_lossy(&rerun.stderr)
+    );
+    assert_eq!(std::fs::read_to_string(&stored).unwrap(), sweep);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn limits_beyond_two_turns_are_refused_before_any_work() {
+    let dir = temp_dir("wide-limits");
+    std::fs::create_dir_all(&dir).unwrap();
+    let model = dir.join("wide.toml");
+    std::fs::write(
+        &model,
+        "preset = \"ur5e\"\n[limits]\nlower = [-1e300, -6, -6, -6, -6, -6]\n\
+         upper = [1e300, 6, 6, 6, 6, 6]\n",
+    )
+    .unwrap();
+    assert_refused(
+        &[
+            "ik",
+            "--robot",
+            model.to_str().unwrap(),
+            "--pose",
+            "0.4,-0.2,0.3,0,3.1416,0",
+        ],
+        "two turns",
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

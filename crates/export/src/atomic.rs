@@ -93,6 +93,27 @@ where
         .to_string_lossy()
         .into_owned();
 
+    // Renaming over a device, a pipe or a link would replace that node (with `/dev/full`, say, a
+    // regular file) instead of writing to what it stands for; a directory cannot be replaced.
+    if let Ok(meta) = std::fs::symlink_metadata(path)
+        && !meta.is_file()
+    {
+        let kind = if meta.is_dir() {
+            "a directory"
+        } else if meta.file_type().is_symlink() {
+            "a symbolic link"
+        } else {
+            "a device, pipe or socket"
+        };
+        return Err(io_error(
+            path,
+            std::io::Error::new(
+                std::io::ErrorKind::InvalidInput,
+                format!("it is {kind}, not a regular file; urkin writes only regular files"),
+            ),
+        ));
+    }
+
     // A dot prefix hides the partial file from casual listings and from globs such as `*.csv`.
     let prefix = format!(".{file_name}.");
     let mut builder = tempfile::Builder::new();

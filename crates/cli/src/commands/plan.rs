@@ -8,7 +8,7 @@ use urkin_planner::{PlanReport, PlanSettings, Strategy, parse_path_file, plan};
 
 use crate::args::{FormatArg, PlanArgs, StrategyArg};
 use crate::commands::to_json;
-use crate::inputs::{CliError, resolve_robot};
+use crate::inputs::{CliError, refuse_output_over_inputs, resolve_robot, robot_file};
 use crate::markdown::table;
 
 pub fn run(args: &PlanArgs) -> Result<String, CliError> {
@@ -19,10 +19,15 @@ pub fn run(args: &PlanArgs) -> Result<String, CliError> {
         ))
     })?;
     let base = args.path.parent().unwrap_or(Path::new(""));
+    let mut inputs = vec![args.path.clone()];
     let (definition, file_settings) = parse_path_file(&text, |name| {
+        inputs.extend(robot_file(name, base));
         resolve_robot(name, base).map_err(|e| e.to_string())
     })
     .map_err(|e| CliError::Input(format!("{}: {e}", args.path.display())))?;
+    if let Some(out) = &args.out {
+        refuse_output_over_inputs("--out", out, &inputs)?;
+    }
     let mut settings = PlanSettings::from_file(&definition.model, &file_settings);
     if let Some(strategy) = args.strategy {
         settings.strategy = match strategy {

@@ -10,7 +10,7 @@ use urkin_analysis::{Shard, SweepOptions, merge_shards, parse_experiment, run_ex
 
 use crate::args::{MergeArgs, SweepArgs};
 use crate::commands::to_json;
-use crate::inputs::{CliError, resolve_robot};
+use crate::inputs::{CliError, resolve_robot, robot_file, same_file};
 
 #[derive(Serialize)]
 struct RunView<'a> {
@@ -64,10 +64,13 @@ pub fn run(args: &SweepArgs) -> Result<String, CliError> {
         ))
     })?;
     let base = args.experiment.parent().unwrap_or(Path::new(""));
+    let mut models = Vec::new();
     let experiment = parse_experiment(&text, |name| {
+        models.extend(robot_file(name, base));
         resolve_robot(name, base).map_err(|e| e.to_string())
     })
     .map_err(|e| CliError::Input(format!("{}: {e}", args.experiment.display())))?;
+    refuse_inputs_among_outputs(&args.out, &args.experiment, &models)?;
     let options = SweepOptions {
         threads: args.threads,
         shard: match &args.shard {
@@ -85,6 +88,47 @@ pub fn run(args: &SweepArgs) -> Result<String, CliError> {
         started.elapsed().as_secs_f64(),
         args.output.json,
     )
+}
+
+/// Refuses a run whose output directory holds one of its input files under a name the run
+/// writes (`*.parquet`, `summary*.md`, `run*.json`, `experiment.toml`), which the run would
+/// replace. The experiment file may be the `experiment.toml` of an earlier run in that
+/// directory: the run writes back the same text.
+fn refuse_inputs_among_outputs(
+    out_dir: &Path,
+    experiment: &Path,
+    models: &[std::path::PathBuf],
+) -> Result<(), CliError> {
+    let Ok(out_dir) = std::fs::canonicalize(out_dir) else {
+        return Ok(()); // a new directory holds no input
+    };
+    let written_by_the_run = |name: &str| {
+        name.ends_with(".parquet")
+            || (name.starts_with("summary") && name.ends_with(".md"))
+            || (name.starts_with("run") && name.ends_with(".json"))
+            || name == "experiment.toml"
+    };
+    let inputs = std::iter::once(experiment).chain(models.iter().map(|m| m.as_path()));
+    for input in inputs {
+        let Ok(path) = std::fs::canonicalize(input) else {
+            continue;
+        };
+        let name = path
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let rewritten_as_is = name == "experiment.toml" && same_file(&path, experiment);
+        if path.parent() == Some(out_dir.as_path()) && written_by_the_run(&name) && !rewritten_as_is
+        {
+            return Err(CliError::Input(format!(
+                "--out {}: the input file {} is in the output directory under a name the run \
+                 writes; it would be replaced (move the input or choose another --out)",
+                out_dir.display(),
+                input.display()
+            )));
+        }
+    }
+    Ok(())
 }
 
 pub fn merge(args: &MergeArgs) -> Result<String, CliError> {

@@ -140,19 +140,32 @@ fn failed_overwrite_keeps_the_old_file() {
 
 #[test]
 fn failed_rename_removes_the_temporary_file() {
-    // Validation passes and the file is written, but it cannot replace a directory.
-    let model = common::model();
-    let trajectory = common::trajectory(&model);
-    for format in Format::ALL {
-        let dir = tempfile::tempdir().unwrap();
-        let target = dir.path().join(file_name(format));
-        std::fs::create_dir(&target).unwrap();
-        std::fs::write(target.join("keep"), b"x").unwrap();
-        let err = try_write(dir.path(), format, &trajectory).unwrap_err();
-        assert!(matches!(err, ExportError::Io { .. }), "{format}: {err}");
-        assert_eq!(entries(dir.path()), [file_name(format)], "{format}");
-        assert_eq!(entries(&target), ["keep"]);
-    }
+    // The file is written and synced, but by the time it is renamed a directory has taken its
+    // name (a directory as the target from the start is refused before writing, below).
+    let dir = tempfile::tempdir().unwrap();
+    let target = dir.path().join("out.csv");
+    let staged = urkin_export::stage_with(
+        &target,
+        |p, e| format!("{}: {e}", p.display()),
+        |file| {
+            std::io::Write::write_all(file, b"t,q1\n").map_err(|e| e.to_string())?;
+            std::fs::create_dir(&target).unwrap();
+            std::fs::write(target.join("keep"), b"x").unwrap();
+            Ok(())
+        },
+    )
+    .unwrap();
+    assert_eq!(
+        entries(dir.path()).len(),
+        2,
+        "the temporary file and the directory"
+    );
+    let err = staged
+        .commit(|p, e| format!("{}: {e}", p.display()))
+        .unwrap_err();
+    assert!(err.contains("out.csv"), "{err}");
+    assert_eq!(entries(dir.path()), ["out.csv"]);
+    assert_eq!(entries(&target), ["keep"]);
 }
 
 #[cfg(unix)]
@@ -180,4 +193,57 @@ fn new_files_get_ordinary_permissions() {
     try_write(dir.path(), Format::Csv, &trajectory).unwrap();
     let kept = std::fs::metadata(&path).unwrap().permissions().mode() & 0o777;
     assert_eq!(kept, 0o640);
+}
+
+#[test]
+fn targets_that_are_not_regular_files_are_refused_and_left_alone() {
+    let model = common::model();
+    let trajectory = common::trajectory(&model);
+    let dir = tempfile::tempdir().unwrap();
+    let real = dir.path().join("real.csv");
+    std::fs::write(&real, "kept").unwrap();
+    let link = dir.path().join("link.csv");
+    std::os::unix::fs::symlink(&real, &link).unwrap();
+    let pipe = dir.path().join("pipe.csv");
+    let made = std::process::Command::new("mkfifo")
+        .arg(&pipe)
+        .status()
+        .unwrap();
+    assert!(made.success());
+    let directory = dir.path().join("directory.csv");
+    std::fs::create_dir(&directory).unwrap();
+    let report = common::report();
+    let input = common::input(&model, &trajectory, &report);
+    for (target, kind) in [
+        (&link, "symbolic link"),
+        (&pipe, "device, pipe or socket"),
+        (&directory, "directory"),
+    ] {
+        let err = write_trajectory(target, Format::Csv, &input).unwrap_err();
+        assert!(matches!(err, ExportError::Io { .. }), "{err}");
+        let text = err.to_string();
+        assert!(
+            text.contains(kind) && text.contains("not a regular file"),
+            "{text}"
+        );
+    }
+    assert!(
+        std::fs::symlink_metadata(&link)
+            .unwrap()
+            .file_type()
+            .is_symlink()
+    );
+    use std::os::unix::fs::FileTypeExt;
+    assert!(
+        std::fs::symlink_metadata(&pipe)
+            .unwrap()
+            .file_type()
+            .is_fifo()
+    );
+    assert!(directory.is_dir());
+    assert_eq!(std::fs::read_to_string(&real).unwrap(), "kept");
+    assert_eq!(
+        entries(dir.path()),
+        ["directory.csv", "link.csv", "pipe.csv", "real.csv"]
+    );
 }
