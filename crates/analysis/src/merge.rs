@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 use polars::prelude::*;
 
 use crate::error::{AnalysisError, Result};
-use crate::parts::{RowGroupEncoder, part_sizes, write_parts};
+use crate::parts::{RowGroupEncoder, StagedParts, part_sizes, stage_parts_syncing};
 use crate::run::{RunManifest, RunOutput, finish_run, record_tables, remove_stale_sweep_files};
 use crate::sample::sweep_schema;
 use crate::summary::SweepSummary;
@@ -88,7 +88,7 @@ fn read_slice(path: &Path, offset: usize, len: usize) -> Result<DataFrame> {
         .map_err(|e| AnalysisError::polars(format!("reading {}", path.display()), e))
 }
 
-fn merge_sweep(dir: &Path, parts: &[&SweepRecord]) -> Result<SweepRecord> {
+fn merge_sweep(dir: &Path, parts: &[&SweepRecord]) -> Result<(SweepRecord, StagedParts)> {
     let first = parts[0];
     let mut expected = 0;
     for p in parts {
@@ -147,12 +147,14 @@ fn merge_sweep(dir: &Path, parts: &[&SweepRecord]) -> Result<SweepRecord> {
     let mut summary = SweepSummary::default();
     let mut source = 0;
     let mut offset = 0u64;
-    let files = write_parts(
+    let mut next_sample = 0u64;
+    let staged = stage_parts_syncing(
         dir,
         &first.sweep,
         first.total_samples,
         first.part_rows,
         &encoder,
+        None,
         || {
             // Re-cut the shards' rows into the row groups of an unsharded run.
             let mut acc: Option<DataFrame> = None;
@@ -189,6 +191,8 @@ fn merge_sweep(dir: &Path, parts: &[&SweepRecord]) -> Result<SweepRecord> {
             match acc {
                 Some(mut frame) if frame.height() > 0 => {
                     frame.rechunk_mut();
+                    check_sample_numbers(&frame, next_sample, &first.sweep)?;
+                    next_sample += frame.height() as u64;
                     summary.add_frame(&frame)?;
                     encoder.encode(&frame).map(Some)
                 }
@@ -207,9 +211,9 @@ fn merge_sweep(dir: &Path, parts: &[&SweepRecord]) -> Result<SweepRecord> {
             first.sweep
         )));
     }
-    Ok(SweepRecord {
+    let record = SweepRecord {
         sweep: first.sweep.clone(),
-        files: files.into_iter().map(PathBuf::from).collect(),
+        files: staged.names().iter().map(PathBuf::from).collect(),
         shard: Shard::WHOLE,
         range: (0, first.total_samples),
         total_samples: first.total_samples,
@@ -217,7 +221,29 @@ fn merge_sweep(dir: &Path, parts: &[&SweepRecord]) -> Result<SweepRecord> {
         part_rows: first.part_rows,
         experiment_hash: first.experiment_hash,
         summary,
-    })
+    };
+    Ok((record, staged))
+}
+
+/// Checks that the merged rows of `frame` are samples `first`, `first + 1`, ... of the sweep: a
+/// shard file swapped for another (or a copy of another) holds the right number of rows but
+/// the wrong samples.
+fn check_sample_numbers(frame: &DataFrame, first: u64, sweep: &str) -> Result<()> {
+    let samples = frame
+        .column("sample")
+        .and_then(|c| c.u64().cloned())
+        .map_err(|e| AnalysisError::polars(format!("sweep {sweep}: the sample column"), e))?;
+    for (i, sample) in samples.iter().enumerate() {
+        let expected = first + i as u64;
+        if sample != Some(expected) {
+            return Err(bad(format!(
+                "sweep {sweep}: merged row {expected} holds sample {}, not {expected} (a shard \
+                 file was replaced by another)",
+                sample.map_or("null".to_string(), |s| s.to_string())
+            )));
+        }
+    }
+    Ok(())
 }
 
 /// Merges the shards in `dir` (see the module docs).
@@ -232,8 +258,25 @@ pub fn merge_shards(dir: &Path) -> Result<RunOutput> {
             text_path.display()
         )));
     }
+    let names = |m: &RunManifest| m.sweeps.iter().map(|r| r.sweep.clone()).collect::<Vec<_>>();
+    for m in &manifests {
+        if names(m) != names(first) {
+            return Err(bad(format!(
+                "{}: shard {} records the sweeps [{}], shard {} the sweeps [{}]; every shard of \
+                 a run records the same sweeps",
+                dir.display(),
+                m.shard.index,
+                names(m).join(", "),
+                first.shard.index,
+                names(first).join(", ")
+            )));
+        }
+    }
     let mut records = Vec::new();
     let mut files = Vec::new();
+    // All sweeps are staged before any is renamed into place (as in a run), so a shard found
+    // wrong in a later sweep leaves every earlier merged file as it was.
+    let mut staged = Vec::new();
     for (i, sweep) in first.sweeps.iter().enumerate() {
         let parts: Vec<&SweepRecord> = manifests
             .iter()
@@ -249,9 +292,10 @@ pub fn merge_shards(dir: &Path) -> Result<RunOutput> {
                     })
             })
             .collect::<Result<_>>()?;
-        let record = merge_sweep(dir, &parts)?;
+        let (record, parts) = merge_sweep(dir, &parts)?;
         files.extend(record.files.iter().cloned());
         records.push(record);
+        staged.push(parts);
     }
     let mut tables = record_tables(&records);
     let paths_file = manifests.iter().find_map(|m| m.paths_file.clone());
@@ -262,6 +306,9 @@ pub fn merge_shards(dir: &Path) -> Result<RunOutput> {
             .finish()
             .map_err(|e| AnalysisError::polars(format!("reading {}", path.display()), e))?;
         tables.extend(crate::paths::path_summary(&frame)?.tables);
+    }
+    for parts in staged {
+        parts.commit()?;
     }
     let manifest = RunManifest {
         shard: Shard::WHOLE,

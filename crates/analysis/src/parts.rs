@@ -385,8 +385,50 @@ pub fn write_parts_syncing<F>(
     part_rows: usize,
     encoder: &RowGroupEncoder,
     sync_every: Option<u64>,
-    mut next: F,
+    next: F,
 ) -> Result<Vec<String>>
+where
+    F: FnMut() -> Result<Option<EncodedRowGroup>>,
+{
+    stage_parts_syncing(dir, stem, rows, part_rows, encoder, sync_every, next)?.commit()
+}
+
+/// The part files of one sweep, written and synced under hidden temporary names and not yet
+/// renamed into place. A run stages every sweep's parts and commits them only when all its
+/// sweeps are complete, so that a failure in a later sweep leaves the earlier files, and the
+/// manifest that counts them, as they were. Dropping it removes the temporary files.
+#[derive(Debug)]
+pub struct StagedParts {
+    names: Vec<String>,
+    files: Vec<StagedFile>,
+}
+
+impl StagedParts {
+    /// The file names the parts will have, in part order.
+    pub fn names(&self) -> &[String] {
+        &self.names
+    }
+
+    /// Renames every part into place; returns their names.
+    pub fn commit(self) -> Result<Vec<String>> {
+        for file in self.files {
+            file.commit(|p, e| AnalysisError::io(p, e))?;
+        }
+        Ok(self.names)
+    }
+}
+
+/// [`write_parts_syncing`] without the renames: the parts stay staged until
+/// [`StagedParts::commit`].
+pub fn stage_parts_syncing<F>(
+    dir: &Path,
+    stem: &str,
+    rows: u64,
+    part_rows: usize,
+    encoder: &RowGroupEncoder,
+    sync_every: Option<u64>,
+    mut next: F,
+) -> Result<StagedParts>
 where
     F: FnMut() -> Result<Option<EncodedRowGroup>>,
 {
@@ -434,10 +476,10 @@ where
             },
         )?);
     }
-    for file in staged {
-        file.commit(|p, e| AnalysisError::io(p, e))?;
-    }
-    Ok(names)
+    Ok(StagedParts {
+        names,
+        files: staged,
+    })
 }
 
 #[cfg(test)]

@@ -21,7 +21,7 @@ use crate::error::{AnalysisError, Result};
 use crate::experiment::Experiment;
 use crate::paths::{SummaryTable, path_statistics, path_stats_frame, path_summary};
 use crate::summary::sweep_tables;
-use crate::sweep::{Shard, SweepContext, SweepOptions, SweepRecord, run_sweep};
+use crate::sweep::{Shard, SweepContext, SweepOptions, SweepRecord, stage_sweep};
 
 /// The version written into manifests.
 pub const URKIN_VERSION: &str = env!("CARGO_PKG_VERSION");
@@ -119,10 +119,14 @@ pub fn run_experiment(
     let suffix = options.shard.suffix();
     let mut files = Vec::new();
     let mut records = Vec::new();
+    // Every sweep stays staged until all are complete: a failing sweep (or path statistics)
+    // leaves the directory's earlier files, which run.json and summary.md count, as they were.
+    let mut staged = Vec::new();
     for sweep in &experiment.sweeps {
-        let record = run_sweep(&ctx, sweep, experiment.source_hash, out_dir, options)?;
+        let (record, parts) = stage_sweep(&ctx, sweep, experiment.source_hash, out_dir, options)?;
         files.extend(record.files.iter().cloned());
         records.push(record);
+        staged.push(parts);
     }
     let mut tables = record_tables(&records);
     let mut paths_file = None;
@@ -137,6 +141,9 @@ pub fn run_experiment(
         tables.extend(path_summary(&frame)?.tables);
         files.push(PATHS_FILE.into());
         paths_file = Some(PATHS_FILE.into());
+    }
+    for parts in staged {
+        parts.commit()?;
     }
     let manifest = RunManifest {
         experiment: experiment.name.clone(),

@@ -30,7 +30,7 @@ use urkin_kinematics::{
 use crate::error::{AnalysisError, Result};
 use crate::experiment::SweepSpec;
 use crate::parts::{
-    DEFAULT_PART_ROW_GROUPS, EncodedRowGroup, RowGroupEncoder, write_parts, write_parts_syncing,
+    DEFAULT_PART_ROW_GROUPS, EncodedRowGroup, RowGroupEncoder, StagedParts, stage_parts_syncing,
 };
 use crate::region::{SamplePoint, Sampler};
 use crate::sample::{ColumnBlock, ColumnChunk, SampleRow, evaluate, sweep_schema};
@@ -319,9 +319,9 @@ fn progress_bar(show: bool, total: u64, label: &str) -> ProgressBar {
 const WRITER_SYNC_BYTES: u64 = 8 << 20;
 
 /// Streams the encoded chunks that `produce` returns (in row order, `None` after the last) into
-/// the part files of `stem` in `dir` ([`crate::parts`]) for the `rows` rows of the range;
-/// returns their names. With `overlap`, a writer thread writes one chunk's pages while
-/// `produce` makes the next; without, one thread does both in turn.
+/// the part files of `stem` in `dir` ([`crate::parts`]) for the `rows` rows of the range,
+/// staged, not yet renamed into place. With `overlap`, a writer thread writes one chunk's pages
+/// while `produce` makes the next; without, one thread does both in turn.
 fn stream_chunks<F>(
     options: &SweepOptions,
     overlap: bool,
@@ -329,18 +329,18 @@ fn stream_chunks<F>(
     (dir, stem): (&Path, &str),
     encoder: &RowGroupEncoder,
     mut produce: F,
-) -> Result<Vec<String>>
+) -> Result<StagedParts>
 where
     F: FnMut() -> Result<Option<EncodedRowGroup>>,
 {
     if !overlap {
-        return write_parts(dir, stem, rows, options.part_rows(), encoder, produce);
+        return stage_parts_syncing(dir, stem, rows, options.part_rows(), encoder, None, produce);
     }
-    std::thread::scope(|scope| -> Result<Vec<String>> {
+    std::thread::scope(|scope| -> Result<StagedParts> {
         let (send, receive) = sync_channel::<EncodedRowGroup>(0);
         let writing = scope.spawn(move || {
             let sync_every = Some(WRITER_SYNC_BYTES);
-            write_parts_syncing(
+            stage_parts_syncing(
                 dir,
                 stem,
                 rows,
@@ -382,6 +382,20 @@ pub fn run_sweep(
     out_dir: &Path,
     options: &SweepOptions,
 ) -> Result<SweepRecord> {
+    let (record, staged) = stage_sweep(ctx, sweep, experiment_hash, out_dir, options)?;
+    staged.commit()?;
+    Ok(record)
+}
+
+/// [`run_sweep`] without renaming its files into place: its record, and its parts staged for
+/// [`StagedParts::commit`] (a run commits all its sweeps together, once all are complete).
+pub(crate) fn stage_sweep(
+    ctx: &SweepContext<'_>,
+    sweep: &SweepSpec,
+    experiment_hash: u64,
+    out_dir: &Path,
+    options: &SweepOptions,
+) -> Result<(SweepRecord, StagedParts)> {
     options.validate()?;
     let total = sweep.len();
     let (start, end) = options.shard.range(total);
@@ -434,7 +448,7 @@ pub fn run_sweep(
             }
         }
     };
-    let files = stream_chunks(
+    let staged = stream_chunks(
         options,
         overlap,
         end - start,
@@ -443,9 +457,9 @@ pub fn run_sweep(
         &mut produce,
     )?;
     bar.finish_and_clear();
-    Ok(SweepRecord {
+    let record = SweepRecord {
         sweep: sweep.name.clone(),
-        files: files.into_iter().map(PathBuf::from).collect(),
+        files: staged.names().iter().map(PathBuf::from).collect(),
         shard: options.shard,
         range: (start, end),
         total_samples: total,
@@ -453,5 +467,6 @@ pub fn run_sweep(
         part_rows: options.part_rows(),
         experiment_hash,
         summary,
-    })
+    };
+    Ok((record, staged))
 }

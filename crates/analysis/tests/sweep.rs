@@ -533,3 +533,102 @@ fn shard_ranges_cover_every_sample_once() {
     }
     assert_eq!(Shard::parse("2/5").unwrap(), Shard { index: 2, count: 5 });
 }
+
+/// Every file of `dir` with its bytes, sorted by name.
+fn contents(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    names_in(dir)
+        .into_iter()
+        .filter(|n| dir.join(n).is_file())
+        .map(|n| {
+            let bytes = std::fs::read(dir.join(&n)).unwrap();
+            (n, bytes)
+        })
+        .collect()
+}
+
+#[test]
+fn a_run_that_fails_in_a_later_sweep_leaves_the_earlier_run_as_it_was() {
+    let exp = experiment(SMALL);
+    let dir = tempfile::tempdir().unwrap();
+    run_experiment(&exp, SMALL, dir.path(), &options(2, Shard::WHOLE)).unwrap();
+    // The second sweep cannot be written: a directory has taken its file's name.
+    std::fs::remove_file(dir.path().join("joints.parquet")).unwrap();
+    std::fs::create_dir(dir.path().join("joints.parquet")).unwrap();
+    let before = contents(dir.path());
+    let other = SMALL.replace("count = 4, seed = 11", "count = 2, seed = 12");
+    let error = run_experiment(
+        &experiment(&other),
+        &other,
+        dir.path(),
+        &options(2, Shard::WHOLE),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(error.contains("joints.parquet"), "{error}");
+    assert!(error.contains("not a regular file"), "{error}");
+    // slice.parquet (already computed and staged when the second sweep failed), run.json and
+    // summary.md are the first run's; no temporary file is left.
+    assert_eq!(contents(dir.path()), before);
+    assert_eq!(
+        names_in(dir.path()),
+        [
+            "experiment.toml",
+            "joints.parquet",
+            "run.json",
+            "slice.parquet",
+            "summary.md"
+        ]
+    );
+}
+
+#[test]
+fn a_merge_with_a_replaced_shard_file_fails_and_keeps_the_merged_files() {
+    let exp = experiment(SMALL);
+    let parts = tempfile::tempdir().unwrap();
+    for k in 1..=3 {
+        let shard = Shard { index: k, count: 3 };
+        run_experiment(&exp, SMALL, parts.path(), &options(1, shard)).unwrap();
+    }
+    merge_shards(parts.path()).unwrap();
+    let merged = contents(parts.path());
+    // Shard 3 of the joint sweep replaced by shard 2's file: 500 rows each, other samples.
+    let shard = |k: u32| parts.path().join(format!("joints.shard-{k}-of-3.parquet"));
+    assert_eq!(read(&shard(2)).height(), read(&shard(3)).height());
+    std::fs::copy(shard(2), shard(3)).unwrap();
+    let error = merge_shards(parts.path()).unwrap_err().to_string();
+    assert!(
+        error.contains("sweep joints") && error.contains("holds sample 500, not 1000"),
+        "{error}"
+    );
+    let after: Vec<_> = contents(parts.path())
+        .into_iter()
+        .filter(|(n, _)| n != "joints.shard-3-of-3.parquet")
+        .collect();
+    let before: Vec<_> = merged
+        .into_iter()
+        .filter(|(n, _)| n != "joints.shard-3-of-3.parquet")
+        .collect();
+    assert!(after == before, "a merged file changed");
+}
+
+#[test]
+fn merge_refuses_shards_that_record_other_sweeps() {
+    let exp = experiment(SMALL);
+    let parts = tempfile::tempdir().unwrap();
+    for k in 1..=2 {
+        let shard = Shard { index: k, count: 2 };
+        run_experiment(&exp, SMALL, parts.path(), &options(1, shard)).unwrap();
+    }
+    let manifest = parts.path().join("run.shard-1-of-2.json");
+    let mut run: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(&manifest).unwrap()).unwrap();
+    run["sweeps"] = serde_json::json!([]);
+    std::fs::write(&manifest, serde_json::to_vec(&run).unwrap()).unwrap();
+    let error = merge_shards(parts.path()).unwrap_err().to_string();
+    assert!(
+        error.contains("shard 2 records the sweeps [slice, joints], shard 1 the sweeps []"),
+        "{error}"
+    );
+    assert!(!parts.path().join("run.json").exists());
+    assert!(!parts.path().join("slice.parquet").exists());
+}
