@@ -334,6 +334,17 @@ fn joint_box(what: &str, lower: &[f64], upper: &[f64]) -> Result<([f64; 6], [f64
     let lo = fixed::<6>(&format!("{what}.lower"), lower)?;
     let hi = fixed::<6>(&format!("{what}.upper"), upper)?;
     for i in 0..6 {
+        if let Some(v) = [lo[i], hi[i]]
+            .into_iter()
+            .find(|v| v.abs() > urkin_kinematics::MAX_JOINT_ANGLE)
+        {
+            return Err(bad(format!(
+                "{what}: joint {} bound {v:e} rad is beyond +-{:.6} rad (two turns each way, the \
+                 widest joint range urkin accepts)",
+                i + 1,
+                urkin_kinematics::MAX_JOINT_ANGLE
+            )));
+        }
         if lo[i] > hi[i] {
             return Err(bad(format!(
                 "{what}: joint {} has lower {} above upper {}",

@@ -503,6 +503,14 @@ fn bad_experiments_give_clear_errors() {
             "\".shard-\"",
         ),
         ("name = \"x\"\nrobot = \"ur5e\"\n", "neither"),
+        (
+            "name = \"x\"\nrobot = \"ur5e\"\n[[sweep]]\nname = \"a\"\nregion = { type = \"joint-random\", count = 3, seed = 1, lower = [-1e308, 0, 0, 0, 0, 0], upper = [1e308, 1, 1, 1, 1, 1] }\n",
+            "joint 1 bound -1e308 rad is beyond",
+        ),
+        (
+            "name = \"x\"\nrobot = \"ur5e\"\n[[sweep]]\nname = \"a\"\nregion = { type = \"box\", min = [0, 0, 0], max = [1, 1, 1], resolution = 0.5 }\norientations = { type = \"fixed\", rotation_vector = [1e300, 0, 0] }\n",
+            "rotation vector component 1e300 rad",
+        ),
     ];
     for (text, needle) in cases {
         let error = parse_experiment(text, |name| {

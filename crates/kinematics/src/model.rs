@@ -49,10 +49,22 @@ impl DhParameters {
     /// Smallest |a2|, |a3| (m) the analytic solution accepts; the elbow equation divides by `a2 a3`.
     pub const MIN_LINK_LENGTH: f64 = 1e-6;
 
-    /// Checks that every length is finite and that the arm links are not degenerate.
+    /// Largest |length| (m) accepted: several times the longest arm of this geometry (UR30's
+    /// upper arm is 0.637 m). A larger value is almost always a table in millimetres.
+    pub const MAX_LENGTH: f64 = 10.0;
+
+    /// Checks that every length is finite and at most [`Self::MAX_LENGTH`], and that the arm links
+    /// are not degenerate.
     pub fn validate(&self) -> Result<()> {
         for (name, value) in self.named() {
             ensure_finite(|| format!("DH parameter {name}"), value)?;
+            if value.abs() > Self::MAX_LENGTH {
+                return Err(KinematicsError::DegenerateGeometry(format!(
+                    "{name} = {value} m is beyond {} m, longer than any arm of this kind; DH \
+                     lengths are in metres (is the table in millimetres?)",
+                    Self::MAX_LENGTH
+                )));
+            }
         }
         for (name, value) in [("a2", self.a2), ("a3", self.a3)] {
             if value.abs() < Self::MIN_LINK_LENGTH {
@@ -131,7 +143,7 @@ impl JointLimits {
             ensure_finite(|| format!("velocity limit of joint {}", j + 1), v)?;
             if let Some(limit) = [lo, hi].into_iter().find(|l| l.abs() > MAX_JOINT_ANGLE) {
                 return Err(KinematicsError::InvalidLimits(format!(
-                    "joint {}: position limit {limit} rad is beyond +-{MAX_JOINT_ANGLE:.6} rad \
+                    "joint {}: position limit {limit:e} rad is beyond +-{MAX_JOINT_ANGLE:.6} rad \
                      (two turns each way, the widest range urkin accepts; +-2 pi is Universal \
                      Robots' range)",
                     j + 1
@@ -208,16 +220,23 @@ impl RobotModel {
         self
     }
 
-    /// Sets the world-to-base transform (the robot base expressed in the world frame).
+    /// Largest offset (m) of the base from the world origin and of the TCP from the flange: a
+    /// robot cell or a gantry is metres, not kilometres, across; much larger offsets would make the
+    /// world-frame poses lose their millimetres to rounding or overflow.
+    pub const MAX_FRAME_OFFSET: f64 = 1000.0;
+
+    /// Sets the world-to-base transform (the robot base expressed in the world frame); its
+    /// translation at most [`Self::MAX_FRAME_OFFSET`] long.
     pub fn with_base(mut self, world_to_base: Isometry3<f64>) -> Result<Self> {
-        validate_isometry(&world_to_base, "base transform")?;
+        validate_frame(&world_to_base, "base transform")?;
         self.base = world_to_base;
         Ok(self)
     }
 
-    /// Sets the flange-to-TCP transform (the tool centre point expressed in the flange frame).
+    /// Sets the flange-to-TCP transform (the tool centre point expressed in the flange frame); its
+    /// translation at most [`Self::MAX_FRAME_OFFSET`] long.
     pub fn with_tool(mut self, flange_to_tcp: Isometry3<f64>) -> Result<Self> {
-        validate_isometry(&flange_to_tcp, "tool transform")?;
+        validate_frame(&flange_to_tcp, "tool transform")?;
         self.tool = flange_to_tcp;
         Ok(self)
     }
@@ -256,4 +275,17 @@ impl RobotModel {
     pub fn preset(name: &str) -> Result<Self> {
         crate::presets::preset(name)
     }
+}
+
+/// [`validate_isometry`] and a translation at most [`RobotModel::MAX_FRAME_OFFSET`] long.
+fn validate_frame(frame: &Isometry3<f64>, what: &str) -> Result<()> {
+    validate_isometry(frame, what)?;
+    let offset = frame.translation.vector.norm();
+    if offset > RobotModel::MAX_FRAME_OFFSET {
+        return Err(KinematicsError::DegenerateGeometry(format!(
+            "{what} translation is {offset} m long, beyond {} m; frames are in metres",
+            RobotModel::MAX_FRAME_OFFSET
+        )));
+    }
+    Ok(())
 }

@@ -95,10 +95,22 @@ pub fn pose_from_row_major(values: &[f64; 16]) -> Result<Isometry3<f64>> {
     pose_from_matrix(&Matrix4::from_row_slice(values))
 }
 
-/// A pose from UR's `p[x, y, z, rx, ry, rz]`: metres and a rotation vector (axis times angle, rad).
+/// Longest rotation vector (rad) [`pose_from_rotation_vector`] accepts. Its length is the rotation
+/// angle, at most pi in UR's own poses; far longer vectors are a mistake (or overflow when
+/// squared), not an orientation.
+pub const MAX_ROTATION_VECTOR: f64 = 1000.0;
+
+/// A pose from UR's `p[x, y, z, rx, ry, rz]`: metres and a rotation vector (axis times angle, rad)
+/// at most [`MAX_ROTATION_VECTOR`] long.
 pub fn pose_from_rotation_vector(p: &[f64; 6]) -> Result<Isometry3<f64>> {
     for (name, v) in ["x", "y", "z", "rx", "ry", "rz"].iter().zip(p.iter()) {
         ensure_finite(|| format!("pose {name}"), *v)?;
+    }
+    if let Some(v) = p[3..].iter().find(|v| v.abs() > MAX_ROTATION_VECTOR) {
+        return Err(KinematicsError::InvalidSetting(format!(
+            "rotation vector component {v:e} rad is beyond {MAX_ROTATION_VECTOR} rad; a rotation \
+             vector is an axis times an angle of at most pi"
+        )));
     }
     Ok(Isometry3::from_parts(
         Translation3::new(p[0], p[1], p[2]),

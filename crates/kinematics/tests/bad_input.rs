@@ -245,3 +245,55 @@ fn limits_beyond_two_turns_each_way_are_refused() {
         .unwrap();
     assert!(solutions.valid_count() > 0);
 }
+
+#[test]
+fn lengths_and_frame_offsets_beyond_any_cell_are_refused() {
+    let ur5e = ur5e();
+    // UR5e's table in millimetres.
+    let dh = ur5e.dh();
+    let millimetres = DhParameters {
+        d1: dh.d1 * 1000.0,
+        a2: dh.a2 * 1000.0,
+        a3: dh.a3 * 1000.0,
+        d4: dh.d4 * 1000.0,
+        d5: dh.d5 * 1000.0,
+        d6: dh.d6 * 1000.0,
+    };
+    let e = RobotModel::new("mm", millimetres, *ur5e.limits()).unwrap_err();
+    assert!(
+        e.to_string().contains("d1 = 162.5 m") && e.to_string().contains("millimetres"),
+        "{e}"
+    );
+    // The longest accepted length still gives a model.
+    let long = DhParameters {
+        a2: -DhParameters::MAX_LENGTH,
+        ..*dh
+    };
+    assert!(RobotModel::new("long", long, *ur5e.limits()).is_ok());
+
+    let far = Isometry3::from_parts(
+        Translation3::new(1.7e308, 1.7e308, 0.0),
+        UnitQuaternion::identity(),
+    );
+    for e in [
+        ur5e.clone().with_tool(far).unwrap_err(),
+        ur5e.clone().with_base(far).unwrap_err(),
+    ] {
+        assert!(e.to_string().contains("beyond 1000 m"), "{e}");
+    }
+    let edge = Isometry3::from_parts(
+        Translation3::new(0.0, 0.0, RobotModel::MAX_FRAME_OFFSET),
+        UnitQuaternion::identity(),
+    );
+    let q = [0.3, -1.2, 1.1, -0.9, 1.1, 0.2];
+    let moved = ur5e.with_base(edge).unwrap();
+    assert!(
+        moved
+            .forward(&q)
+            .unwrap()
+            .translation
+            .vector
+            .iter()
+            .all(|v| v.is_finite())
+    );
+}
