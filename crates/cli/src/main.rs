@@ -15,12 +15,27 @@ use crate::args::{Cli, Command};
 /// Exit code for bad input (a usage error, a malformed number or file, an impossible setting).
 const EXIT_BAD_INPUT: u8 = 2;
 
+/// Exit code after SIGINT, SIGTERM or SIGHUP: 128 + SIGINT's number, as a shell reports it.
+const EXIT_INTERRUPTED: i32 = 130;
+
 fn main() -> ExitCode {
     std::panic::set_hook(Box::new(|info| {
         // A panic is a bug in urkin; keep the one-line promise even then.
         let message = info.to_string().replace('\n', " ");
         eprintln!("urkin: internal error (please report): {message}");
     }));
+    // An interrupted run unwinds nothing: remove its unfinished files before exiting, so that
+    // only complete outputs (renamed into place) and the targets' old contents remain.
+    let interrupted = ctrlc::set_handler(|| {
+        let removed = urkin_export::remove_staged();
+        eprintln!("urkin: interrupted; removed {removed} unfinished file(s), kept earlier outputs");
+        std::process::exit(EXIT_INTERRUPTED);
+    });
+    if let Err(error) = interrupted {
+        eprintln!(
+            "urkin: warning: cannot handle interrupts ({error}); an interrupted run may leave hidden .tmp files"
+        );
+    }
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(error) => {

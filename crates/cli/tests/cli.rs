@@ -598,3 +598,62 @@ fn limits_beyond_two_turns_are_refused_before_any_work() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn an_interrupted_sweep_removes_its_unfinished_files_and_keeps_earlier_outputs() {
+    use std::process::Stdio;
+    let dir = temp_dir("interrupted");
+    let out = dir.join("out");
+    std::fs::create_dir_all(&out).unwrap();
+    let earlier = out.join("notes.txt");
+    std::fs::write(&earlier, "kept").unwrap();
+    let file = dir.join("long.toml");
+    std::fs::write(
+        &file,
+        "name = \"long\"\nrobot = \"ur5e\"\n[[sweep]]\nname = \"r\"\n\
+         region = { type = \"joint-random\", count = 5000000, seed = 3 }\n",
+    )
+    .unwrap();
+    let child = Command::new(env!("CARGO_BIN_EXE_urkin"))
+        .args([
+            "sweep",
+            file.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let hidden = || {
+        std::fs::read_dir(&out)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .filter(|n| n.ends_with(".tmp"))
+            .count()
+    };
+    let started = std::time::Instant::now();
+    while hidden() == 0 {
+        assert!(started.elapsed().as_secs() < 60, "no part file was started");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let signalled = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(signalled.success());
+    let result = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&result.stderr);
+    assert_eq!(result.status.code(), Some(130), "{stderr}");
+    assert!(
+        stderr.contains("interrupted; removed 1 unfinished file"),
+        "{stderr}"
+    );
+    let left: Vec<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(left, ["notes.txt"]);
+    assert_eq!(std::fs::read_to_string(&earlier).unwrap(), "kept");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -7,6 +7,7 @@
 use std::fs::File;
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::sync::{Mutex, MutexGuard};
 
 use crate::error::ExportError;
 
@@ -33,13 +34,68 @@ where
     stage_with(path, &io_error, write)?.commit(io_error)
 }
 
+/// The temporary files and directories this process has made and not yet renamed into place or
+/// removed, for [`remove_staged`]: an interrupted process unwinds nothing, so whatever catches
+/// the signal removes them.
+static STAGED: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+fn staged_paths() -> MutexGuard<'static, Vec<PathBuf>> {
+    // The list stays consistent even if a holder panicked: every change is one push or remove.
+    STAGED
+        .lock()
+        .unwrap_or_else(|poisoned| poisoned.into_inner())
+}
+
+/// A temporary path listed for [`remove_staged`] while this value lives. [`stage_with`] lists its
+/// files itself; a writer that stages a whole directory lists it with this.
+#[derive(Debug)]
+pub struct StagedPath(PathBuf);
+
+impl StagedPath {
+    /// Lists `path` until the returned value is dropped.
+    pub fn register(path: impl Into<PathBuf>) -> StagedPath {
+        let path = path.into();
+        staged_paths().push(path.clone());
+        StagedPath(path)
+    }
+}
+
+impl Drop for StagedPath {
+    fn drop(&mut self) {
+        let mut paths = staged_paths();
+        if let Some(i) = paths.iter().position(|p| *p == self.0) {
+            paths.swap_remove(i);
+        }
+    }
+}
+
+/// Removes every temporary file and directory still listed (see [`StagedPath`]); returns how many
+/// it removed. For a signal handler that then ends the process: the targets keep their old
+/// contents, and no partial file is left behind.
+pub fn remove_staged() -> usize {
+    let paths = staged_paths().clone();
+    paths
+        .iter()
+        .filter(|path| {
+            let removed = match std::fs::symlink_metadata(path) {
+                Ok(meta) if meta.is_dir() => std::fs::remove_dir_all(path),
+                Ok(_) => std::fs::remove_file(path),
+                Err(e) => Err(e),
+            };
+            removed.is_ok()
+        })
+        .count()
+}
+
 /// A file written and synced under a hidden temporary name beside its target, not yet renamed
 /// into place: [`StagedFile::commit`] does that. Dropping it (an error elsewhere, a panic)
 /// removes the temporary file, so a set of files can be staged one by one and committed only
 /// when all of them are complete.
 #[derive(Debug)]
 pub struct StagedFile {
+    // Dropped first: the file is gone before its name leaves the list.
     temp: tempfile::NamedTempFile,
+    listed: StagedPath,
     path: PathBuf,
 }
 
@@ -55,6 +111,7 @@ impl StagedFile {
         self.temp
             .persist(&self.path)
             .map_err(|e| io_error(&self.path, e.error))?;
+        drop(self.listed);
         // Make the rename itself durable. Best effort: not every platform can open a directory.
         #[cfg(unix)]
         if let Ok(d) = File::open(dir) {
@@ -125,6 +182,7 @@ where
         builder.permissions(std::fs::Permissions::from_mode(0o666));
     }
     let mut temp = builder.tempfile_in(dir).map_err(|e| io_error(path, e))?;
+    let listed = StagedPath::register(temp.path());
 
     // Replacing a file keeps its permissions, as an in-place rewrite would.
     if let Ok(meta) = std::fs::metadata(path)
@@ -142,6 +200,7 @@ where
     file.sync_all().map_err(|e| io_error(path, e))?;
     Ok(StagedFile {
         temp,
+        listed,
         path: path.to_path_buf(),
     })
 }

@@ -45,7 +45,7 @@ use std::path::Path;
 use urkin_kinematics::RobotModel;
 use urkin_planner::trajectory::Trajectory;
 
-pub use atomic::{StagedFile, stage_with, write_atomic_with};
+pub use atomic::{StagedFile, StagedPath, remove_staged, stage_with, write_atomic_with};
 pub use error::ExportError;
 pub use mcap_file::{
     FRAME_TRANSFORMS_SCHEMA, FRAME_TRANSFORMS_SCHEMA_NAME, JOINT_STATES_SCHEMA,
