@@ -34,6 +34,27 @@ pub enum PlanError {
     /// The path cannot be followed without a jump under the chosen strategy.
     #[error("{}", jump_summary(.0))]
     Jumps(Box<PlanReport>),
+    /// A sample of the timed trajectory lies outside a joint's position limits. The plan is
+    /// refused instead of exported; the planner's construction should make this impossible, so
+    /// it points at a defect, not at the path.
+    #[error(
+        "the timed trajectory leaves the position limits of joint {joint} at sample {sample} \
+         (t = {t:.4} s): {value} rad outside [{lower}, {upper}]; the plan is refused"
+    )]
+    JointLimit {
+        /// Joint number (1-based).
+        joint: usize,
+        /// Trajectory sample index.
+        sample: usize,
+        /// Its time (s).
+        t: f64,
+        /// The joint angle there (rad).
+        value: f64,
+        /// The joint's lower limit (rad).
+        lower: f64,
+        /// The joint's upper limit (rad).
+        upper: f64,
+    },
     /// The time parameterisation failed.
     #[error("timing: {0}")]
     Timing(String),

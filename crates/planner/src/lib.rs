@@ -11,11 +11,18 @@
 //! 3. **Continuity**: a step whose joint change exceeds the jump limit, or whose joint-space
 //!    mid-point puts the TCP more than `midpoint_tolerance` off the path, is halved recursively.
 //!    If finer sampling makes it smooth, the new samples are kept (a sampling artefact); if not,
-//!    it is a jump with a cause (branch change, singular crossing, no solution). Jumps are an
-//!    error unless `allow_jumps` is set.
+//!    it is a jump with a cause (branch change, singular crossing, no solution). A step of a
+//!    Cartesian segment across which a singular factor (`s5`, `s3`, the shoulder term) changes
+//!    sign is a singular crossing too, however far from zero its two samples are: the motion
+//!    passes through the singular set in between. Jumps are an error unless `allow_jumps` is
+//!    set.
 //! 4. **Timing**: time-optimal along the path for the joint speed and acceleration limits and
-//!    the Cartesian caps, from rest to rest ([`timing`]).
-//! 5. **Resampling** at the controller period, with FK of every sample.
+//!    the Cartesian caps, from rest to rest ([`timing`]), on a C1 piecewise cubic that never
+//!    leaves the range of the samples it joins (so the joint limits hold between samples too).
+//! 5. **Resampling** at the controller period, with FK of every sample. Every exported sample
+//!    is checked against the joint position limits (a violation refuses the plan) and for
+//!    singular crossings between samples on Cartesian segments; the reported minimum margin is
+//!    taken over the path samples, the exported samples and the crossings.
 
 pub mod error;
 pub mod geometry;

@@ -3,6 +3,7 @@
 use std::f64::consts::PI;
 
 use nalgebra::Isometry3;
+use urkin_kinematics::jacobian::singular_factors;
 use urkin_kinematics::{Branch, Family, Joints, Margins, RobotModel, SlotStatus};
 
 use crate::error::PlanError;
@@ -36,6 +37,57 @@ fn check_sample_count(segment: usize, n: f64) -> Result<usize, PlanError> {
 /// Margins below this inside an unresolvable step make its cause a singular crossing.
 pub const CROSSING_MARGIN: f64 = 1e-3;
 
+/// The singularity family whose factor (spec section 4: `s5` wrist, `s3` elbow, the shoulder
+/// term) has opposite signs at `a` and `b`, or is zero at either (wrist first, then elbow, then
+/// shoulder).
+///
+/// Joints move continuously from `a` to `b` on every path and trajectory urkin builds, so such a
+/// factor is zero somewhere in between (intermediate value theorem): the motion passes through
+/// (or touches) that singular set, however far from it the two ends are. This is what makes a
+/// crossing independent of the sampling: a step across `s5 = 0` with ends at `s5 = +-0.01` is a
+/// crossing as much as one with an end at `1e-5`.
+pub fn factor_sign_change(model: &RobotModel, a: &Joints, b: &Joints) -> Option<Family> {
+    sign_changes(model, a, b).next()
+}
+
+/// Every family whose factor changes sign (or vanishes) between `a` and `b`, in the order of
+/// [`factor_sign_change`].
+fn sign_changes(model: &RobotModel, a: &Joints, b: &Joints) -> impl Iterator<Item = Family> {
+    let (a3, a5, ash) = singular_factors(model.dh(), a);
+    let (b3, b5, bsh) = singular_factors(model.dh(), b);
+    [
+        (Family::Wrist, a5, b5),
+        (Family::Elbow, a3, b3),
+        (Family::Shoulder, ash, bsh),
+    ]
+    .into_iter()
+    .filter(|(_, fa, fb)| fa * fb <= 0.0)
+    .map(|(family, _, _)| family)
+}
+
+/// Checks every exported sample against the joint position limits: the spline keeps each joint
+/// within the range of the path samples it joins, and the samples are within the limits, so this
+/// never fires unless something upstream is broken; if it does, the plan is refused rather than
+/// exported.
+fn check_position_limits(model: &RobotModel, samples: &[TimedSample]) -> Result<(), PlanError> {
+    let limits = model.limits();
+    for (index, sample) in samples.iter().enumerate() {
+        for (j, &value) in sample.q.iter().enumerate() {
+            if !limits.contains(j, value) {
+                return Err(PlanError::JointLimit {
+                    joint: j + 1,
+                    sample: index,
+                    t: sample.t,
+                    value,
+                    lower: limits.lower[j],
+                    upper: limits.upper[j],
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
 /// One path sample with its chosen configuration.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PathPoint {
@@ -66,6 +118,11 @@ pub struct Plan {
     pub report: PlanReport,
 }
 
+/// Shortest controller period accepted (s): 100 kHz.
+const MIN_CONTROLLER_PERIOD: f64 = 1e-5;
+/// Longest controller period accepted (s): 1 Hz.
+const MAX_CONTROLLER_PERIOD: f64 = 1.0;
+
 fn validate(model: &RobotModel, def: &PathDefinition, s: &PlanSettings) -> Result<(), PlanError> {
     let bad = |what: &str, v: f64| {
         Err(PlanError::Definition(format!(
@@ -81,6 +138,16 @@ fn validate(model: &RobotModel, def: &PathDefinition, s: &PlanSettings) -> Resul
         if !(v.is_finite() && v > 0.0) {
             return bad(what, v);
         }
+    }
+    // Robot controllers run at 125 Hz to a few kHz; far outside, the rate is a unit mistake
+    // (and a period of 1e300 s would overflow the exported timestamps).
+    if !(MIN_CONTROLLER_PERIOD..=MAX_CONTROLLER_PERIOD).contains(&s.controller_period) {
+        return Err(PlanError::Definition(format!(
+            "controller period = {:e} s (a rate of {:e} Hz) is outside {MIN_CONTROLLER_PERIOD:e} \
+             to {MAX_CONTROLLER_PERIOD} s (1 Hz to 100 kHz)",
+            s.controller_period,
+            1.0 / s.controller_period
+        )));
     }
     for j in 0..6 {
         if !(s.max_acceleration[j].is_finite() && s.max_acceleration[j] > 0.0) {
@@ -377,6 +444,82 @@ fn time_within_caps(
     )))
 }
 
+/// The singular crossings of the exported trajectory that the path samples do not show: a
+/// singular factor changing sign (or vanishing) between two consecutive exported samples
+/// (`intervals[k]`: the path step sample `k` lies in) on a step that follows a Cartesian path
+/// through IK choices (`ik_step[i + 1]` for step `i`) and is not already a jump
+/// (`jump_samples`). Each comes with the time of the exported sample before it.
+fn trajectory_crossings(
+    model: &RobotModel,
+    samples: &[TimedSample],
+    intervals: &[usize],
+    points: &[PathPoint],
+    ik_step: &[bool],
+    jump_samples: &[usize],
+) -> Vec<(Jump, f64)> {
+    let mut new_crossings = Vec::new();
+    for k in 0..samples.len().saturating_sub(1) {
+        let (a, b) = (&samples[k], &samples[k + 1]);
+        let (ia, ib) = (intervals[k], intervals[k + 1]);
+        let Some(step) = (ia..=ib).find(|&i| ik_step[i + 1]) else {
+            continue;
+        };
+        if (ia..=ib).any(|i| jump_samples.contains(&i)) {
+            continue;
+        }
+        if let Some(family) = factor_sign_change(model, &a.q, &b.q) {
+            let changes: Vec<f64> = (0..6).map(|j| (b.q[j] - a.q[j]).abs()).collect();
+            new_crossings.push((
+                Jump {
+                    sample: step,
+                    segment: points[step + 1].segment + 1,
+                    joints: (0..6)
+                        .filter(|&j| changes[j] > 0.0)
+                        .map(|j| j + 1)
+                        .collect(),
+                    size_rad: changes.iter().copied().fold(0.0, f64::max),
+                    midpoint_deviation_m: 0.0,
+                    cause: JumpCause::SingularCrossing {
+                        family,
+                        margin: 0.0,
+                    },
+                },
+                a.t,
+            ));
+        }
+    }
+    new_crossings
+}
+
+/// Lowers the reported minimum margin to the crossings among `jumps`: the continuous motion
+/// passes through the singular set inside a crossing step, so the margin there is the crossing's
+/// (0 for a sign change of a factor, see [`factor_sign_change`]), below what any sample shows.
+/// `t` is the trajectory time just before the crossing, when it was found on the trajectory.
+fn lower_to_crossings(
+    minimum: &mut MinimumMargin,
+    jumps: &[Jump],
+    points: &[PathPoint],
+    model: &RobotModel,
+    t: Option<f64>,
+) -> Result<(), PlanError> {
+    for jump in jumps {
+        if let JumpCause::SingularCrossing { family, margin } = jump.cause
+            && margin < minimum.margin
+        {
+            let tcp = model.forward(&points[jump.sample].q)?.translation.vector;
+            *minimum = MinimumMargin {
+                margin,
+                family,
+                sample: jump.sample,
+                segment: jump.segment,
+                tcp_position_m: [tcp.x, tcp.y, tcp.z],
+                trajectory_time_s: t,
+            };
+        }
+    }
+    Ok(())
+}
+
 /// Plans a path: see the crate documentation for the steps.
 pub fn plan(def: &PathDefinition, settings: &PlanSettings) -> Result<Plan, PlanError> {
     let model = &def.model;
@@ -482,11 +625,17 @@ pub fn plan(def: &PathDefinition, settings: &PlanSettings) -> Result<Plan, PlanE
 
     // Continuity: refine apparent jumps, keep the real ones.
     let mut refined = Vec::with_capacity(points.len());
+    // `ik_step[i]`: the step into `refined[i]` follows a Cartesian path through IK choices (not a
+    // joint move: a PTP segment or a jump played as one). Only those steps can cross a
+    // singularity in the sense of the report; a joint move through `q5 = 0` is harmless.
+    let mut ik_step = Vec::with_capacity(points.len());
     let mut jumps = Vec::new();
     let mut inserted = 0;
     refined.push(points[0]);
+    ik_step.push(false);
     for pair in points.windows(2) {
         let (a, b) = (pair[0], pair[1]);
+        let mut b_ik = false;
         if let Some(geometry) = &geometries[b.segment] {
             let u0 = if a.segment == b.segment { a.u } else { 0.0 };
             let step = Step {
@@ -508,7 +657,38 @@ pub fn plan(def: &PathDefinition, settings: &PlanSettings) -> Result<Plan, PlanE
             match step.refine(u0, &ca, b.u, &cb, 0) {
                 Refinement::Resolved(extra) => {
                     inserted += extra.len();
+                    // A smooth step can still change the sign of a singular factor between its
+                    // samples (a continuous branch change through s5 = 0, say): a crossing.
+                    let mut previous = (u0, a.q);
+                    let mut crossing = |u: f64, q: &Joints, before: usize| {
+                        if let Some(family) = factor_sign_change(model, &previous.1, q) {
+                            let changes: Vec<f64> =
+                                (0..6).map(|j| (q[j] - previous.1[j]).abs()).collect();
+                            jumps.push(Jump {
+                                sample: before,
+                                segment: b.segment + 1,
+                                joints: (0..6)
+                                    .filter(|&j| changes[j] > 0.0)
+                                    .map(|j| j + 1)
+                                    .collect(),
+                                size_rad: changes.iter().copied().fold(0.0, f64::max),
+                                midpoint_deviation_m: step.midpoint_deviation(
+                                    previous.0,
+                                    &previous.1,
+                                    u,
+                                    q,
+                                ),
+                                // The factor is zero somewhere inside the step.
+                                cause: JumpCause::SingularCrossing {
+                                    family,
+                                    margin: 0.0,
+                                },
+                            });
+                        }
+                        previous = (u, *q);
+                    };
                     for (u, c) in extra {
+                        crossing(u, &c.q, refined.len() - 1);
                         refined.push(PathPoint {
                             q: c.q,
                             slot: c.slot,
@@ -516,14 +696,28 @@ pub fn plan(def: &PathDefinition, settings: &PlanSettings) -> Result<Plan, PlanE
                             u,
                             target: Some(geometry.pose(u)),
                         });
+                        ik_step.push(true);
                     }
+                    crossing(b.u, &b.q, refined.len() - 1);
+                    b_ik = true;
                 }
                 Refinement::Discontinuity(cause) => {
                     // A singular crossing or a hole in the solutions is seen inside the step; a
                     // branch or winding change is a property of the step's own two ends (the
                     // subdivision's intermediate choices may sit on other branches).
                     let cause = match cause {
-                        JumpCause::SingularCrossing { .. } | JumpCause::NoSolution => cause,
+                        // Across a sign change of the factor the motion passes through zero,
+                        // below the margin the finest subdivision's ends show.
+                        JumpCause::SingularCrossing { family, .. }
+                            if sign_changes(model, &a.q, &b.q).any(|f| f == family) =>
+                        {
+                            JumpCause::SingularCrossing {
+                                family,
+                                margin: 0.0,
+                            }
+                        }
+                        JumpCause::SingularCrossing { .. } => cause,
+                        JumpCause::NoSolution => cause,
                         _ => step.classify(&ca, &cb),
                     };
                     let changes: Vec<f64> = (0..6).map(|j| (b.q[j] - a.q[j]).abs()).collect();
@@ -560,12 +754,14 @@ pub fn plan(def: &PathDefinition, settings: &PlanSettings) -> Result<Plan, PlanE
                                 u: b.u,
                                 target: None,
                             });
+                            ik_step.push(false);
                         }
                     }
                 }
             }
         }
         refined.push(b);
+        ik_step.push(b_ik);
     }
     let points = refined;
 
@@ -609,9 +805,12 @@ pub fn plan(def: &PathDefinition, settings: &PlanSettings) -> Result<Plan, PlanE
                 sample: k,
                 segment: p.segment + 1,
                 tcp_position_m: [tcp.x, tcp.y, tcp.z],
+                trajectory_time_s: None,
             });
         }
     }
+    let mut minimum = minimum.expect("a path has at least its start point");
+    lower_to_crossings(&mut minimum, &jumps, &points, model, None)?;
     let mut report = PlanReport {
         robot: model.name().to_string(),
         strategy: settings.strategy.name(),
@@ -622,7 +821,7 @@ pub fn plan(def: &PathDefinition, settings: &PlanSettings) -> Result<Plan, PlanE
         controller_period_s: settings.controller_period,
         jumps,
         branch_changes,
-        minimum_margin: minimum.expect("a path has at least its start point"),
+        minimum_margin: minimum,
         travel_rad,
         selection_travel_rad,
         largest_joint_step_rad,
@@ -655,6 +854,9 @@ pub fn plan(def: &PathDefinition, settings: &PlanSettings) -> Result<Plan, PlanE
     let (states, poses, cap_scale) = time_within_caps(model, settings, &q, &tcp, &caps)?;
     report.cap_scale = cap_scale;
     let mut samples = Vec::with_capacity(states.len());
+    // The path step (between path samples `i` and `i + 1`) each exported sample lies in.
+    let last_step = points.len().saturating_sub(2);
+    let intervals: Vec<usize> = states.iter().map(|s| s.interval.min(last_step)).collect();
     for (state, tcp) in states.into_iter().zip(poses) {
         let slot = points[state.interval.min(points.len() - 1)].slot;
         samples.push(TimedSample {
@@ -674,6 +876,52 @@ pub fn plan(def: &PathDefinition, settings: &PlanSettings) -> Result<Plan, PlanE
                 .max(s.qdd[j].abs() / report.max_acceleration[j]);
         }
     }
+    check_position_limits(model, &samples)?;
+
+    // The exported trajectory between the path samples: its smallest margin, and crossings the
+    // samples did not see (a singular factor changing sign between two ticks while the path
+    // samples around them agree, e.g. the spline dipping through the shoulder singularity on a
+    // near miss). Steps already reported as jumps are not counted twice.
+    for (k, s) in samples.iter().enumerate() {
+        let (family, margin) = Margins::of(model, &s.q).nearest();
+        if margin < report.minimum_margin.margin {
+            let interval = intervals[k];
+            let p = s.tcp.translation.vector;
+            report.minimum_margin = MinimumMargin {
+                margin,
+                family,
+                sample: interval,
+                segment: points[(interval + 1).min(points.len() - 1)].segment + 1,
+                tcp_position_m: [p.x, p.y, p.z],
+                trajectory_time_s: Some(s.t),
+            };
+        }
+    }
+    let new_crossings = trajectory_crossings(
+        model,
+        &samples,
+        &intervals,
+        &points,
+        &ik_step,
+        &jump_samples,
+    );
+    if !new_crossings.is_empty() {
+        for (jump, t) in new_crossings {
+            lower_to_crossings(
+                &mut report.minimum_margin,
+                std::slice::from_ref(&jump),
+                &points,
+                model,
+                Some(t),
+            )?;
+            report.jumps.push(jump);
+        }
+        report.jumps.sort_by_key(|j| j.sample);
+        if !settings.allow_jumps {
+            return Err(PlanError::Jumps(Box::new(report)));
+        }
+    }
+
     let trajectory = Trajectory {
         period: settings.controller_period,
         samples,
@@ -687,4 +935,106 @@ pub fn plan(def: &PathDefinition, settings: &PlanSettings) -> Result<Plan, PlanE
         trajectory,
         report,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample(t: f64, q: Joints) -> TimedSample {
+        TimedSample {
+            t,
+            q,
+            qd: [0.0; 6],
+            qdd: [0.0; 6],
+            tcp: Isometry3::identity(),
+            slot: 0,
+        }
+    }
+
+    fn point(q: Joints) -> PathPoint {
+        PathPoint {
+            q,
+            slot: 0,
+            segment: 0,
+            u: 0.0,
+            target: None,
+        }
+    }
+
+    #[test]
+    fn a_sample_outside_the_limits_refuses_the_plan() {
+        let model = RobotModel::preset("ur5e").unwrap();
+        let tau = std::f64::consts::TAU;
+        let inside = [0.0, -1.9, 1.9, -1.5, -1.5, tau];
+        assert!(check_position_limits(&model, &[sample(0.0, inside)]).is_ok());
+        let mut outside = inside;
+        outside[5] = tau + 1e-12;
+        let error = check_position_limits(&model, &[sample(0.0, inside), sample(0.002, outside)])
+            .unwrap_err();
+        match &error {
+            PlanError::JointLimit {
+                joint: 6,
+                sample: 1,
+                ..
+            } => {}
+            other => panic!("{other:?}"),
+        }
+        assert!(error.to_string().contains("joint 6"), "{error}");
+    }
+
+    #[test]
+    fn a_factor_sign_change_between_ticks_is_a_crossing_unless_already_a_jump() {
+        let model = RobotModel::preset("ur5e").unwrap();
+        let q = |q5: f64| [0.3, -1.6, 1.6, -1.4, q5, 0.2];
+        // Three path samples on the same side of s5 = 0, and ticks between the last two that
+        // dip through it (as an interpolant could between samples).
+        let points = [point(q(0.3)), point(q(0.2)), point(q(0.1))];
+        let samples = [
+            sample(0.0, q(0.3)),
+            sample(0.1, q(0.2)),
+            sample(0.2, q(-0.01)),
+            sample(0.3, q(0.1)),
+        ];
+        let intervals = [0, 1, 1, 1];
+        let found = trajectory_crossings(
+            &model,
+            &samples,
+            &intervals,
+            &points,
+            &[false, true, true],
+            &[],
+        );
+        let families: Vec<_> = found.iter().map(|(j, t)| (j.sample, j.cause, *t)).collect();
+        let wrist = JumpCause::SingularCrossing {
+            family: Family::Wrist,
+            margin: 0.0,
+        };
+        assert_eq!(families, vec![(1, wrist, 0.1), (1, wrist, 0.2)]);
+        // Not on a joint move (a PTP step), and not twice for a step already reported.
+        let ptp = trajectory_crossings(
+            &model,
+            &samples,
+            &intervals,
+            &points,
+            &[false, true, false],
+            &[],
+        );
+        assert!(ptp.is_empty());
+        let known = trajectory_crossings(
+            &model,
+            &samples,
+            &intervals,
+            &points,
+            &[false, true, true],
+            &[1],
+        );
+        assert!(known.is_empty());
+        // Touching zero at a tick counts too; same signs throughout do not.
+        assert_eq!(
+            factor_sign_change(&model, &q(0.0), &q(0.2)),
+            Some(Family::Wrist)
+        );
+        assert_eq!(factor_sign_change(&model, &q(0.01), &q(0.2)), None);
+    }
 }

@@ -14,7 +14,10 @@ pub enum JumpCause {
         /// Slot after.
         to: usize,
     },
-    /// The step crosses (or touches) a singularity: the margin falls below 1e-3 inside it.
+    /// The step crosses (or touches) a singularity: a singular factor (`s5`, `s3`, the shoulder
+    /// term) changes sign across it or is zero at one of its ends, on the path samples or on the
+    /// exported trajectory (margin 0: the continuous motion passes through the singular set), or
+    /// the margin falls below 1e-3 inside a step finer sampling cannot resolve.
     SingularCrossing {
         /// The family.
         family: Family,
@@ -57,11 +60,13 @@ pub struct Jump {
     pub sample: usize,
     /// Segment number (1-based).
     pub segment: usize,
-    /// Joints (1-based) whose change exceeds the limit, or all moving joints for a mid-point jump.
+    /// Joints (1-based) whose change exceeds the limit, or all moving joints for a mid-point jump
+    /// or a singular crossing found by a factor's sign change.
     pub joints: Vec<usize>,
     /// Largest joint change across the step (rad).
     pub size_rad: f64,
-    /// Largest deviation of the TCP at the joint-space mid-point from the path (m).
+    /// Largest deviation of the TCP at the joint-space mid-point from the path (m); 0 for a
+    /// crossing found between exported samples (not measured there).
     pub midpoint_deviation_m: f64,
     /// Why.
     pub cause: JumpCause,
@@ -91,19 +96,26 @@ pub struct BranchChange {
     pub margin: f64,
 }
 
-/// Where the path comes closest to a singularity.
+/// Where the motion comes closest to a singularity: the smallest margin over the path samples,
+/// every sample of the exported trajectory (when the plan got that far), and the singular
+/// crossings (margin 0 inside a step where a singular factor changes sign, since the continuous
+/// motion passes through zero there).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct MinimumMargin {
     /// The margin (dimensionless, see `urkin_kinematics::singularity`).
     pub margin: f64,
     /// Its family.
     pub family: Family,
-    /// Path sample index.
+    /// Path sample index; for a minimum between path samples, the sample before it.
     pub sample: usize,
     /// Segment number (1-based).
     pub segment: usize,
-    /// TCP position there (m).
+    /// TCP position there (m); at a crossing, that of the path sample before it.
     pub tcp_position_m: [f64; 3],
+    /// Time (s) of the exported trajectory sample where the minimum lies (of the one just before
+    /// it for a crossing found on the trajectory); `None` when it is at a path sample or inside a
+    /// step between path samples.
+    pub trajectory_time_s: Option<f64>,
 }
 
 /// Everything `urkin plan` prints.
@@ -177,11 +189,14 @@ impl PlanReport {
             row(
                 "minimum singularity margin",
                 format!(
-                    "{:.3e} ({}) at sample {} (segment {}), TCP {} m",
+                    "{:.3e} ({}) at sample {} (segment {}){}, TCP {} m",
                     m.margin,
                     m.family.name(),
                     m.sample,
                     m.segment,
+                    m.trajectory_time_s
+                        .map(|t| format!(" on the trajectory at t = {t:.3} s"))
+                        .unwrap_or_default(),
                     list(&m.tcp_position_m, 4)
                 ),
             ),

@@ -35,9 +35,24 @@ pub struct PlanSettings {
     pub allow_jumps: bool,
 }
 
+/// The presets that are CB3 arms (125 Hz controller); every other preset is e-Series, UR20 or
+/// UR30 (500 Hz). `ur5-paper` is the paper's UR5, a CB3 arm.
+pub const CB3_PRESETS: [&str; 4] = ["ur3", "ur5", "ur10", "ur5-paper"];
+
 /// Whether a model is a CB3 arm (125 Hz controller) rather than e-Series, UR20 or UR30 (500 Hz).
+///
+/// Decided by the model's geometry, not its name: a model file names its model freely (a file
+/// `ur5.toml` may hold an e-Series arm, and `preset = "ur5"` in a file called `cell-3.toml`
+/// gives a CB3 model named `cell-3`), but a model built from a preset keeps that preset's DH
+/// lengths exactly, whatever limits, tool, base or name the file adds. So a model is CB3 when
+/// its DH lengths equal those of a CB3 preset bit for bit. The CB3 and e-Series tables differ
+/// in several lengths, so no e-Series arm matches. A hand-written `[dh]` table that differs from
+/// the published CB3 table (a calibrated arm, say) is not recognised and gets the 500 Hz
+/// default; `controller_rate` in the path file or `--rate` sets the rate explicitly.
 pub fn is_cb3(model: &RobotModel) -> bool {
-    matches!(model.name(), "ur3" | "ur5" | "ur10" | "ur5-paper")
+    urkin_kinematics::presets::PRESETS
+        .iter()
+        .any(|p| CB3_PRESETS.contains(&p.name) && p.dh == *model.dh())
 }
 
 /// Default joint accelerations: each joint reaches its speed limit in 0.5 s (2 x the speed limit
@@ -87,5 +102,58 @@ impl PlanSettings {
             s.midpoint_tolerance = v;
         }
         s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use urkin_kinematics::presets::PRESETS;
+    use urkin_model_files::parse_toml_model;
+
+    /// The controller period a model gets by default (s).
+    fn period(model: &RobotModel) -> f64 {
+        PlanSettings::defaults_for(model).controller_period
+    }
+
+    #[test]
+    fn every_preset_gets_its_controllers_period() {
+        for p in PRESETS {
+            let model = RobotModel::preset(p.name).unwrap();
+            let expected = if CB3_PRESETS.contains(&p.name) {
+                0.008
+            } else {
+                0.002
+            };
+            assert_eq!(period(&model), expected, "{}", p.name);
+        }
+    }
+
+    #[test]
+    fn a_model_file_gets_the_period_of_its_preset_not_of_its_name() {
+        // preset = "ur5" (CB3) under another name, with its own limits and tool: 125 Hz.
+        let cb3 = parse_toml_model(
+            "name = \"cell-3\"\npreset = \"ur5\"\n[limits]\nlower = [-3.0, -3.0, -3.0, -3.0, \
+             -3.0, -3.0]\nupper = [3.0, 3.0, 3.0, 3.0, 3.0, 3.0]\n[tool]\ntranslation = [0.0, \
+             0.0, 0.1]\n",
+            "fallback",
+        )
+        .unwrap();
+        assert_eq!(cb3.name(), "cell-3");
+        assert_eq!(period(&cb3), 0.008);
+        // A file named after a CB3 preset that holds e-Series geometry: 500 Hz.
+        let e_series = parse_toml_model("preset = \"ur5e\"\n", "ur5").unwrap();
+        assert_eq!(e_series.name(), "ur5");
+        assert_eq!(period(&e_series), 0.002);
+        let ur10 = parse_toml_model("name = \"ur10\"\npreset = \"ur10e\"\n", "x").unwrap();
+        assert_eq!(period(&ur10), 0.002);
+        // The CB3 table written out as [dh] is the same arm.
+        let written = parse_toml_model(
+            "[dh]\nd1 = 0.1519\na2 = -0.24365\na3 = -0.21325\nd4 = 0.11235\nd5 = 0.08535\n\
+             d6 = 0.0819\n",
+            "my-ur3",
+        )
+        .unwrap();
+        assert_eq!(period(&written), 0.008);
     }
 }

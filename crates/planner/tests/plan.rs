@@ -488,6 +488,15 @@ fn bad_path_files_are_refused_with_a_reason() {
             .to_string()
             .contains("max_acceleration")
     );
+    for (period, rate) in [(1e300, "1e-300 Hz"), (1e-7, "1e7 Hz")] {
+        let mut odd_rate = settings.clone();
+        odd_rate.controller_period = period;
+        let e = plan(&def(SegmentKind::Lin(p0)), &odd_rate).unwrap_err();
+        assert!(
+            e.to_string().contains(rate) && e.to_string().contains("1 Hz to 100 kHz"),
+            "{e}"
+        );
+    }
     let mut fine = settings.clone();
     fine.max_linear_step = 1e-9;
     let away = urkin_kinematics::pose::pose_from_rotation_vector(&[
@@ -504,4 +513,263 @@ fn bad_path_files_are_refused_with_a_reason() {
             .to_string()
             .contains("outside its limits")
     );
+}
+
+fn parse(text: &str) -> (PathDefinition, PlanSettings) {
+    let (def, file) = parse_path_file(text, |robot| {
+        RobotModel::preset(robot).map_err(|e| e.to_string())
+    })
+    .expect("the path parses");
+    let settings = PlanSettings::from_file(&def.model, &file);
+    (def, settings)
+}
+
+/// Highest and lowest value of each joint over the exported trajectory.
+fn joint_range(plan: &Plan) -> ([f64; 6], [f64; 6]) {
+    let mut lo = [f64::INFINITY; 6];
+    let mut hi = [f64::NEG_INFINITY; 6];
+    for s in &plan.trajectory.samples {
+        for j in 0..6 {
+            lo[j] = lo[j].min(s.q[j]);
+            hi[j] = hi[j].max(s.q[j]);
+        }
+    }
+    (lo, hi)
+}
+
+/// The reviewer's lim3.toml: joint 6 runs up to its limit 2 pi in one joint move and back down
+/// in the next. The old spline's tangent at the corner took it to 6.284327 (1.1e-3 rad above
+/// the limit) in the export.
+#[test]
+fn a_joint_turning_at_its_limit_stays_within_it() {
+    let tau = std::f64::consts::TAU;
+    let text = format!(
+        "robot = \"ur5e\"\nstart = [0.0, -1.9, 1.9, -1.5708, -1.5708, 5.8]\n\
+         [[segments]]\ntype = \"ptp\"\njoints = [0.0, -1.9, 1.9, -1.5708, -1.5708, {tau:?}]\n\
+         [[segments]]\ntype = \"ptp\"\njoints = [1.0, -1.9, 1.9, -1.5708, -1.5708, 6.2]\n"
+    );
+    let (def, settings) = parse(&text);
+    for allow_jumps in [false, true] {
+        let plan = plan(
+            &def,
+            &PlanSettings {
+                allow_jumps,
+                ..settings.clone()
+            },
+        )
+        .unwrap();
+        let (lo, hi) = joint_range(&plan);
+        // Exactly within: the limit is the turning sample, and the curve never passes it.
+        assert!(hi[5] <= tau, "joint 6 peaks at {}", hi[5]);
+        assert!(
+            lo[5] >= 5.8 && hi[0] <= 1.0 && lo[0] >= 0.0,
+            "{lo:?} {hi:?}"
+        );
+        assert_limits_by_finite_differences(&plan);
+    }
+}
+
+/// The reviewer's lim2.toml: the same with joint 6 limited to [-3, 3] by the model (it reached
+/// 3.00125).
+#[test]
+fn a_joint_turning_at_a_model_limit_stays_within_it() {
+    let ur5e = RobotModel::preset("ur5e").unwrap();
+    let mut limits = *ur5e.limits();
+    limits.lower[5] = -3.0;
+    limits.upper[5] = 3.0;
+    limits.lower[2] = -3.0;
+    limits.upper[2] = 3.0;
+    let model = RobotModel::new("ur5e-lim", *ur5e.dh(), limits).unwrap();
+    let ptp = |q: Joints| Segment {
+        kind: SegmentKind::Ptp(urkin_planner::PtpTarget::Joints(q)),
+        max_linear_speed: None,
+        max_angular_speed: None,
+    };
+    let def = PathDefinition {
+        model: model.clone(),
+        start: [0.0, -1.9, 1.9, -FRAC_PI_2, -FRAC_PI_2, 2.5],
+        segments: vec![
+            ptp([0.0, -1.9, 1.9, -FRAC_PI_2, -FRAC_PI_2, 3.0]),
+            ptp([1.0, -1.9, 1.9, -FRAC_PI_2, -FRAC_PI_2, 2.95]),
+        ],
+    };
+    for allow_jumps in [false, true] {
+        let settings = PlanSettings {
+            allow_jumps,
+            ..PlanSettings::defaults_for(&model)
+        };
+        let plan = plan(&def, &settings).unwrap();
+        let (_, hi) = joint_range(&plan);
+        assert!(hi[5] <= 3.0, "joint 6 peaks at {}", hi[5]);
+        assert_limits_by_finite_differences(&plan);
+    }
+}
+
+/// The reviewer's wccirc.toml: a CIRC that is exactly the q5 rotation 0.25 -> 0 -> -0.25 of
+/// [0.3, -1.6, 1.6, -1.4, q5, 0.2] on a UR5e. It goes through s5 = 0, so it is a wrist crossing
+/// whatever the sampling: before, 0.02 and 0.0249 rad steps accepted it as a "continuous"
+/// branch change with a reported margin of 1e-2, 0.025 and 0.05 refused it.
+#[test]
+fn a_wrist_crossing_between_samples_is_a_crossing_at_any_sampling() {
+    let base = "robot=\"ur5e\"\nstart=[0.3,-1.6,1.6,-1.4,0.25,0.2]\n[[segments]]\ntype=\"circ\"\n\
+        via=[-0.38786196072798507,-0.36376821229605,0.5703730571454857,1.1816624865705017,\
+        1.1008325893377895,-0.7024603987777466]\n\
+        pose=[-0.384775813732377,-0.35957247431139716,0.5460901623268792,1.3357303491710937,\
+        1.2926307857745354,-0.5984227263663637]\n";
+    let wrist_crossing = |j: &urkin_planner::Jump| {
+        matches!(
+            j.cause,
+            JumpCause::SingularCrossing {
+                family: Family::Wrist,
+                ..
+            }
+        )
+    };
+    for step in [0.02, 0.0249, 0.025, 0.05] {
+        let (def, settings) = parse(base);
+        for strategy in [Strategy::Optimal, Strategy::Alg1, Strategy::Alg2] {
+            let s = PlanSettings {
+                strategy,
+                max_angular_step: step,
+                ..settings.clone()
+            };
+            match plan(&def, &s) {
+                Err(PlanError::Jumps(report)) => {
+                    assert!(
+                        report.jumps.iter().any(wrist_crossing),
+                        "{strategy:?} at {step}: {:?}",
+                        report.jumps
+                    );
+                    // At the finer samplings optimal and alg1 pass through s5 = 0 on their
+                    // branch (margin 0: the old code accepted that); otherwise the choice jumps
+                    // next to it (margin at the finest subdivision).
+                    let m = &report.minimum_margin;
+                    assert!(m.margin < 1e-3 && m.family == Family::Wrist, "{m:?}");
+                    if strategy != Strategy::Alg2 && step < 0.025 {
+                        assert_eq!(m.margin, 0.0, "{strategy:?} at {step}: {m:?}");
+                    }
+                }
+                Err(other) => panic!("{strategy:?} at {step}: {other}"),
+                Ok(p) => panic!("{strategy:?} at {step}: accepted: {:?}", p.report),
+            }
+            let allowed = plan(
+                &def,
+                &PlanSettings {
+                    allow_jumps: true,
+                    ..s
+                },
+            )
+            .unwrap();
+            let r = &allowed.report;
+            assert!(r.jumps.iter().any(wrist_crossing), "{:?}", r.jumps);
+            assert!(r.minimum_margin.margin < 1e-3, "{:?}", r.minimum_margin);
+            if strategy != Strategy::Alg2 && step < 0.025 {
+                assert_eq!(r.minimum_margin.margin, 0.0, "{:?}", r.minimum_margin);
+                // The wrist flip at the crossing is no longer a "continuous" branch change.
+                assert!(
+                    r.branch_changes.iter().all(|b| !b.continuous),
+                    "{:?}",
+                    r.branch_changes
+                );
+            }
+        }
+    }
+}
+
+/// Signed singular factors `(s5, s3, shoulder term)` of a configuration.
+fn factors(model: &RobotModel, q: &Joints) -> [f64; 3] {
+    let (s3, s5, shoulder) = urkin_kinematics::jacobian::singular_factors(model.dh(), q);
+    [s5, s3, shoulder]
+}
+
+/// What every accepted plan of Cartesian segments must show: no singular factor changes sign (or
+/// vanishes) between consecutive path samples or exported samples, and the reported minimum
+/// margin is no larger than the margin at any of them.
+fn assert_no_crossing_and_honest_margin(plan: &Plan) {
+    let m = plan.report.minimum_margin.margin;
+    let qs = plan
+        .path
+        .iter()
+        .map(|p| p.q)
+        .chain(plan.trajectory.samples.iter().map(|s| s.q));
+    for q in qs {
+        assert!(m <= Margins::of(&plan.model, &q).nearest().1);
+    }
+    for seq in [
+        plan.path.iter().map(|p| p.q).collect::<Vec<_>>(),
+        plan.trajectory.samples.iter().map(|s| s.q).collect(),
+    ] {
+        for w in seq.windows(2) {
+            let (a, b) = (factors(&plan.model, &w[0]), factors(&plan.model, &w[1]));
+            for f in 0..3 {
+                assert!(
+                    a[f] * b[f] > 0.0,
+                    "factor {f} changes sign: {:?}",
+                    plan.report
+                );
+            }
+        }
+    }
+}
+
+/// The reviewer's shoulder case: a tool-down LIN along y = d4 + 1e-9 on a UR5e, passing within
+/// a nanometre of the shoulder singular set. It was accepted with a reported minimum margin
+/// (over the path samples) of 4e-4 while the exported trajectory went to 5.8e-6 and changed the
+/// shoulder term's sign twice between path samples.
+#[test]
+fn a_shoulder_near_miss_is_refused_or_reported_honestly() {
+    let text = "robot=\"ur5e\"\nstart=[-0.6433531052661219,-1.7691382091419319,\
+        1.9734316891329515,-1.7750898067859162,-1.5707963267948966,0.9274432215287747]\n\
+        [sampling]\nmax_linear_step=0.0050001\n[[segments]]\ntype=\"lin\"\n\
+        pose=[0.4,0.133300001,0.4,3.141592653589793,0.0,0.0]\nmax_linear_speed=0.25\n";
+    let (def, settings) = parse(text);
+    match plan(&def, &settings) {
+        Err(PlanError::Jumps(report)) => {
+            assert!(
+                report.jumps.iter().any(|j| matches!(
+                    j.cause,
+                    JumpCause::SingularCrossing {
+                        family: Family::Shoulder,
+                        ..
+                    }
+                )),
+                "{:?}",
+                report.jumps
+            );
+            assert!(report.minimum_margin.margin < 1e-5, "{report:?}");
+        }
+        Err(other) => panic!("{other}"),
+        Ok(p) => assert_no_crossing_and_honest_margin(&p),
+    }
+    let allowed = plan(
+        &def,
+        &PlanSettings {
+            allow_jumps: true,
+            ..settings
+        },
+    )
+    .unwrap();
+    let m = allowed.report.minimum_margin.margin;
+    for s in &allowed.trajectory.samples {
+        assert!(m <= Margins::of(&allowed.model, &s.q).nearest().1);
+    }
+}
+
+#[test]
+fn accepted_random_lin_plans_never_cross_a_singularity() {
+    let model = RobotModel::preset("ur5e").unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let (mut accepted, mut attempts) = (0, 0);
+    while accepted < 8 && attempts < 100 {
+        attempts += 1;
+        let Some(def) = random_lin(&mut rng, &model) else {
+            continue;
+        };
+        let settings = PlanSettings::defaults_for(&model);
+        if let Ok(p) = plan(&def, &settings) {
+            assert_no_crossing_and_honest_margin(&p);
+            accepted += 1;
+        }
+    }
+    assert!(accepted >= 8, "only {accepted} of {attempts} accepted");
 }

@@ -6,9 +6,12 @@
 //! file each:
 //!
 //! 1. `spline` — the path `q(s)`: a piecewise cubic per joint through the samples, with `s` the
-//!    cumulative joint-space chord length (rad); a C2 spline along smooth stretches, only C1 at
-//!    kinks (chords turning by more than 0.25 rad, e.g. a corner between two Cartesian moves),
-//!    where a C2 spline would ring. Consecutive samples within [`MERGE_TOLERANCE`] of each
+//!    cumulative joint-space chord length (rad); C1 everywhere, C2 along smooth stretches where
+//!    every joint moves monotonically, only C1 at kinks (chords turning by more than 0.25 rad,
+//!    e.g. a corner between two Cartesian moves, where a C2 spline would ring) and where a
+//!    joint's tangent is limited so that no segment leaves the range of the two samples it
+//!    joins, per joint (zero at a joint's turning point): so the path stays within the joint
+//!    limits wherever its samples do. Consecutive samples within [`MERGE_TOLERANCE`] of each
 //!    other are one knot, so repeated samples are zero-length intervals that take no time.
 //! 2. `grid` — a grid in `s` containing every knot, each segment cut into at least two pieces,
 //!    about 2000 intervals over the path.

@@ -1,5 +1,6 @@
-//! Step 1: the geometric path `q(s)`, a piecewise cubic per joint through the samples: C2
-//! where the samples are smooth, C1 at kinks.
+//! Step 1: the geometric path `q(s)`, a piecewise cubic per joint through the samples: C1
+//! everywhere, C2 where the samples are smooth and every joint moves monotonically, and never
+//! outside the range of the two samples a segment joins, per joint.
 //!
 //! The parameter `s` is the cumulative joint-space chord length (Euclidean norm of the joint
 //! differences, in rad). Chordal knots keep `|q'(s)|` close to 1 everywhere, so the speed along
@@ -18,6 +19,17 @@
 //! grid interval from that interval's own segment, and `qd` only needs `q'` continuous to be
 //! continuous in time, so the jumps are handled exactly. Straight lines are reproduced exactly
 //! (so the straight-line case stays analytic).
+//!
+//! Last, every tangent is limited per joint so that each segment's cubic is monotone between its
+//! two knot values (Fritsch and Carlson's condition, in its square form): at a knot where a
+//! joint's samples turn back or stand still, that joint's tangent is zero, and elsewhere it has
+//! the sign of both adjacent chords and at most three times the smaller of them. A monotone cubic
+//! stays between its end values, so the path never leaves the range of the samples it joins: a
+//! joint whose samples lie within its position limits stays within them at every instant, also
+//! where it reverses (a C2 or a Bessel tangent there would overshoot the turning sample). On
+//! smooth monotone data the spline tangents are close to the chords and are left alone, so the
+//! curve stays C2 there; where a tangent is limited, `q''` jumps at that knot and its neighbours,
+//! which the profile and the verification handle like the jumps at kinks.
 //!
 //! The curve is stored as knot values and tangents and evaluated in the Hermite basis, which
 //! returns the knot values bit-exactly at both ends of every segment. Every later step evaluates
@@ -54,6 +66,7 @@ impl JointSpline {
             .collect();
         let mut m = vec![[0.0; 6]; n + 1];
         if n == 1 {
+            // A straight segment: monotone per joint already.
             m[0] = d[0];
             m[1] = d[0];
             return Self { s, q, m };
@@ -124,6 +137,7 @@ impl JointSpline {
                 b == n && !fixed[n],
             );
         }
+        limit_tangents(&d, &mut m);
         Self { s, q, m }
     }
 
@@ -174,7 +188,11 @@ impl JointSpline {
         };
         for j in 0..6 {
             let dq = qa[j] - qb[j];
-            p.q[j] = b00 * qa[j] + b10 * h * ma[j] + b01 * qb[j] + b11 * h * mb[j];
+            let q = b00 * qa[j] + b10 * h * ma[j] + b01 * qb[j] + b11 * h * mb[j];
+            // The limited tangents make the exact cubic monotone, so it lies between the knot
+            // values; the clamp only removes rounding (an ulp beyond a sample that sits exactly
+            // on a joint limit would otherwise leave the limit).
+            p.q[j] = q.clamp(qa[j].min(qb[j]), qa[j].max(qb[j]));
             p.d1[j] = g00 * dq / h + g10 * ma[j] + g11 * mb[j];
             p.d2[j] = (c00 * dq / h + c10 * ma[j] + c11 * mb[j]) / h;
         }
@@ -216,6 +234,33 @@ impl JointSpline {
 /// two Cartesian moves turns by much more; a C2 spline through such a corner would ring for
 /// several samples after it, bulging the path between the samples.
 const KINK_ANGLE: f64 = 0.25;
+
+/// Limits the tangents `m` (per knot, per joint) so that every segment's cubic is monotone, given
+/// the chord slopes `d` of the segments (`d.len() + 1` knots).
+///
+/// With `alpha = m_k / d_k` and `beta = m_{k+1} / d_k` on segment `k`, the Hermite cubic is
+/// monotone when both lie in `[0, 3]` (a square inside Fritsch and Carlson's monotonicity region,
+/// SIAM J. Numer. Anal. 17, 1980), so each tangent is given the sign of both adjacent chords (zero
+/// where they differ or one is zero: a turning or standing joint) and at most three times the
+/// smaller of their magnitudes. Checking each knot against both of its chords makes the limit
+/// local, one pass, and it leaves tangents already in the square unchanged.
+fn limit_tangents(d: &[Joints], m: &mut [Joints]) {
+    let n = d.len();
+    for (k, mk) in m.iter_mut().enumerate() {
+        for (j, v) in mk.iter_mut().enumerate() {
+            let chords = [(k > 0).then(|| d[k - 1][j]), (k < n).then(|| d[k][j])];
+            for c in chords.into_iter().flatten() {
+                *v = if c == 0.0 || *v * c <= 0.0 {
+                    0.0
+                } else if v.abs() > 3.0 * c.abs() {
+                    3.0 * c
+                } else {
+                    *v
+                };
+            }
+        }
+    }
+}
 
 fn norm(v: &Joints) -> f64 {
     v.iter().map(|x| x * x).sum::<f64>().sqrt()
@@ -337,7 +382,10 @@ mod tests {
 
     #[test]
     fn smooth_samples_give_a_c2_curve() {
-        let q: Vec<Joints> = (0..80)
+        // Every joint monotone over the samples (the largest phase is 2.5 x 0.575 < pi / 2): a
+        // joint's turning point gets a zero tangent, and with it a jump in q'', by design (see
+        // `turning_joints_stay_within_their_samples`).
+        let q: Vec<Joints> = (0..24)
             .map(|i| {
                 let x = i as f64 * 0.025;
                 std::array::from_fn(|j| (x * (1.0 + 0.3 * j as f64)).sin())
@@ -387,6 +435,103 @@ mod tests {
             for j in 0..6 {
                 assert!((left.d1[j] - right.d1[j]).abs() < 1e-12);
             }
+        }
+    }
+
+    /// Checks that every segment is monotone per joint (its `q'` never has the sign opposite to
+    /// the segment's chord, within `1e-12` of the tangent scale) and stays between its two knot
+    /// values (exactly), at `steps` points per segment; and that `q'` is continuous at the knots.
+    fn assert_monotone_segments(sp: &JointSpline, q: &[Joints], steps: usize) {
+        for k in 0..sp.segments() {
+            let h = sp.segment_length(k);
+            for i in 0..=steps {
+                let p = sp.eval(k, h * i as f64 / steps as f64);
+                for (j, (&a, &b)) in q[k].iter().zip(&q[k + 1]).enumerate() {
+                    assert!(
+                        p.q[j] >= a.min(b) && p.q[j] <= a.max(b),
+                        "segment {k} joint {j}: {} outside [{a}, {b}]",
+                        p.q[j]
+                    );
+                    let scale = 1e-12 * (1.0 + ((b - a) / h).abs());
+                    assert!(
+                        p.d1[j] * (b - a).signum() >= -scale || a == b && p.d1[j].abs() <= scale,
+                        "segment {k} joint {j}: q' = {} against the chord {a} -> {b}",
+                        p.d1[j]
+                    );
+                }
+            }
+        }
+        for k in 1..sp.segments() {
+            let left = sp.eval(k - 1, sp.segment_length(k - 1)).d1;
+            let right = sp.eval(k, 0.0).d1;
+            for j in 0..6 {
+                assert!((left[j] - right[j]).abs() <= 1e-12 * (1.0 + left[j].abs()));
+            }
+        }
+    }
+
+    #[test]
+    fn turning_joints_stay_within_their_samples() {
+        // The reviewer's case: joint 6 runs up to its limit 2 pi and back down at a corner
+        // between two joint moves (joint 1 only moves in the second). The Bessel tangent at the
+        // corner took joint 6 1.1e-3 rad above 2 pi.
+        let tau = std::f64::consts::TAU;
+        let mut q: Vec<Joints> = (0..=25)
+            .map(|i| {
+                [
+                    0.0,
+                    -1.9,
+                    1.9,
+                    -1.5,
+                    -1.5,
+                    5.8 + (tau - 5.8) * i as f64 / 25.0,
+                ]
+            })
+            .collect();
+        q.extend((1..=50).map(|i| {
+            let f = i as f64 / 50.0;
+            [f, -1.9, 1.9, -1.5, -1.5, tau + f * (6.2 - tau)]
+        }));
+        let sp = JointSpline::new(chordal(&q), q.clone());
+        assert_monotone_segments(&sp, &q, 200);
+        let top = (0..sp.segments())
+            .flat_map(|k| (0..=200).map(move |i| (k, i)))
+            .map(|(k, i)| sp.eval(k, sp.segment_length(k) * i as f64 / 200.0).q[5])
+            .fold(f64::MIN, f64::max);
+        assert!(top <= tau, "joint 6 peaks at {top}");
+        // A smooth turning point (a sampled sine through its maximum) is bounded too.
+        let q: Vec<Joints> = (0..40)
+            .map(|i| std::array::from_fn(|j| (0.07 * i as f64 * (1.0 + 0.2 * j as f64)).sin()))
+            .collect();
+        let sp = JointSpline::new(chordal(&q), q.clone());
+        assert_monotone_segments(&sp, &q, 100);
+    }
+
+    proptest::proptest! {
+        /// Random knots and samples with turns, plateaus and jumps in every joint: the curve
+        /// never leaves the range of the two samples a segment joins, and stays C1.
+        #[test]
+        fn segments_are_monotone_per_joint(
+            steps in proptest::collection::vec(
+                (0.001f64..1.0, proptest::array::uniform6(-1.0f64..1.0), 0u8..4),
+                1..40,
+            ),
+        ) {
+            let mut q: Vec<Joints> = vec![[0.0; 6]];
+            let mut s = vec![0.0];
+            for (h, dq, kind) in steps {
+                let last = *q.last().unwrap();
+                // Some joints stand still, some move a lot, some a little.
+                let next: Joints = std::array::from_fn(|j| match (kind as usize + j) % 4 {
+                    0 => last[j],
+                    1 => last[j] + 3.0 * dq[j],
+                    _ => last[j] + 0.01 * dq[j],
+                });
+                q.push(next);
+                s.push(s.last().unwrap() + h);
+            }
+            let sp = JointSpline::new(s, q.clone());
+            assert_monotone_segments(&sp, &q, 40);
         }
     }
 
