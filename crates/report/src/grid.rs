@@ -44,6 +44,11 @@ impl<T> Grid2<T> {
     pub(crate) fn validate(&self, plot: &str) -> Result<CellGeometry> {
         let xe = edges(&self.xs).map_err(|r| ReportError::data(plot, format!("x centres: {r}")))?;
         let ye = edges(&self.ys).map_err(|r| ReportError::data(plot, format!("y centres: {r}")))?;
+        // Finite centres can still give edges (or a span) too large to draw as an axis.
+        for (what, e) in [("x", &xe), ("y", &ye)] {
+            crate::render::check_axis(&format!("{what} cell edges"), (e[0], e[e.len() - 1]))
+                .map_err(|r| ReportError::data(plot, r))?;
+        }
         let n = self.xs.len() * self.ys.len();
         if self.values.len() != n {
             return Err(ReportError::data(

@@ -14,7 +14,7 @@ use crate::error::{ReportError, Result};
 use crate::style::PlotFiles;
 
 /// Value of the manifest's `generator` field; a directory is only ever replaced if it is empty
-/// or holds a manifest with this generator.
+/// or holds a manifest with this generator and nothing but the files that manifest lists.
 pub const GENERATOR: &str = "urkin-report";
 
 /// Name of the manifest file in every report.
@@ -82,6 +82,12 @@ pub struct ReportWriter {
     staging: PathBuf,
     provenance: Provenance,
     files: BTreeMap<String, FileMeta>,
+    /// Files described twice (or whose names differ only in case, the same file on macOS and
+    /// Windows): two figures wrote one file, so [`commit`](ReportWriter::commit) refuses.
+    collisions: Vec<String>,
+    /// The staging directory, listed for removal if the process is interrupted
+    /// ([`urkin_export::remove_staged`]) until the swap starts.
+    listed: Option<urkin_export::StagedPath>,
     done: bool,
 }
 
@@ -90,7 +96,10 @@ impl ReportWriter {
     /// `<out>.tmp-<pid>-<n>` (and `out`'s parent if needed).
     ///
     /// Errors if `out` exists and is not a directory, or is a non-empty directory that is not a
-    /// report written by this crate (to never delete unrelated data).
+    /// report written by this crate, or is such a report but holds files (or empty directories)
+    /// its manifest does not list: replacing deletes the whole directory, so unrelated data is
+    /// never deleted. The check is repeated just before the swap in
+    /// [`commit`](Self::commit).
     pub fn create(out: impl AsRef<Path>, provenance: Provenance) -> Result<Self> {
         let out = out.as_ref().to_path_buf();
         let name = out
@@ -109,11 +118,14 @@ impl ReportWriter {
         fs::create_dir_all(parent).map_err(|e| ReportError::io(parent, e))?;
         let staging = parent.join(format!("{name}.tmp-{}", unique()));
         fs::create_dir(&staging).map_err(|e| ReportError::io(&staging, e))?;
+        let listed = Some(urkin_export::StagedPath::register(&staging));
         Ok(Self {
             out,
             staging,
             provenance,
             files: BTreeMap::new(),
+            collisions: Vec::new(),
+            listed,
             done: false,
         })
     }
@@ -130,19 +142,32 @@ impl ReportWriter {
 
     /// Records a description (and optionally a provenance other than the report's) for a file
     /// in the staging directory, for the manifest.
+    ///
+    /// Every file is described once: describing a file again (or one whose name differs only in
+    /// case) means two figures or data files were written under one name, the later one
+    /// replacing the earlier; [`commit`](Self::commit) then fails, naming both.
     pub fn describe(
         &mut self,
         file: impl Into<String>,
         description: impl Into<String>,
         provenance: Option<Provenance>,
     ) {
-        self.files.insert(
-            file.into(),
-            FileMeta {
-                description: description.into(),
-                provenance,
-            },
-        );
+        let file = file.into();
+        let meta = FileMeta {
+            description: description.into(),
+            provenance,
+        };
+        let lower = file.to_lowercase();
+        if let Some((old, m)) = self.files.iter().find(|(k, _)| k.to_lowercase() == lower) {
+            let what = |name: &str, m: &FileMeta| match &m.provenance {
+                Some(p) => format!("{name} ({}, experiment {})", m.description, p.experiment),
+                None => format!("{name} ({})", m.description),
+            };
+            self.collisions
+                .push(format!("{} and {}", what(old, m), what(&file, &meta)));
+            return;
+        }
+        self.files.insert(file, meta);
     }
 
     /// [`describe`](Self::describe) for both files of a plot.
@@ -184,6 +209,22 @@ impl ReportWriter {
     /// On any error the previous report (if any) is left as it was and the staging directory is
     /// removed.
     pub fn commit(mut self, doc: &Document) -> Result<Manifest> {
+        if let Some(first) = self.collisions.first() {
+            return Err(ReportError::Report {
+                path: self.out.clone(),
+                reason: format!(
+                    "{} file name(s) would be written twice, the later file replacing the \
+                     earlier: {first}{}; give the files distinct names (report figures are named \
+                     <experiment>-<sweep>-<map>: rename an experiment or a sweep)",
+                    self.collisions.len(),
+                    if self.collisions.len() > 1 {
+                        " (and more)"
+                    } else {
+                        ""
+                    }
+                ),
+            });
+        }
         for f in doc.linked_files() {
             if !is_plain_relative(f) || !self.staging.join(f).is_file() {
                 return Err(ReportError::Report {
@@ -237,6 +278,9 @@ impl ReportWriter {
         })?;
         self.write(MANIFEST, &json)?;
         sync_tree(&self.staging)?;
+        // From here an interruption must not remove the staging directory: once the previous
+        // report is moved aside, the staging directory is the only complete report.
+        self.listed = None;
         self.swap()?;
         self.done = true;
         Ok(manifest)
@@ -316,7 +360,12 @@ fn is_plain_relative(p: &str) -> bool {
             .all(|c| matches!(c, std::path::Component::Normal(_)))
 }
 
-/// `out` may be replaced: absent, an empty directory, or a directory holding our manifest.
+/// How many foreign files an error lists.
+const FOREIGN_SHOWN: usize = 5;
+
+/// `out` may be replaced: absent, an empty directory, or a report of ours that holds nothing
+/// but the files its manifest lists (replacing deletes the whole directory, so a file the user
+/// added, e.g. notes or their own data, must stop it).
 fn check_replaceable(out: &Path) -> Result<()> {
     let refuse = |reason: &str| {
         Err(ReportError::Report {
@@ -337,27 +386,81 @@ fn check_replaceable(out: &Path) -> Result<()> {
         return Ok(());
     }
     let manifest = out.join(MANIFEST);
-    let ours = fs::read(&manifest)
+    let value = fs::read(&manifest)
         .ok()
         .and_then(|b| serde_json::from_slice::<serde_json::Value>(&b).ok())
-        .is_some_and(|v| v.get("generator").and_then(|g| g.as_str()) == Some(GENERATOR));
-    if ours {
-        Ok(())
-    } else {
-        refuse("is a non-empty directory that is not an urkin report; refusing to replace it")
+        .filter(|v| v.get("generator").and_then(|g| g.as_str()) == Some(GENERATOR));
+    let Some(value) = value else {
+        return refuse(
+            "is a non-empty directory that is not an urkin report; refusing to replace it",
+        );
+    };
+    let mut listed: std::collections::BTreeSet<String> = value
+        .get("files")
+        .and_then(|f| f.as_array())
+        .into_iter()
+        .flatten()
+        .filter_map(|e| e.get("path").and_then(|p| p.as_str()).map(String::from))
+        .collect();
+    listed.insert(MANIFEST.to_string());
+    let mut foreign = Vec::new();
+    foreign_files(out, "", &listed, &mut foreign)?;
+    if foreign.is_empty() {
+        return Ok(());
     }
+    let mut shown = foreign
+        .iter()
+        .take(FOREIGN_SHOWN)
+        .cloned()
+        .collect::<Vec<_>>()
+        .join(", ");
+    if foreign.len() > FOREIGN_SHOWN {
+        shown.push_str(&format!(", ... ({} in all)", foreign.len()));
+    }
+    refuse(&format!(
+        "holds files its manifest.json does not list ({shown}); refusing to replace the report, \
+         which would delete them: move them out of the report directory, or write the report \
+         elsewhere"
+    ))
+}
+
+/// Collects the entries under `dir` that are not among `listed` (manifest paths, relative,
+/// `/`-separated), sorted: files, symlinks and other entries not listed, and directories that
+/// are empty and hold no listed file (shown with a trailing `/`).
+fn foreign_files(
+    dir: &Path,
+    prefix: &str,
+    listed: &std::collections::BTreeSet<String>,
+    out: &mut Vec<String>,
+) -> Result<()> {
+    let mut entries = Vec::new();
+    for (rel, e) in dir_entries(dir, prefix)? {
+        // The entry itself, not a symlink's target: a link to a directory is not descended.
+        let is_dir = e
+            .file_type()
+            .map_err(|err| ReportError::io(e.path(), err))?
+            .is_dir();
+        entries.push((rel, e.path(), is_dir));
+    }
+    entries.sort();
+    for (rel, path, is_dir) in entries {
+        if is_dir {
+            let before = out.len();
+            foreign_files(&path, &rel, listed, out)?;
+            let inside = format!("{rel}/");
+            if out.len() == before && !listed.iter().any(|l| l.starts_with(&inside)) {
+                out.push(inside);
+            }
+        } else if !listed.contains(&rel) {
+            out.push(rel);
+        }
+    }
+    Ok(())
 }
 
 /// Every file under `dir` with its size, as `/`-separated relative paths.
 fn list_files(dir: &Path, prefix: &str, out: &mut Vec<(String, u64)>) -> Result<()> {
-    for e in fs::read_dir(dir).map_err(|e| ReportError::io(dir, e))? {
-        let e = e.map_err(|e| ReportError::io(dir, e))?;
-        let name = e.file_name().to_string_lossy().into_owned();
-        let rel = if prefix.is_empty() {
-            name
-        } else {
-            format!("{prefix}/{name}")
-        };
+    for (rel, e) in dir_entries(dir, prefix)? {
         let meta = e.metadata().map_err(|err| ReportError::io(e.path(), err))?;
         if meta.is_dir() {
             list_files(&e.path(), &rel, out)?;
@@ -366,6 +469,22 @@ fn list_files(dir: &Path, prefix: &str, out: &mut Vec<(String, u64)>) -> Result<
         }
     }
     Ok(())
+}
+
+/// The entries of `dir`, each with its `/`-separated path below the report (`prefix` is `dir`'s).
+fn dir_entries(dir: &Path, prefix: &str) -> Result<Vec<(String, fs::DirEntry)>> {
+    let mut entries = Vec::new();
+    for e in fs::read_dir(dir).map_err(|e| ReportError::io(dir, e))? {
+        let e = e.map_err(|e| ReportError::io(dir, e))?;
+        let name = e.file_name().to_string_lossy().into_owned();
+        let rel = if prefix.is_empty() {
+            name
+        } else {
+            format!("{prefix}/{name}")
+        };
+        entries.push((rel, e));
+    }
+    Ok(entries)
 }
 
 /// The manifest kind of a file, from its extension.

@@ -295,9 +295,10 @@ pub(crate) fn colour_bar<DB: DrawingBackend>(
     } else {
         (range.0 - 0.5, range.0 + 0.5)
     };
+    let values = axis("colour bar", (lo, hi))?;
     let mut chart = ChartBuilder::on(&sub)
         .right_y_label_area_size(right_area)
-        .build_cartesian_2d(0.0..cols as f64, lo..hi)
+        .build_cartesian_2d(0.0..cols as f64, values)
         .d()?;
     chart
         .configure_mesh()
@@ -347,6 +348,36 @@ pub(crate) fn colour_bar<DB: DrawingBackend>(
         }
     }
     Ok(())
+}
+
+/// Largest magnitude an axis end may have. Far beyond any length, angle, time or count a report
+/// draws, and small enough that every span between such ends is finite: plotters' tick
+/// computation never returns on an axis whose span overflows to infinity (and panics on NaN),
+/// so every axis range is checked against this before a chart is built.
+pub const MAX_AXIS_ABS: f64 = 1e15;
+
+/// Checks that `(lo, hi)` can be an axis: both finite, `lo < hi`, both within
+/// [`MAX_AXIS_ABS`]. The error says which axis (`what`) and why.
+pub(crate) fn check_axis(
+    what: &str,
+    (lo, hi): (f64, f64),
+) -> std::result::Result<(f64, f64), String> {
+    let why = if !(lo.is_finite() && hi.is_finite()) {
+        "both ends must be finite"
+    } else if lo >= hi {
+        "the low end must be below the high end"
+    } else if lo.abs().max(hi.abs()) > MAX_AXIS_ABS {
+        "it cannot be drawn: values must be within +-1e15"
+    } else {
+        return Ok((lo, hi));
+    };
+    Err(format!("{what} from {lo:e} to {hi:e}: {why}"))
+}
+
+/// [`check_axis`] as a range for plotters, inside a figure's drawing code (the last line of
+/// defence: the plot functions check their ranges before drawing).
+pub(crate) fn axis(what: &str, r: (f64, f64)) -> DrawResult<std::ops::Range<f64>> {
+    check_axis(what, r).map(|(lo, hi)| lo..hi)
 }
 
 /// Widens `(x0, x1, y0, y1)` about its centre so that one metre is the same number of pixels on

@@ -10,7 +10,8 @@
 //! trajectory = "plan-clean.toml"      # optional: a path file, planned and exported
 //!
 //! [maps]                              # optional
-//! margin_log10_range = [-3.0, 0.0]    # colour scale of the singularity maps (log10 margin)
+//! margin_log10_range = [-3.0, 0.0]    # colour scale of the singularity maps (log10 margin,
+//!                                     # ends within +-400)
 //! near_singular = 0.001               # cross out cells with a margin at most this
 //! ```
 //!
@@ -18,7 +19,9 @@
 //! the binary with every file it names ([`EMBEDDED`]), so it needs no files on disk.
 //!
 //! [`load_set`] reads and validates everything (the set, every experiment, the path file) before
-//! anything is computed or written, so a bad file fails with an error naming the file and field.
+//! anything is computed or written, so a bad file fails with an error naming the file and field:
+//! this includes slices too large to draw as a map and two slices whose maps would get the same
+//! file name (`<experiment>-<sweep>-<map>`).
 
 use std::path::{Path, PathBuf};
 
@@ -52,6 +55,9 @@ pub const EMBEDDED: &[(&str, &str)] = &[
         include_str!("../../../experiments/plan-clean.toml"),
     ),
 ];
+
+/// Largest magnitude of the ends of `maps.margin_log10_range`.
+pub const MAX_LOG10_MARGIN: f64 = 400.0;
 
 /// Resolves an experiment's or path file's `robot` entry (a preset name or a model file,
 /// relative to the directory given) to a model; the error is a one-line message.
@@ -240,11 +246,22 @@ pub fn load_set(source: &SetSource, resolve_robot: RobotResolver) -> Result<Repo
         ));
     }
     let maps = MapSettings {
+        // Bounded, not just finite: the span of e.g. [-1e308, 1e308] overflows, and plotters
+        // never returns from such a colour-bar axis. f64 margins lie between 1e-324 and 1e308,
+        // so log10 ends beyond +-MAX_LOG10_MARGIN mean nothing.
         margin_log10_range: match file.maps.margin_log10_range {
-            Some([lo, hi]) if lo.is_finite() && hi.is_finite() && lo < hi => Some((lo, hi)),
+            Some([lo, hi])
+                if lo.is_finite()
+                    && hi.is_finite()
+                    && lo < hi
+                    && lo.abs().max(hi.abs()) <= MAX_LOG10_MARGIN =>
+            {
+                Some((lo, hi))
+            }
             Some(r) => {
                 return Err(bad(format!(
-                    "maps.margin_log10_range = {r:?}: give two finite numbers, low < high"
+                    "maps.margin_log10_range = {r:?}: give two finite numbers, low < high, \
+                     within [-{MAX_LOG10_MARGIN}, {MAX_LOG10_MARGIN}]"
                 )));
             }
             None => None,
@@ -274,6 +291,10 @@ pub fn load_set(source: &SetSource, resolve_robot: RobotResolver) -> Result<Repo
                     reason: e.to_string(),
                 }
             })?;
+        crate::build::maps::check_slices(&experiment).map_err(|reason| ReportError::Input {
+            file: label.clone(),
+            reason,
+        })?;
         if let Some(other) = experiments
             .iter()
             .find(|o| o.experiment.name == experiment.name)
@@ -289,6 +310,10 @@ pub fn load_set(source: &SetSource, resolve_robot: RobotResolver) -> Result<Repo
             experiment,
         });
     }
+    crate::build::maps::check_stem_collisions(
+        experiments.iter().map(|e| (e.file.as_str(), &e.experiment)),
+    )
+    .map_err(bad)?;
     let trajectory = match &file.trajectory {
         None => None,
         Some(name) => {

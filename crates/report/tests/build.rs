@@ -410,3 +410,221 @@ fn bad_inputs_fail_before_anything_is_written() {
     );
     assert!(leftovers(tmp.path()).is_empty());
 }
+
+/// An experiment with one small slice (5 x 5 cells) named `name`, sweep `sweep`, on `robot`.
+fn micro_experiment(name: &str, sweep: &str, robot: &str, range: &str, resolution: &str) -> String {
+    format!(
+        r#"
+name = "{name}"
+robot = "{robot}"
+
+[[sweep]]
+name = "{sweep}"
+region = {{ type = "slice", origin = [0.0, 0.0, 0.4], u_axis = [1.0, 0.0, 0.0], v_axis = [0.0, 1.0, 0.0], u_range = {range}, v_range = {range}, resolution = {resolution} }}
+orientations = {{ type = "fixed", rotation_vector = [0.0, 3.141592653589793, 0.0] }}
+"#
+    )
+}
+
+/// Sets `row` of the UInt32 column `column` of a Parquet file to `value`, keeping the rest.
+fn tamper(path: &Path, column: &str, row: usize, value: u32) {
+    use polars::prelude::{Column, ParquetReader, ParquetWriter, SerReader};
+    let mut df = ParquetReader::new(fs::File::open(path).unwrap())
+        .finish()
+        .unwrap();
+    let mut v: Vec<Option<u32>> = df.column(column).unwrap().u32().unwrap().iter().collect();
+    v[row] = Some(value);
+    df.with_column(Column::new(column.into(), v)).unwrap();
+    ParquetWriter::new(fs::File::create(path).unwrap())
+        .finish(&mut df)
+        .unwrap();
+}
+
+#[test]
+fn tampered_stored_results_give_errors_naming_file_and_column() {
+    let tmp = tempfile::tempdir().unwrap();
+    write_set(tmp.path());
+    fs::write(
+        tmp.path().join("micro.toml"),
+        micro_experiment("micro", "z0.4", "ur5e", "[-0.8, 0.8]", "0.4"),
+    )
+    .unwrap();
+    let set_path = tmp.path().join("micro-set.toml");
+    fs::write(
+        &set_path,
+        "name = \"micro\"\ntitle = \"Micro\"\nexperiments = [\"poses.toml\", \"micro.toml\"]\n",
+    )
+    .unwrap();
+    let set = load(&set_path);
+    let good = tmp.path().join("good");
+    build_report(&set, &options(&good, None)).unwrap();
+
+    let cases = [
+        (
+            "paper-poses/table2.parquet",
+            "alg1_slot",
+            9,
+            "not an IK slot",
+        ),
+        (
+            "paper-poses/table2.parquet",
+            "alg2_slot",
+            200,
+            "not an IK slot",
+        ),
+        (
+            "paper-poses/table2.parquet",
+            "valid_count",
+            9,
+            "not a solution count",
+        ),
+        ("micro/z0.4.parquet", "alg1_slot", 8, "not an IK slot"),
+        ("micro/z0.4.parquet", "grid_i", 999, "not a grid index"),
+        (
+            "micro/z0.4.parquet",
+            "orientation_id",
+            1,
+            "not an orientation",
+        ),
+        // Cell (0, 0) given twice: the map would silently lose one cell.
+        ("micro/z0.4.parquet", "grid_i", 0, "repeats a cell"),
+    ];
+    for (k, (file, column, value, needle)) in cases.into_iter().enumerate() {
+        let data = tmp.path().join(format!("tampered-{k}"));
+        copy_tree(&good.join("data"), &data);
+        // Row 1: for grid_i = 0 it duplicates row 0's cell (0, 0).
+        tamper(&data.join(file), column, 1, value);
+        let out = tmp.path().join(format!("out-{k}"));
+        let err = build_report(&set, &options(&out, Some(data)))
+            .unwrap_err()
+            .to_string();
+        let name = Path::new(file).file_name().unwrap().to_str().unwrap();
+        for n in [name, column, &value.to_string(), needle] {
+            assert!(
+                err.contains(n),
+                "{file} {column}={value}: `{err}` lacks {n}"
+            );
+        }
+        assert!(!out.exists(), "{}", out.display());
+        assert!(leftovers(tmp.path()).is_empty());
+    }
+}
+
+#[test]
+fn ranges_too_large_to_plot_fail_when_the_set_is_loaded() {
+    let tmp = tempfile::tempdir().unwrap();
+    fs::write(
+        tmp.path().join("huge.toml"),
+        micro_experiment("huge", "s", "ur5e", "[-8.9e307, 8.9e307]", "1e307"),
+    )
+    .unwrap();
+    fs::write(
+        tmp.path().join("micro.toml"),
+        micro_experiment("micro", "z0.4", "ur5e", "[-0.8, 0.8]", "0.4"),
+    )
+    .unwrap();
+    let set = tmp.path().join("s.toml");
+    fs::write(
+        &set,
+        "name = \"hs\"\ntitle = \"T\"\nexperiments = [\"huge.toml\"]\n",
+    )
+    .unwrap();
+    let err = load_set(&SetSource::File(set.clone()), &preset_robot)
+        .unwrap_err()
+        .to_string();
+    for n in ["huge.toml", "sweep s", "cannot be drawn", "x cell edges"] {
+        assert!(err.contains(n), "`{err}` lacks {n}");
+    }
+    for range in ["[-1e308, 1e308]", "[-500.0, 0.0]", "[0.0, 1e20]"] {
+        fs::write(
+            &set,
+            format!(
+                "name = \"m\"\ntitle = \"T\"\nexperiments = [\"micro.toml\"]\n[maps]\n\
+                 margin_log10_range = {range}\n"
+            ),
+        )
+        .unwrap();
+        let err = load_set(&SetSource::File(set.clone()), &preset_robot)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("s.toml") && err.contains("margin_log10_range") && err.contains("400"),
+            "{range}: {err}"
+        );
+    }
+    fs::write(
+        &set,
+        "name = \"m\"\ntitle = \"T\"\nexperiments = [\"micro.toml\"]\n[maps]\n\
+         margin_log10_range = [-12.0, 0.0]\n",
+    )
+    .unwrap();
+    assert_eq!(load(&set).maps.margin_log10_range, Some((-12.0, 0.0)));
+}
+
+#[test]
+fn map_names_of_different_experiments_and_sweeps_never_collide() {
+    let tmp = tempfile::tempdir().unwrap();
+    let range = "[-0.8, 0.8]";
+    fs::write(
+        tmp.path().join("ca.toml"),
+        micro_experiment("a", "b-c", "ur5e", range, "0.4"),
+    )
+    .unwrap();
+    fs::write(
+        tmp.path().join("cb.toml"),
+        micro_experiment("a-b", "c", "ur10e", range, "0.4"),
+    )
+    .unwrap();
+    fs::write(
+        tmp.path().join("cc.toml"),
+        micro_experiment("A", "B-c", "ur10e", range, "0.4"),
+    )
+    .unwrap();
+    let set = tmp.path().join("col.toml");
+    for pair in ["\"ca.toml\", \"cb.toml\"", "\"ca.toml\", \"cc.toml\""] {
+        fs::write(
+            &set,
+            format!("name = \"col\"\ntitle = \"T\"\nexperiments = [{pair}]\n"),
+        )
+        .unwrap();
+        let err = load_set(&SetSource::File(set.clone()), &preset_robot)
+            .unwrap_err()
+            .to_string();
+        for n in ["col.toml", "ca.toml", "a-b-c-<map>.png", "rename"] {
+            assert!(
+                err.to_lowercase().contains(&n.to_lowercase()),
+                "{pair}: `{err}` lacks {n}"
+            );
+        }
+    }
+    // Distinct names keep today's file names.
+    fs::write(
+        tmp.path().join("cb.toml"),
+        micro_experiment("a-b", "d", "ur10e", range, "0.4"),
+    )
+    .unwrap();
+    fs::write(
+        &set,
+        "name = \"col\"\ntitle = \"T\"\nexperiments = [\"ca.toml\", \"cb.toml\"]\n",
+    )
+    .unwrap();
+    let out = tmp.path().join("out");
+    let outcome = build_report(&load(&set), &options(&out, None)).unwrap();
+    for f in [
+        "a-b-c-margin.png",
+        "a-b-d-margin.png",
+        "a-b-c-solutions.svg",
+    ] {
+        assert!(out.join(f).is_file(), "{f}");
+        assert_eq!(
+            outcome
+                .manifest
+                .files
+                .iter()
+                .filter(|e| e.path == f)
+                .count(),
+            1,
+            "{f}"
+        );
+    }
+}

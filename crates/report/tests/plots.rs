@@ -323,3 +323,143 @@ fn bad_data_gives_clear_errors_and_no_files() {
     let left: Vec<_> = std::fs::read_dir(d).unwrap().collect();
     assert!(left.is_empty(), "bad data left files behind: {left:?}");
 }
+
+/// Runs `f` on its own thread and fails the test if it does not return within a minute: a
+/// hang in plotters (its tick computation never returns on an axis of infinite span) becomes
+/// a test failure instead of a stuck test run.
+fn within_a_minute<T: Send + 'static>(what: &str, f: impl FnOnce() -> T + Send + 'static) -> T {
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        let _ = tx.send(f());
+    });
+    rx.recv_timeout(std::time::Duration::from_secs(60))
+        .unwrap_or_else(|_| panic!("{what}: did not return within a minute (hang) or panicked"))
+}
+
+#[test]
+fn ranges_too_large_to_draw_give_errors_not_hangs() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path().to_path_buf();
+    let l = Labels::new("t", "x (m)", "y (m)");
+    type Case = (
+        &'static str,
+        &'static str,
+        Box<dyn FnOnce(&Path) -> Result<PlotFiles> + Send>,
+    );
+    let cases: Vec<Case> = vec![
+        (
+            "heat-range",
+            "range",
+            Box::new(move |d| {
+                let opts = HeatmapOptions {
+                    range: Some((-1e308, 1e308)),
+                    ..Default::default()
+                };
+                scalar_heatmap(d, "heat-range", &l, &common::det_grid(5), &opts)
+            }),
+        ),
+        (
+            "heat-values",
+            "colour range",
+            Box::new(|d| {
+                let mut g = common::det_grid(5);
+                g.values[0] = Some(-1e308);
+                g.values[1] = Some(1e308);
+                let l = Labels::new("t", "x", "y");
+                scalar_heatmap(d, "heat-values", &l, &g, &HeatmapOptions::default())
+            }),
+        ),
+        (
+            "family-range",
+            "range",
+            Box::new(|d| {
+                let opts = FamilyMapOptions {
+                    log10_range: Some((-1e308, 1e308)),
+                    ..Default::default()
+                };
+                let l = Labels::new("t", "x", "y");
+                family_map(d, "family-range", &l, &common::family_grid(5), &opts)
+            }),
+        ),
+        (
+            // Finite centres whose cell edges overflow (the audit's slice of +-8.9e307).
+            "huge-cells",
+            "x cell edges",
+            Box::new(|d| {
+                let g = Grid2::from_fn(vec![-8.9e307, 0.0, 8.9e307], vec![0.0, 1.0], |_, _| {
+                    Some(1usize)
+                });
+                let l = Labels::new("t", "x", "y");
+                discrete_heatmap(
+                    d,
+                    "huge-cells",
+                    &l,
+                    &g,
+                    &common::count_categories(),
+                    "",
+                    true,
+                )
+            }),
+        ),
+        (
+            "lines-huge",
+            "y axis",
+            Box::new(|d| {
+                let s = [Series::new("s", vec![(0.0, -1e308), (1.0, 1e308)])];
+                let l = Labels::new("t", "x", "y");
+                line_chart(d, "lines-huge", &l, &s, &LineChartOptions::default())
+            }),
+        ),
+        (
+            "bins-huge",
+            "bin edges",
+            Box::new(|d| {
+                let l = Labels::new("t", "x", "y");
+                grouped_histogram(
+                    d,
+                    "bins-huge",
+                    &l,
+                    &[-1e308, 0.0, 1e308],
+                    &common::jump_samples(),
+                    &HistogramOptions::default(),
+                )
+            }),
+        ),
+        (
+            "tcp-huge",
+            "axis",
+            Box::new(|d| {
+                let pts = [[-1e308, 0.0, 0.0], [1e308, 1.0, 1.0]];
+                tcp_path(d, "tcp-huge", "t", "base", &pts)
+            }),
+        ),
+        (
+            "joints-huge",
+            "value axis",
+            Box::new(|d| {
+                let (t, mut joints) = common::joint_data();
+                joints[0].values[0] = -1e308;
+                joints[0].values[1] = 1e308;
+                let l = Labels::new("t", "x", "y");
+                joint_panels(d, "joints-huge", &l, &t, &joints)
+            }),
+        ),
+    ];
+    for (stem, needle, f) in cases {
+        let d2 = d.clone();
+        let r = within_a_minute(stem, move || f(&d2));
+        assert_err(r, stem, needle);
+    }
+    let left: Vec<_> = std::fs::read_dir(&d).unwrap().collect();
+    assert!(left.is_empty(), "bad data left files behind: {left:?}");
+    // Large but drawable values still draw.
+    let s = [Series::new("s", vec![(0.0, -1e12), (1.0, 1e12)])];
+    line_chart(
+        &d,
+        "lines-big",
+        &Labels::new("t", "x", "y"),
+        &s,
+        &LineChartOptions::default(),
+    )
+    .unwrap();
+}

@@ -61,6 +61,24 @@ fn snapshot(dir: &Path) -> BTreeMap<String, Vec<u8>> {
         .collect()
 }
 
+/// Every file under `dir`, recursively, relative and `/`-separated, with its bytes.
+fn tree(dir: &Path) -> BTreeMap<String, Vec<u8>> {
+    fn walk(dir: &Path, prefix: &str, out: &mut BTreeMap<String, Vec<u8>>) {
+        for e in fs::read_dir(dir).unwrap() {
+            let e = e.unwrap();
+            let rel = format!("{prefix}{}", e.file_name().to_string_lossy());
+            if e.file_type().unwrap().is_dir() {
+                walk(&e.path(), &format!("{rel}/"), out);
+            } else {
+                out.insert(rel, fs::read(e.path()).unwrap());
+            }
+        }
+    }
+    let mut out = BTreeMap::new();
+    walk(dir, "", &mut out);
+    out
+}
+
 #[test]
 fn report_has_index_files_and_a_complete_manifest() {
     let tmp = tempfile::tempdir().unwrap();
@@ -143,9 +161,15 @@ fn a_second_report_replaces_the_first() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("report");
     build(&out, "first").unwrap();
-    fs::write(out.join("stale.txt"), "from an earlier run").unwrap();
+    // A report with a file the next one does not write (listed in its manifest, so it is the
+    // generator's and goes with the report).
+    let mut w = ReportWriter::create(&out, provenance("first")).unwrap();
+    w.write_file("stale.csv", b"1\n", "from an earlier run", None)
+        .unwrap();
+    w.commit(&Document::new("first")).unwrap();
+    assert!(out.join("stale.csv").is_file());
     build(&out, "second").unwrap();
-    assert!(!out.join("stale.txt").exists());
+    assert!(!out.join("stale.csv").exists());
     let html = fs::read_to_string(out.join("index.html")).unwrap();
     assert!(html.contains("second") && !html.contains("first"));
     assert!(leftovers(tmp.path()).is_empty());
@@ -218,6 +242,100 @@ fn refuses_to_replace_what_is_not_a_report() {
     w.commit(&Document::new("empty report")).unwrap();
     assert!(empty.join("manifest.json").is_file());
     assert!(leftovers(tmp.path()).is_empty());
+}
+
+#[test]
+fn refuses_to_replace_a_report_holding_files_it_did_not_write() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("report");
+    build(&out, "first").unwrap();
+    fs::write(out.join("NOTES.txt"), "my notes").unwrap();
+    fs::create_dir(out.join("mydata")).unwrap();
+    fs::write(out.join("mydata").join("important.csv"), "a,b\n1,2\n").unwrap();
+    fs::create_dir(out.join("empty-dir")).unwrap();
+    let before = tree(&out);
+
+    let err = build(&out, "second").unwrap_err().to_string();
+    for name in [
+        "NOTES.txt",
+        "mydata/important.csv",
+        "empty-dir/",
+        "manifest.json does not list",
+    ] {
+        assert!(err.contains(name), "`{err}` does not mention {name}");
+    }
+    assert!(!err.contains('\n'));
+    // Nothing was deleted or changed, and no staging directory is left behind.
+    assert_eq!(tree(&out), before);
+    assert!(out.join("empty-dir").is_dir());
+    assert_eq!(
+        fs::read_to_string(out.join("mydata").join("important.csv")).unwrap(),
+        "a,b\n1,2\n"
+    );
+    assert!(leftovers(tmp.path()).is_empty());
+
+    // More than a few foreign files: the first five are named and the count given.
+    for k in 0..7 {
+        fs::write(out.join(format!("extra{k}.txt")), "x").unwrap();
+    }
+    let err = ReportWriter::create(&out, provenance("x"))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("10 in all") && !err.contains("extra6"),
+        "{err}"
+    );
+
+    // With the user's files moved out, the report is replaced as before.
+    for k in 0..7 {
+        fs::remove_file(out.join(format!("extra{k}.txt"))).unwrap();
+    }
+    fs::remove_file(out.join("NOTES.txt")).unwrap();
+    fs::remove_dir_all(out.join("mydata")).unwrap();
+    fs::remove_dir(out.join("empty-dir")).unwrap();
+    build(&out, "second").unwrap();
+    let html = fs::read_to_string(out.join("index.html")).unwrap();
+    assert!(html.contains("second"));
+    assert!(leftovers(tmp.path()).is_empty());
+}
+
+#[test]
+fn a_file_written_twice_is_refused_at_commit() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("report");
+    build(&out, "good").unwrap();
+    let before = snapshot(&out);
+    for (first, second) in [("a-b-c.csv", "a-b-c.csv"), ("Map.csv", "map.csv")] {
+        let mut w = ReportWriter::create(&out, provenance("x")).unwrap();
+        w.write_file(
+            first,
+            b"1",
+            "map of experiment a, sweep b-c",
+            Some(provenance("a")),
+        )
+        .unwrap();
+        w.write_file(
+            second,
+            b"2",
+            "map of experiment a-b, sweep c",
+            Some(provenance("a-b")),
+        )
+        .unwrap();
+        let mut doc = Document::new("collide");
+        doc.link("data", second);
+        let err = w.commit(&doc).unwrap_err().to_string();
+        for needle in [
+            first,
+            second,
+            "experiment a)",
+            "experiment a-b)",
+            "written twice",
+        ] {
+            assert!(err.contains(needle), "`{err}` does not mention {needle}");
+        }
+        assert_eq!(snapshot(&out), before);
+        assert!(leftovers(tmp.path()).is_empty());
+    }
 }
 
 #[test]

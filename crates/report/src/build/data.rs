@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use polars::prelude::*;
 use urkin_analysis::region::Orientations;
 use urkin_analysis::{Experiment, Region, RunManifest, SweepOptions, parse_experiment};
+use urkin_kinematics::SLOT_COUNT;
 
 use super::{BuildOptions, shown, stage_err};
 use crate::error::{ReportError, Result};
@@ -119,6 +120,7 @@ pub(crate) fn check_sources<'a>(
             .map_err(|err| bad("experiment.toml", format!("cannot read: {err}")))?;
         let experiment = parse_experiment(&text, |robot| (opts.resolve_robot)(robot, &set.base))
             .map_err(|err| bad("experiment.toml", err.to_string()))?;
+        super::maps::check_slices(&experiment).map_err(|reason| bad("experiment.toml", reason))?;
         if experiment.name != *name || manifest.experiment != *name {
             return Err(bad(
                 "run.json",
@@ -260,7 +262,16 @@ pub(crate) fn read_sweep(
             .vstack_mut(&read_parquet(&part, columns)?)
             .map_err(|e| stage_err(format!("reading {}", part.display()), e))?;
     }
-    let expected = record.range.1 - record.range.0;
+    // A tampered run.json could give an inverted range: an error, not an underflow.
+    let expected = record.range.1.checked_sub(record.range.0).ok_or_else(|| {
+        stage_err(
+            format!("sweep {}", record.sweep),
+            format!(
+                "run.json gives the sample range {}..{}, which is inverted",
+                record.range.0, record.range.1
+            ),
+        )
+    })?;
     if frame.height() as u64 != expected {
         return Err(stage_err(
             format!(
@@ -320,6 +331,45 @@ impl Frame<'_> {
             .map_err(|e| self.err(name, e))?
             .iter()
             .collect())
+    }
+
+    /// A UInt32 column whose values must all be at most `max` (`what` says what the values
+    /// are, for the error): stored results are checked before they are used as indices, so a
+    /// tampered or corrupt file gives an error naming the file, column, row and value instead
+    /// of a panic or a wrong table.
+    pub(crate) fn u32_at_most(&self, name: &str, max: u32, what: &str) -> Result<Vec<Option<u32>>> {
+        let v = self.u32(name)?;
+        if let Some((row, bad)) = v
+            .iter()
+            .enumerate()
+            .find_map(|(r, x)| x.filter(|&x| x > max).map(|x| (r, x)))
+        {
+            return Err(self.bad_value(name, row, bad, &format!("{what} (0 to {max})")));
+        }
+        Ok(v)
+    }
+
+    /// An IK slot column: every value must be a slot index (below
+    /// [`urkin_kinematics::SLOT_COUNT`]); null = no solution.
+    pub(crate) fn slot(&self, name: &str) -> Result<Vec<Option<u32>>> {
+        self.u32_at_most(name, SLOT_COUNT as u32 - 1, "is not an IK slot")
+    }
+
+    /// The error for a stored value that is out of range.
+    pub(crate) fn bad_value(
+        &self,
+        name: &str,
+        row: usize,
+        value: impl std::fmt::Display,
+        expected: &str,
+    ) -> ReportError {
+        ReportError::Input {
+            file: self.file.display().to_string(),
+            reason: format!(
+                "column {name}, row {row}: value {value} {expected}; the stored results are \
+                 corrupt or were changed, run the experiment again"
+            ),
+        }
     }
 
     /// A UInt64 column.

@@ -6,10 +6,11 @@ use std::path::Path;
 
 use nalgebra::Vector3;
 use urkin_analysis::{CartesianGrid, Region};
+use urkin_kinematics::SLOT_COUNT;
 
 use super::data::{Frame, read_sweep};
 use super::{Ctx, ExperimentData, stem_part};
-use crate::error::Result;
+use crate::error::{ReportError, Result};
 use crate::grid::Grid2;
 use crate::plots::discrete::{Category, discrete_heatmap};
 use crate::plots::family_map::{Family, FamilyCell, FamilyMapOptions, family_map};
@@ -80,9 +81,10 @@ fn fmt_m(v: f64) -> String {
 }
 
 /// The slices of an experiment: its Cartesian sweeps one cell thick.
-fn slice_sweeps(e: &ExperimentData) -> Vec<(usize, &CartesianGrid, &urkin_analysis::Orientations)> {
-    e.experiment
-        .sweeps
+fn slice_sweeps(
+    e: &urkin_analysis::Experiment,
+) -> Vec<(usize, &CartesianGrid, &urkin_analysis::Orientations)> {
+    e.sweeps
         .iter()
         .enumerate()
         .filter_map(|(i, s)| match &s.region {
@@ -125,30 +127,81 @@ pub(crate) fn read_slice(
         file: &path,
     };
     let (nx, ny) = (grid.counts[0] as usize, grid.counts[1] as usize);
-    let orientation = f.u32("orientation_id")?;
-    let gi = f.u32("grid_i")?;
-    let gj = f.u32("grid_j")?;
+    // Every cell of orientation 0 is one row, so a grid larger than the file (a stored
+    // experiment.toml that does not match its results) is refused before allocating it.
+    let n_cells = nx
+        .checked_mul(ny)
+        .filter(|&n| n <= df.height())
+        .ok_or_else(|| ReportError::Input {
+            file: path.display().to_string(),
+            reason: format!(
+                "sweep {}: the experiment's {nx} x {ny} grid does not fit the file's {} rows",
+                record.sweep,
+                df.height()
+            ),
+        })?;
+    let n_orientations = u64::from(orientations.len());
+    // Stored values are checked before they index anything (see `Frame::u32_at_most`).
+    let below = |n: u64| u32::try_from(n.saturating_sub(1)).unwrap_or(u32::MAX);
+    let orientation = f.u32_at_most(
+        "orientation_id",
+        below(n_orientations),
+        "is not an orientation of the sweep",
+    )?;
+    let gi = f.u32_at_most(
+        "grid_i",
+        below(nx as u64),
+        "is not a grid index of the slice",
+    )?;
+    let gj = f.u32_at_most(
+        "grid_j",
+        below(ny as u64),
+        "is not a grid index of the slice",
+    )?;
     let reachable = f.bool("reachable")?;
-    let valid = f.u32("valid_count")?;
+    let valid = f.u32_at_most("valid_count", SLOT_COUNT as u32, "is not a solution count")?;
     let margin = f.f64("min_margin")?;
     let family = f.str("min_margin_family")?;
-    let alg1 = f.u32("alg1_slot")?;
-    let alg2 = f.u32("alg2_slot")?;
+    if let Some(row) = family
+        .iter()
+        .position(|s| !s.is_empty() && family_of(s).is_none())
+    {
+        return Err(f.bad_value(
+            "min_margin_family",
+            row,
+            format!("{:?}", family[row]),
+            "is not a singularity family (wrist, elbow, shoulder)",
+        ));
+    }
+    let alg1 = f.slot("alg1_slot")?;
+    let alg2 = f.slot("alg2_slot")?;
     let agree = f.bool("agree")?;
-    let dets: Vec<Vec<Option<f64>>> = (0..8)
+    let dets: Vec<Vec<Option<f64>>> = (0..SLOT_COUNT)
         .map(|s| f.f64(&format!("det_j_{s}")))
         .collect::<Result<_>>()?;
-    let mut cells = vec![Cell::default(); nx * ny];
+    let mut cells = vec![Cell::default(); n_cells];
+    // Which cells have a row: a missing or repeated cell would silently draw a wrong map.
+    let mut seen = vec![false; n_cells];
     for r in 0..df.height() {
         if orientation[r] != Some(0) {
             continue;
         }
         let (Some(i), Some(j)) = (gi[r], gj[r]) else {
-            continue;
+            return Err(f.bad_value(
+                if gi[r].is_none() { "grid_i" } else { "grid_j" },
+                r,
+                "null",
+                "is not a grid index of the slice",
+            ));
         };
         let (i, j) = (i as usize, j as usize);
-        if i >= nx || j >= ny {
-            continue;
+        if std::mem::replace(&mut seen[j * nx + i], true) {
+            return Err(f.bad_value(
+                "grid_i/grid_j",
+                r,
+                format!("({i}, {j})"),
+                "repeats a cell of orientation 0",
+            ));
         }
         cells[j * nx + i] = Cell {
             reachable: reachable[r],
@@ -161,30 +214,20 @@ pub(crate) fn read_slice(
             det: alg1[r].and_then(|s| dets.get(s as usize).and_then(|d| d[r])),
         };
     }
-    // World coordinates along the slice axes where they are coordinate axes.
-    let axis = |a: usize| -> (Vec<f64>, String) {
-        let n = grid.counts[a] as usize;
-        let local: Vec<f64> = (0..n)
-            .map(|k| grid.ranges[a][0] + k as f64 * grid.step)
-            .collect();
-        match unit_axis(&grid.axes[a]) {
-            Some(k) => (
-                local.iter().map(|v| v + grid.origin[k]).collect(),
-                format!("{} (m)", AXES[k]),
+    if let Some(k) = seen.iter().position(|s| !s) {
+        return Err(ReportError::Input {
+            file: path.display().to_string(),
+            reason: format!(
+                "sweep {}: no row for cell ({}, {}) of orientation 0; the stored results are \
+                 incomplete",
+                record.sweep,
+                k % nx,
+                k / nx
             ),
-            None => (
-                local,
-                format!(
-                    "u along [{}, {}, {}] (m)",
-                    fmt_m(grid.axes[a][0]),
-                    fmt_m(grid.axes[a][1]),
-                    fmt_m(grid.axes[a][2])
-                ),
-            ),
-        }
-    };
-    let (xs, x_label) = axis(0);
-    let (ys, y_label) = axis(1);
+        });
+    }
+    let (xs, x_label) = slice_axis(grid, 0);
+    let (ys, y_label) = slice_axis(grid, 1);
     let normal = grid.axes[2];
     let offset = normal.dot(&grid.origin);
     let plane = match unit_axis(&normal).or_else(|| unit_axis(&-normal)) {
@@ -257,6 +300,80 @@ pub(crate) fn read_slice(
     })
 }
 
+/// The cell centres along axis `a` of a slice and the axis label: world coordinates where the
+/// axis is a coordinate axis, else the coordinate along it.
+fn slice_axis(grid: &CartesianGrid, a: usize) -> (Vec<f64>, String) {
+    let n = grid.counts[a] as usize;
+    let local: Vec<f64> = (0..n)
+        .map(|k| grid.ranges[a][0] + k as f64 * grid.step)
+        .collect();
+    match unit_axis(&grid.axes[a]) {
+        Some(k) => (
+            local.iter().map(|v| v + grid.origin[k]).collect(),
+            format!("{} (m)", AXES[k]),
+        ),
+        None => (
+            local,
+            format!(
+                "u along [{}, {}, {}] (m)",
+                fmt_m(grid.axes[a][0]),
+                fmt_m(grid.axes[a][1]),
+                fmt_m(grid.axes[a][2])
+            ),
+        ),
+    }
+}
+
+/// Checks that every slice of `e` can be drawn as a map (finite, drawable axes; see
+/// [`crate::render::check_axis`]), so that a set with an absurd slice (e.g. ranges of +-1e308)
+/// fails when it is loaded, naming the sweep, instead of after running the experiment.
+pub(crate) fn check_slices(e: &urkin_analysis::Experiment) -> std::result::Result<(), String> {
+    for (i, grid, _) in slice_sweeps(e) {
+        let (xs, _) = slice_axis(grid, 0);
+        let (ys, _) = slice_axis(grid, 1);
+        let values = vec![(); xs.len() * ys.len()];
+        Grid2 { xs, ys, values }.validate("").map_err(|err| {
+            let reason = match err {
+                ReportError::InvalidData { reason, .. } => reason,
+                other => other.to_string(),
+            };
+            format!(
+                "sweep {}: the slice cannot be drawn as a map ({reason}); give ranges and a \
+                 resolution of a size a robot's workspace can have",
+                e.sweeps[i].name
+            )
+        })?;
+    }
+    Ok(())
+}
+
+/// Checks that no two slices of `experiments` (`(file, experiment)`) get the same map file
+/// names (`<experiment>-<sweep>-<map>`, compared ignoring case as macOS and Windows do), e.g.
+/// experiment `a` with sweep `b-c` and experiment `a-b` with sweep `c`; the error names both.
+/// The names themselves are kept as they are, so existing reports do not change;
+/// [`crate::ReportWriter::commit`] refuses any other file written twice.
+pub(crate) fn check_stem_collisions<'a>(
+    experiments: impl IntoIterator<Item = (&'a str, &'a urkin_analysis::Experiment)>,
+) -> std::result::Result<(), String> {
+    let mut seen: std::collections::HashMap<String, (&str, &str, &str)> =
+        std::collections::HashMap::new();
+    for (file, e) in experiments {
+        for (i, _, _) in slice_sweeps(e) {
+            let sweep = &e.sweeps[i].name;
+            let prefix = format!("{}-{}", stem_part(&e.name), stem_part(sweep));
+            if let Some((f0, e0, s0)) = seen.insert(prefix.to_lowercase(), (file, &e.name, sweep)) {
+                return Err(format!(
+                    "the maps of sweep {s0:?} of experiment {e0:?} ({f0}) and of sweep {sweep:?} \
+                     of experiment {:?} ({file}) would both be named {prefix}-<map>.png; rename \
+                     an experiment or a sweep",
+                    e.name
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
 fn family_of(name: &str) -> Option<Family> {
     match name {
         "wrist" => Some(Family::Wrist),
@@ -280,7 +397,7 @@ pub(crate) fn read_all(experiments: &[ExperimentData]) -> Result<Vec<SliceSet<'_
     let mut out = Vec::new();
     for e in experiments {
         let mut slices = Vec::new();
-        for (i, grid, o) in slice_sweeps(e) {
+        for (i, grid, o) in slice_sweeps(&e.experiment) {
             slices.push(read_slice(e, i, grid, o)?);
         }
         if !slices.is_empty() {

@@ -4,7 +4,7 @@
 //! trace, the margins and whether they agree.
 
 use urkin_analysis::Region;
-use urkin_kinematics::Branch;
+use urkin_kinematics::{Branch, SLOT_COUNT};
 
 use super::data::{Frame, fmt_q, read_sweep};
 use super::{Ctx, ExperimentData};
@@ -81,7 +81,7 @@ fn table(
             cols.push(format!("{alg}_q{j}"));
         }
     }
-    for s in 0..8 {
+    for s in 0..SLOT_COUNT {
         for p in ["det_j", "margin_wrist", "margin_elbow", "margin_shoulder"] {
             cols.push(format!("{p}_{s}"));
         }
@@ -92,11 +92,27 @@ fn table(
         file: &path,
     };
     let sample = f.u64("sample")?;
-    let valid = f.u32("valid_count")?;
+    // Sample numbers index the targets and are printed one-based: anything outside the run's
+    // range would give a wrong row (or overflow), so it is an error like any corrupt value.
+    if let Some((row, s)) = sample.iter().enumerate().find_map(|(r, s)| {
+        s.filter(|&s| s < record.range.0 || s >= record.range.1)
+            .map(|s| (r, s))
+    }) {
+        return Err(f.bad_value(
+            "sample",
+            row,
+            s,
+            &format!(
+                "is outside the run's samples {}..{}",
+                record.range.0, record.range.1
+            ),
+        ));
+    }
+    let valid = f.u32_at_most("valid_count", SLOT_COUNT as u32, "is not a solution count")?;
     let trace = f.str("alg2_trace")?;
     let agree = f.bool("agree")?;
     let mut per_slot = Vec::new();
-    for s in 0..8 {
+    for s in 0..SLOT_COUNT {
         let mut v = Vec::new();
         for p in ["det_j", "margin_wrist", "margin_elbow", "margin_shoulder"] {
             v.push(f.f64(&format!("{p}_{s}"))?);
@@ -105,7 +121,8 @@ fn table(
     }
     let mut choices: Vec<Vec<Option<Choice>>> = Vec::new();
     for alg in ["alg1", "alg2"] {
-        let slot = f.u32(&format!("{alg}_slot"))?;
+        // Checked: the slot indexes the per-slot columns below.
+        let slot = f.slot(&format!("{alg}_slot"))?;
         let diff = f.f64(&format!("{alg}_diff"))?;
         let q: Vec<Vec<Option<f64>>> = (1..=6)
             .map(|j| f.f64(&format!("{alg}_q{j}")))

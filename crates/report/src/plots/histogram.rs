@@ -103,6 +103,9 @@ pub fn grouped_histogram(
             "bin edges must be at least two finite, strictly increasing values",
         ));
     }
+    // Finite edges can still span more than an axis can take (plotters would never return).
+    render::check_axis("bin edges", (edges[0], edges[edges.len() - 1]))
+        .map_err(|r| ReportError::data(stem, r))?;
     let mut counts = Vec::new();
     let mut names = Vec::new();
     for s in samples {
@@ -168,7 +171,7 @@ impl HistFig<'_> {
         Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
     {
         let e = self.edges;
-        let xc: RangedCoordf64 = (e[0]..e[e.len() - 1]).into();
+        let xc: RangedCoordf64 = render::axis("x axis", (e[0], e[e.len() - 1]))?.into();
         let mut chart = ChartBuilder::on(area)
             .margin(CHART_MARGIN)
             .x_label_area_size(X_LABEL_AREA)

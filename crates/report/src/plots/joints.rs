@@ -179,7 +179,10 @@ impl JointFig<'_> {
             .caption(j.name.as_str(), style::font(16.0, true))
             .x_label_area_size(44)
             .y_label_area_size(72)
-            .build_cartesian_2d(t0..t1, lo..hi)
+            .build_cartesian_2d(
+                render::axis("time axis", (t0, t1))?,
+                render::axis(&format!("value axis of {}", j.name), (lo, hi))?,
+            )
             .d()?;
         chart
             .configure_mesh()

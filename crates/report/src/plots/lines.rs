@@ -108,6 +108,10 @@ pub fn line_chart(
         Some(r) => super::map::check_range(stem, r)?,
         None => render::pad(yr.0, yr.1, 0.05),
     };
+    // Finite points can still span more than an axis can take (e.g. +-1e300, or padded to
+    // infinity); plotters would never return from such an axis.
+    let x = render::check_axis("x axis", x).map_err(|r| ReportError::data(stem, r))?;
+    let y = render::check_axis("y axis", y).map_err(|r| ReportError::data(stem, r))?;
     render::render(
         dir,
         stem,
@@ -133,11 +137,11 @@ impl Figure for LineFig<'_> {
         let (w, _) = body.dim_in_pixel();
         let (plot, side) = body.split_horizontally(w - side_w);
         if self.opts.log_x {
-            let xc: LogCoord<f64> = (self.x.0..self.x.1).log_scale().into();
-            self.draw_on(&plot, xc, self.y.0..self.y.1)?;
+            let xc: LogCoord<f64> = render::axis("x axis", self.x)?.log_scale().into();
+            self.draw_on(&plot, xc, render::axis("y axis", self.y)?)?;
         } else {
-            let xc: RangedCoordf64 = (self.x.0..self.x.1).into();
-            self.draw_on(&plot, xc, self.y.0..self.y.1)?;
+            let xc: RangedCoordf64 = render::axis("x axis", self.x)?.into();
+            self.draw_on(&plot, xc, render::axis("y axis", self.y)?)?;
         }
         let swatch = |i| {
             if self.opts.markers {

@@ -120,7 +120,10 @@ fn draw_cells<DB: DrawingBackend>(
         .margin(CHART_MARGIN)
         .x_label_area_size(X_LABEL_AREA)
         .y_label_area_size(Y_LABEL_AREA)
-        .build_cartesian_2d(x0..x1, y0..y1)
+        .build_cartesian_2d(
+            render::axis("x axis", (x0, x1))?,
+            render::axis("y axis", (y0, y1))?,
+        )
         .d()?;
     render::mesh(&mut chart, &labels.x, &labels.y, false)
         .x_labels(8)
@@ -172,14 +175,19 @@ pub(crate) fn colour_range(
     values: impl Iterator<Item = f64>,
     empty: (f64, f64),
 ) -> crate::Result<(f64, f64)> {
-    Ok(match given {
-        Some(r) => check_range(plot, r)?,
-        None => match finite_range(values) {
-            Some((lo, hi)) if hi > lo => (lo, hi),
-            Some((lo, _)) => (lo - 0.5, lo + 0.5),
-            None => empty,
-        },
-    })
+    match given {
+        Some(r) => check_range(plot, r),
+        None => {
+            let r = match finite_range(values) {
+                Some((lo, hi)) if hi > lo => (lo, hi),
+                Some((lo, _)) => (lo - 0.5, lo + 0.5),
+                None => empty,
+            };
+            // Finite values can still span more than a colour bar axis can take (e.g. +-1e300).
+            render::check_axis("colour range of the values", r)
+                .map_err(|reason| crate::ReportError::data(plot, reason))
+        }
+    }
 }
 
 /// Finite min and max of `values`, or `None` when there is none.
@@ -201,17 +209,16 @@ pub(crate) fn normalise(v: f64, (lo, hi): (f64, f64)) -> f64 {
     }
 }
 
-/// Checks a caller-supplied colour range.
+/// Checks a caller-supplied value range (a colour scale or a chart's y range): finite,
+/// increasing and drawable as an axis (see [`render::check_axis`]).
 pub(crate) fn check_range(plot: &str, r: (f64, f64)) -> crate::Result<(f64, f64)> {
-    if r.0.is_finite() && r.1.is_finite() && r.1 > r.0 {
-        Ok(r)
-    } else {
-        Err(crate::ReportError::data(
+    render::check_axis("range", r).map_err(|reason| {
+        crate::ReportError::data(
             plot,
             format!(
-                "colour range must be finite and increasing, got ({}, {})",
+                "range must be finite and increasing, got ({}, {}): {reason}",
                 r.0, r.1
             ),
-        ))
-    }
+        )
+    })
 }

@@ -116,7 +116,10 @@ impl TcpFig<'_> {
             .caption(caption, style::font(16.0, true))
             .x_label_area_size(X_LABEL_AREA)
             .y_label_area_size(render::Y_LABEL_AREA)
-            .build_cartesian_2d(x0..x1, y0..y1)
+            .build_cartesian_2d(
+                render::axis(&format!("{caption}: x axis"), (x0, x1))?,
+                render::axis(&format!("{caption}: second axis"), (y0, y1))?,
+            )
             .d()?;
         let yl = self.axis_label(if second == 1 { "y" } else { "z" });
         render::mesh(&mut chart, &self.axis_label("x"), &yl, true)
