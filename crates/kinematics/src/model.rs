@@ -59,8 +59,14 @@ impl DhParameters {
         for (name, value) in self.named() {
             ensure_finite(|| format!("DH parameter {name}"), value)?;
             if value.abs() > Self::MAX_LENGTH {
+                // Millimetre tables read best as written; absurd values in exponent form.
+                let shown = if value.abs() < 1e6 {
+                    value.to_string()
+                } else {
+                    format!("{value:e}")
+                };
                 return Err(KinematicsError::DegenerateGeometry(format!(
-                    "{name} = {value} m is beyond {} m, longer than any arm of this kind; DH \
+                    "{name} = {shown} m is beyond {} m, longer than any arm of this kind; DH \
                      lengths are in metres (is the table in millimetres?)",
                     Self::MAX_LENGTH
                 )));
