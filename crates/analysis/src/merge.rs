@@ -139,6 +139,9 @@ fn merge_sweep(dir: &Path, parts: &[&SweepRecord]) -> Result<(SweepRecord, Stage
                 p.part_rows
             )));
         }
+        for f in &p.files {
+            plain_file_name(f)?;
+        }
         sources.extend(p.files.iter().map(|f| dir.join(f)).zip(sizes));
     }
     let chunk = first.chunk_rows;
@@ -225,6 +228,19 @@ fn merge_sweep(dir: &Path, parts: &[&SweepRecord]) -> Result<(SweepRecord, Stage
     Ok((record, staged))
 }
 
+/// Checks that a file a shard manifest lists is a plain name inside the run's directory: a
+/// changed manifest must not make the merge read files elsewhere (`../x`, `/etc/x`).
+fn plain_file_name(file: &Path) -> Result<()> {
+    let mut parts = file.components();
+    match (parts.next(), parts.next()) {
+        (Some(std::path::Component::Normal(_)), None) => Ok(()),
+        _ => Err(bad(format!(
+            "a shard manifest lists {}, which is not a file name inside the run's directory",
+            file.display()
+        ))),
+    }
+}
+
 /// Checks that the merged rows of `frame` are samples `first`, `first + 1`, ... of the sweep: a
 /// shard file swapped for another (or a copy of another) holds the right number of rows but
 /// the wrong samples.
@@ -300,6 +316,7 @@ pub fn merge_shards(dir: &Path) -> Result<RunOutput> {
     let mut tables = record_tables(&records);
     let paths_file = manifests.iter().find_map(|m| m.paths_file.clone());
     if let Some(p) = &paths_file {
+        plain_file_name(p)?;
         let path = dir.join(p);
         let file = File::open(&path).map_err(|e| AnalysisError::io(&path, e))?;
         let frame = ParquetReader::new(file)

@@ -466,11 +466,16 @@ where
                     }
                     writer
                         .write_row_group(group.rows, &group.columns)
-                        .map_err(|e| AnalysisError::polars("writing a row group", e))?;
+                        .map_err(|e| {
+                            AnalysisError::polars(
+                                format!("{}: writing a row group", path.display()),
+                                e,
+                            )
+                        })?;
                 }
-                writer
-                    .finish()
-                    .map_err(|e| AnalysisError::polars("finishing the Parquet file", e))?;
+                writer.finish().map_err(|e| {
+                    AnalysisError::polars(format!("{}: finishing the file", path.display()), e)
+                })?;
                 drop(writer);
                 buffered.flush().map_err(|e| AnalysisError::io(&path, e))
             },

@@ -110,6 +110,12 @@ pub fn run_experiment(
     options: &SweepOptions,
 ) -> Result<RunOutput> {
     options.validate()?;
+    if out_dir.exists() && !out_dir.is_dir() {
+        return Err(AnalysisError::Experiment(format!(
+            "output directory {} is a file, not a directory",
+            out_dir.display()
+        )));
+    }
     std::fs::create_dir_all(out_dir).map_err(|e| AnalysisError::io(out_dir, e))?;
     let ctx = SweepContext {
         model: &experiment.model,

@@ -640,3 +640,39 @@ fn merge_refuses_shards_that_record_other_sweeps() {
     assert!(!parts.path().join("run.json").exists());
     assert!(!parts.path().join("slice.parquet").exists());
 }
+
+#[test]
+fn merge_reads_only_files_inside_the_run_directory() {
+    let exp = experiment(SMALL);
+    let parts = tempfile::tempdir().unwrap();
+    for k in 1..=2 {
+        let shard = Shard { index: k, count: 2 };
+        run_experiment(&exp, SMALL, parts.path(), &options(1, shard)).unwrap();
+    }
+    let manifest = parts.path().join("run.shard-2-of-2.json");
+    let original = std::fs::read(&manifest).unwrap();
+    for outside in ["../slice.shard-2-of-2.parquet", "/etc/passwd"] {
+        let mut run: serde_json::Value = serde_json::from_slice(&original).unwrap();
+        run["sweeps"][0]["files"] = serde_json::json!([outside]);
+        std::fs::write(&manifest, serde_json::to_vec(&run).unwrap()).unwrap();
+        let error = merge_shards(parts.path()).unwrap_err().to_string();
+        assert!(
+            error.contains(&format!("lists {outside}, which is not a file name")),
+            "{error}"
+        );
+    }
+    assert!(!parts.path().join("run.json").exists());
+}
+
+#[test]
+fn an_output_directory_that_is_a_file_is_refused() {
+    let exp = experiment(SMALL);
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("out");
+    std::fs::write(&file, "kept").unwrap();
+    let error = run_experiment(&exp, SMALL, &file, &options(1, Shard::WHOLE))
+        .unwrap_err()
+        .to_string();
+    assert!(error.contains("is a file, not a directory"), "{error}");
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "kept");
+}

@@ -50,7 +50,8 @@ pub fn run(args: &PlanArgs) -> Result<String, CliError> {
         Some(out) => Some((out, export_format(out, args.format)?)),
         None => None,
     };
-    let plan = plan(&definition, &settings)?;
+    let plan = plan(&definition, &settings)
+        .map_err(|e| CliError::Input(format!("{}: {e}", args.path.display())))?;
     if let Some((out, format)) = export {
         let report = serde_json::to_value(&plan.report)?;
         write_trajectory(
