@@ -15,6 +15,7 @@ use std::path::{Path, PathBuf};
 
 use polars::prelude::*;
 use serde::{Deserialize, Serialize};
+use urkin_export::StagedFile;
 use urkin_kinematics::Joints;
 
 use crate::error::{AnalysisError, Result};
@@ -78,7 +79,12 @@ pub fn write_file(dir: &Path, name: &str, bytes: &[u8]) -> Result<()> {
 
 /// Writes a data frame as a Parquet file `dir/name` atomically.
 pub fn write_parquet(dir: &Path, name: &str, frame: &mut DataFrame) -> Result<()> {
-    urkin_export::write_atomic_with(
+    stage_parquet(dir, name, frame)?.commit(|p, e| AnalysisError::io(p, e))
+}
+
+/// [`write_parquet`] without the rename: the file stays staged until committed.
+fn stage_parquet(dir: &Path, name: &str, frame: &mut DataFrame) -> Result<StagedFile> {
+    urkin_export::stage_with(
         &dir.join(name),
         |p, e| AnalysisError::io(p, e),
         |f| {
@@ -136,6 +142,7 @@ pub fn run_experiment(
     }
     let mut tables = record_tables(&records);
     let mut paths_file = None;
+    let mut staged_paths = None;
     if let Some(spec) = &experiment.paths
         && options.shard.index == 1
     {
@@ -143,13 +150,16 @@ pub fn run_experiment(
             .pool()?
             .install(|| path_statistics(&experiment.model, spec))?;
         let mut frame = path_stats_frame(&rows)?;
-        write_parquet(out_dir, PATHS_FILE, &mut frame)?;
+        staged_paths = Some(stage_parquet(out_dir, PATHS_FILE, &mut frame)?);
         tables.extend(path_summary(&frame)?.tables);
         files.push(PATHS_FILE.into());
         paths_file = Some(PATHS_FILE.into());
     }
     for parts in staged {
         parts.commit()?;
+    }
+    if let Some(file) = staged_paths {
+        file.commit(|p, e| AnalysisError::io(p, e))?;
     }
     let manifest = RunManifest {
         experiment: experiment.name.clone(),

@@ -509,7 +509,7 @@ fn bad_experiments_give_clear_errors() {
         ),
         (
             "name = \"x\"\nrobot = \"ur5e\"\n[[sweep]]\nname = \"a\"\nregion = { type = \"box\", min = [0, 0, 0], max = [1, 1, 1], resolution = 0.5 }\norientations = { type = \"fixed\", rotation_vector = [1e300, 0, 0] }\n",
-            "rotation vector component 1e300 rad",
+            "rotation vector [1e300, 0e0, 0e0] rad is longer than 1000 rad",
         ),
     ];
     for (text, needle) in cases {

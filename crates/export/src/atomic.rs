@@ -70,11 +70,16 @@ impl Drop for StagedPath {
 }
 
 /// Removes every temporary file and directory still listed (see [`StagedPath`]); returns how many
-/// it removed. For a signal handler that then ends the process: the targets keep their old
+/// it removed. For a signal handler on its way to ending the process: the targets keep their old
 /// contents, and no partial file is left behind.
+///
+/// The list stays locked afterwards, until the process ends: a thread about to commit a file, or
+/// to take a path off the list before moving it into place (the report's directory swap), waits
+/// instead of racing the removal, so nothing that was already renamed into place, and nothing
+/// that is about to be, is removed.
 pub fn remove_staged() -> usize {
-    let paths = staged_paths().clone();
-    paths
+    let paths = staged_paths();
+    let removed = paths
         .iter()
         .filter(|path| {
             let removed = match std::fs::symlink_metadata(path) {
@@ -84,7 +89,9 @@ pub fn remove_staged() -> usize {
             };
             removed.is_ok()
         })
-        .count()
+        .count();
+    std::mem::forget(paths);
+    removed
 }
 
 /// A file written and synced under a hidden temporary name beside its target, not yet renamed
@@ -93,8 +100,9 @@ pub fn remove_staged() -> usize {
 /// when all of them are complete.
 #[derive(Debug)]
 pub struct StagedFile {
-    // Dropped first: the file is gone before its name leaves the list.
-    temp: tempfile::NamedTempFile,
+    // Dropped first: the file is gone before its name leaves the list. Closed once synced, so a
+    // run that stages many parts holds no descriptor for each.
+    temp: tempfile::TempPath,
     listed: StagedPath,
     path: PathBuf,
 }
@@ -111,6 +119,8 @@ impl StagedFile {
         self.temp
             .persist(&self.path)
             .map_err(|e| io_error(&self.path, e.error))?;
+        // Listed through the rename: an interrupt meanwhile either removed the temporary file
+        // first (the rename then fails, the target keeps its old contents) or found it renamed.
         drop(self.listed);
         // Make the rename itself durable. Best effort: not every platform can open a directory.
         #[cfg(unix)]
@@ -199,7 +209,7 @@ where
     file.flush().map_err(|e| io_error(path, e))?;
     file.sync_all().map_err(|e| io_error(path, e))?;
     Ok(StagedFile {
-        temp,
+        temp: temp.into_temp_path(),
         listed,
         path: path.to_path_buf(),
     })

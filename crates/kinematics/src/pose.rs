@@ -106,10 +106,14 @@ pub fn pose_from_rotation_vector(p: &[f64; 6]) -> Result<Isometry3<f64>> {
     for (name, v) in ["x", "y", "z", "rx", "ry", "rz"].iter().zip(p.iter()) {
         ensure_finite(|| format!("pose {name}"), *v)?;
     }
-    if let Some(v) = p[3..].iter().find(|v| v.abs() > MAX_ROTATION_VECTOR) {
+    // The components first, so that the length cannot overflow.
+    let too_long = p[3..].iter().any(|v| v.abs() > MAX_ROTATION_VECTOR)
+        || Vector3::new(p[3], p[4], p[5]).norm() > MAX_ROTATION_VECTOR;
+    if too_long {
         return Err(KinematicsError::InvalidSetting(format!(
-            "rotation vector component {v:e} rad is beyond {MAX_ROTATION_VECTOR} rad; a rotation \
-             vector is an axis times an angle of at most pi"
+            "rotation vector [{:e}, {:e}, {:e}] rad is longer than {MAX_ROTATION_VECTOR} rad; a \
+             rotation vector is an axis times an angle of at most pi",
+            p[3], p[4], p[5]
         )));
     }
     Ok(Isometry3::from_parts(

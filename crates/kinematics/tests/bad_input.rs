@@ -297,3 +297,15 @@ fn lengths_and_frame_offsets_beyond_any_cell_are_refused() {
             .all(|v| v.is_finite())
     );
 }
+
+#[test]
+fn rotation_vectors_longer_than_the_bound_are_refused_by_length() {
+    use urkin_kinematics::pose::MAX_ROTATION_VECTOR;
+    // Each component within the bound, the length (about 1559 rad) beyond it.
+    let e = pose_from_rotation_vector(&[0.4, 0.0, 0.3, 900.0, 900.0, 900.0]).unwrap_err();
+    assert!(e.to_string().contains("longer than 1000 rad"), "{e}");
+    let e = pose_from_rotation_vector(&[0.4, 0.0, 0.3, 1e300, 0.0, 0.0]).unwrap_err();
+    assert!(e.to_string().contains("longer than 1000 rad"), "{e}");
+    let edge = MAX_ROTATION_VECTOR / 3f64.sqrt() * (1.0 - 1e-12);
+    assert!(pose_from_rotation_vector(&[0.4, 0.0, 0.3, edge, edge, edge]).is_ok());
+}

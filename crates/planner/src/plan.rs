@@ -37,32 +37,66 @@ fn check_sample_count(segment: usize, n: f64) -> Result<usize, PlanError> {
 /// Margins below this inside an unresolvable step make its cause a singular crossing.
 pub const CROSSING_MARGIN: f64 = 1e-3;
 
-/// The singularity family whose factor (spec section 4: `s5` wrist, `s3` elbow, the shoulder
-/// term) has opposite signs at `a` and `b`, or is zero at either (wrist first, then elbow, then
-/// shoulder).
+/// The sign of each singular factor (spec section 4: `s5` wrist, `s3` elbow, the shoulder term)
+/// where it was last seen nonzero along one continuous motion.
 ///
-/// Joints move continuously from `a` to `b` on every path and trajectory urkin builds, so such a
-/// factor is zero somewhere in between (intermediate value theorem): the motion passes through
-/// (or touches) that singular set, however far from it the two ends are. This is what makes a
-/// crossing independent of the sampling: a step across `s5 = 0` with ends at `s5 = +-0.01` is a
-/// crossing as much as one with an end at `1e-5`.
-pub fn factor_sign_change(model: &RobotModel, a: &Joints, b: &Joints) -> Option<Family> {
-    sign_changes(model, a, b).next()
+/// Joints move continuously along every path and trajectory urkin builds, so a factor that turns
+/// up with the opposite sign has passed through zero in between (intermediate value theorem): the
+/// motion crossed that singular set, however far from it the samples are. This makes a crossing
+/// independent of the sampling: a step across `s5 = 0` with ends at `s5 = +-0.01` is a crossing
+/// as much as one with an end at `1e-5`, and so is `+0.01, 0, -0.01` over two steps. A factor
+/// that only touches zero, or starts or ends there (a path leaving UR's zero pose, say), does not
+/// cross; the margin there is still reported.
+#[derive(Debug, Clone, Copy)]
+struct FactorSigns([f64; 3]);
+
+impl FactorSigns {
+    /// The signs at the start of a motion.
+    fn at(model: &RobotModel, q: &Joints) -> FactorSigns {
+        let mut signs = FactorSigns([0.0; 3]);
+        signs.advance(model, q);
+        signs
+    }
+
+    /// Moves on to `q`: the first family (wrist, elbow, shoulder) whose factor changed sign
+    /// since it was last nonzero.
+    fn advance(&mut self, model: &RobotModel, q: &Joints) -> Option<Family> {
+        let (s3, s5, shoulder) = singular_factors(model.dh(), q);
+        let mut crossed = None;
+        let families = [Family::Wrist, Family::Elbow, Family::Shoulder];
+        for ((family, last), factor) in families
+            .into_iter()
+            .zip(&mut self.0)
+            .zip([s5, s3, shoulder])
+        {
+            if factor != 0.0 {
+                // Signs compared, not multiplied: a product of two tiny factors can underflow.
+                if *last != 0.0 && (*last > 0.0) != (factor > 0.0) && crossed.is_none() {
+                    crossed = Some(family);
+                }
+                *last = factor;
+            }
+        }
+        crossed
+    }
 }
 
-/// Every family whose factor changes sign (or vanishes) between `a` and `b`, in the order of
-/// [`factor_sign_change`].
-fn sign_changes(model: &RobotModel, a: &Joints, b: &Joints) -> impl Iterator<Item = Family> {
+/// The first singularity family (wrist, elbow, shoulder) whose factor has opposite nonzero signs
+/// at `a` and `b`: the motion from `a` to `b` crosses it (see [`FactorSigns`]).
+pub fn factor_sign_change(model: &RobotModel, a: &Joints, b: &Joints) -> Option<Family> {
+    FactorSigns::at(model, a).advance(model, b)
+}
+
+/// Whether `family`'s factor has opposite nonzero signs at `a` and `b`.
+fn crosses(model: &RobotModel, a: &Joints, b: &Joints, family: Family) -> bool {
     let (a3, a5, ash) = singular_factors(model.dh(), a);
     let (b3, b5, bsh) = singular_factors(model.dh(), b);
-    [
-        (Family::Wrist, a5, b5),
-        (Family::Elbow, a3, b3),
-        (Family::Shoulder, ash, bsh),
-    ]
-    .into_iter()
-    .filter(|(_, fa, fb)| fa * fb <= 0.0)
-    .map(|(family, _, _)| family)
+    let (fa, fb) = match family {
+        Family::Wrist => (a5, b5),
+        Family::Elbow => (a3, b3),
+        Family::Shoulder => (ash, bsh),
+    };
+    fa != 0.0 && fb != 0.0 && (fa > 0.0) != (fb > 0.0)
 }
 
 /// Checks every exported sample against the joint position limits: the spline keeps each joint
@@ -445,29 +479,31 @@ fn time_within_caps(
 }
 
 /// The singular crossings of the exported trajectory that the path samples do not show: a
-/// singular factor changing sign (or vanishing) between two consecutive exported samples
-/// (`intervals[k]`: the path step sample `k` lies in) on a step that follows a Cartesian path
-/// through IK choices (`ik_step[i + 1]` for step `i`) and is not already a jump
-/// (`jump_samples`). Each comes with the time of the exported sample before it.
+/// singular factor changing sign ([`FactorSigns`]) over consecutive exported samples
+/// (`intervals[k]`: the path step sample `k` lies in) that lie on steps following a Cartesian
+/// path through IK choices (`ik_step[i + 1]` for step `i`) and not already jumps (`jump_steps`,
+/// indexed by step). Each comes with the time of the exported sample before it.
 fn trajectory_crossings(
     model: &RobotModel,
     samples: &[TimedSample],
     intervals: &[usize],
     points: &[PathPoint],
     ik_step: &[bool],
-    jump_samples: &[usize],
+    jump_steps: &[bool],
 ) -> Vec<(Jump, f64)> {
     let mut new_crossings = Vec::new();
+    // Followed along each run of ticks on Cartesian steps; a joint move or a jump ends it.
+    let mut signs: Option<FactorSigns> = None;
     for k in 0..samples.len().saturating_sub(1) {
         let (a, b) = (&samples[k], &samples[k + 1]);
         let (ia, ib) = (intervals[k], intervals[k + 1]);
-        let Some(step) = (ia..=ib).find(|&i| ik_step[i + 1]) else {
-            continue;
-        };
-        if (ia..=ib).any(|i| jump_samples.contains(&i)) {
+        if !(ia..=ib).all(|i| ik_step[i + 1] && !jump_steps[i]) {
+            signs = None;
             continue;
         }
-        if let Some(family) = factor_sign_change(model, &a.q, &b.q) {
+        let step = ia;
+        let tracked = signs.get_or_insert_with(|| FactorSigns::at(model, &a.q));
+        if let Some(family) = tracked.advance(model, &b.q) {
             let changes: Vec<f64> = (0..6).map(|j| (b.q[j] - a.q[j]).abs()).collect();
             new_crossings.push((
                 Jump {
@@ -633,9 +669,12 @@ pub fn plan(def: &PathDefinition, settings: &PlanSettings) -> Result<Plan, PlanE
     let mut inserted = 0;
     refined.push(points[0]);
     ik_step.push(false);
+    // The factors' signs along the current run of smooth Cartesian steps.
+    let mut signs: Option<FactorSigns> = None;
     for pair in points.windows(2) {
         let (a, b) = (pair[0], pair[1]);
         let mut b_ik = false;
+        let mut smooth_ik = false;
         if let Some(geometry) = &geometries[b.segment] {
             let u0 = if a.segment == b.segment { a.u } else { 0.0 };
             let step = Step {
@@ -660,8 +699,9 @@ pub fn plan(def: &PathDefinition, settings: &PlanSettings) -> Result<Plan, PlanE
                     // A smooth step can still change the sign of a singular factor between its
                     // samples (a continuous branch change through s5 = 0, say): a crossing.
                     let mut previous = (u0, a.q);
+                    let tracked = signs.get_or_insert_with(|| FactorSigns::at(model, &a.q));
                     let mut crossing = |u: f64, q: &Joints, before: usize| {
-                        if let Some(family) = factor_sign_change(model, &previous.1, q) {
+                        if let Some(family) = tracked.advance(model, q) {
                             let changes: Vec<f64> =
                                 (0..6).map(|j| (q[j] - previous.1[j]).abs()).collect();
                             jumps.push(Jump {
@@ -700,6 +740,7 @@ pub fn plan(def: &PathDefinition, settings: &PlanSettings) -> Result<Plan, PlanE
                     }
                     crossing(b.u, &b.q, refined.len() - 1);
                     b_ik = true;
+                    smooth_ik = true;
                 }
                 Refinement::Discontinuity(cause) => {
                     // A singular crossing or a hole in the solutions is seen inside the step; a
@@ -709,7 +750,7 @@ pub fn plan(def: &PathDefinition, settings: &PlanSettings) -> Result<Plan, PlanE
                         // Across a sign change of the factor the motion passes through zero,
                         // below the margin the finest subdivision's ends show.
                         JumpCause::SingularCrossing { family, .. }
-                            if sign_changes(model, &a.q, &b.q).any(|f| f == family) =>
+                            if crosses(model, &a.q, &b.q, family) =>
                         {
                             JumpCause::SingularCrossing {
                                 family,
@@ -760,12 +801,18 @@ pub fn plan(def: &PathDefinition, settings: &PlanSettings) -> Result<Plan, PlanE
                 }
             }
         }
+        if !smooth_ik {
+            signs = None;
+        }
         refined.push(b);
         ik_step.push(b_ik);
     }
     let points = refined;
 
-    let jump_samples: Vec<usize> = jumps.iter().map(|j| j.sample).collect();
+    let mut jump_steps = vec![false; points.len()];
+    for jump in &jumps {
+        jump_steps[jump.sample] = true;
+    }
     let mut branch_changes = Vec::new();
     let mut travel_rad = 0.0;
     let mut largest_joint_step_rad: f64 = 0.0;
@@ -783,7 +830,7 @@ pub fn plan(def: &PathDefinition, settings: &PlanSettings) -> Result<Plan, PlanE
                 segment: b.segment + 1,
                 from: a.slot,
                 to: b.slot,
-                continuous: !jump_samples.contains(&k),
+                continuous: !jump_steps[k],
                 joints: (0..6)
                     .filter(|&j| changes[j] > 1e-9)
                     .map(|j| j + 1)
@@ -897,14 +944,8 @@ pub fn plan(def: &PathDefinition, settings: &PlanSettings) -> Result<Plan, PlanE
             };
         }
     }
-    let new_crossings = trajectory_crossings(
-        model,
-        &samples,
-        &intervals,
-        &points,
-        &ik_step,
-        &jump_samples,
-    );
+    let new_crossings =
+        trajectory_crossings(model, &samples, &intervals, &points, &ik_step, &jump_steps);
     if !new_crossings.is_empty() {
         for (jump, t) in new_crossings {
             lower_to_crossings(
@@ -1003,7 +1044,7 @@ mod tests {
             &intervals,
             &points,
             &[false, true, true],
-            &[],
+            &[false; 3],
         );
         let families: Vec<_> = found.iter().map(|(j, t)| (j.sample, j.cause, *t)).collect();
         let wrist = JumpCause::SingularCrossing {
@@ -1018,7 +1059,7 @@ mod tests {
             &intervals,
             &points,
             &[false, true, false],
-            &[],
+            &[false; 3],
         );
         assert!(ptp.is_empty());
         let known = trajectory_crossings(
@@ -1027,14 +1068,23 @@ mod tests {
             &intervals,
             &points,
             &[false, true, true],
-            &[1],
+            &[false, true, false],
         );
         assert!(known.is_empty());
-        // Touching zero at a tick counts too; same signs throughout do not.
+        // Starting, ending or touching at zero is no crossing; passing through an exact zero
+        // over two steps is one; same signs throughout are not.
+        assert_eq!(factor_sign_change(&model, &q(0.0), &q(0.2)), None);
+        assert_eq!(factor_sign_change(&model, &q(0.2), &q(0.0)), None);
+        let mut signs = FactorSigns::at(&model, &q(0.01));
+        assert_eq!(signs.advance(&model, &q(0.0)), None);
+        assert_eq!(signs.advance(&model, &q(-0.01)), Some(Family::Wrist));
+        let mut touch = FactorSigns::at(&model, &q(0.01));
+        assert_eq!(touch.advance(&model, &q(0.0)), None);
+        assert_eq!(touch.advance(&model, &q(0.01)), None);
+        assert_eq!(factor_sign_change(&model, &q(0.01), &q(0.2)), None);
         assert_eq!(
-            factor_sign_change(&model, &q(0.0), &q(0.2)),
+            factor_sign_change(&model, &q(1e-200), &q(-1e-200)),
             Some(Family::Wrist)
         );
-        assert_eq!(factor_sign_change(&model, &q(0.01), &q(0.2)), None);
     }
 }

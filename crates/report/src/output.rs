@@ -451,11 +451,19 @@ fn foreign_files(
             if out.len() == before && !listed.iter().any(|l| l.starts_with(&inside)) {
                 out.push(inside);
             }
-        } else if !listed.contains(&rel) {
+        } else if !listed.contains(&rel) && !is_os_metadata(&rel) {
             out.push(rel);
         }
     }
     Ok(())
+}
+
+/// Files a desktop leaves in any folder it shows (Finder's `.DS_Store` and `._*` resource forks,
+/// Windows Explorer's `Thumbs.db` and `desktop.ini`): not the user's data, so they do not stop a
+/// report from being replaced.
+fn is_os_metadata(rel: &str) -> bool {
+    let name = rel.rsplit('/').next().unwrap_or(rel);
+    matches!(name, ".DS_Store" | "Thumbs.db" | "desktop.ini") || name.starts_with("._")
 }
 
 /// Every file under `dir` with its size, as `/`-separated relative paths.

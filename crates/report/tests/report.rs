@@ -293,6 +293,10 @@ fn refuses_to_replace_a_report_holding_files_it_did_not_write() {
     fs::remove_file(out.join("NOTES.txt")).unwrap();
     fs::remove_dir_all(out.join("mydata")).unwrap();
     fs::remove_dir(out.join("empty-dir")).unwrap();
+    // What a desktop leaves in a folder it showed does not count as the user's files.
+    fs::write(out.join(".DS_Store"), "finder").unwrap();
+    fs::write(out.join("Thumbs.db"), "explorer").unwrap();
+    fs::write(out.join("._index.html"), "fork").unwrap();
     build(&out, "second").unwrap();
     let html = fs::read_to_string(out.join("index.html")).unwrap();
     assert!(html.contains("second"));
