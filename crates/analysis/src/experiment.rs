@@ -263,7 +263,20 @@ fn previous(spec: &Option<PreviousSpec>) -> Result<Joints> {
                 "previous = {other:?}: give six angles or \"zeros\" / \"ur-home\""
             ))),
         },
-        Some(PreviousSpec::Joints(q)) => fixed::<6>("previous", q),
+        Some(PreviousSpec::Joints(q)) => {
+            let q = fixed::<6>("previous", q)?;
+            match q
+                .iter()
+                .position(|v| v.abs() > urkin_kinematics::MAX_JOINT_ANGLE)
+            {
+                Some(i) => Err(bad(format!(
+                    "previous[{i}] = {:e} rad is beyond +-{:.6} rad, the widest joint range",
+                    q[i],
+                    urkin_kinematics::MAX_JOINT_ANGLE
+                ))),
+                None => Ok(q),
+            }
+        }
     }
 }
 

@@ -511,6 +511,10 @@ fn bad_experiments_give_clear_errors() {
             "name = \"x\"\nrobot = \"ur5e\"\n[[sweep]]\nname = \"a\"\nregion = { type = \"box\", min = [0, 0, 0], max = [1, 1, 1], resolution = 0.5 }\norientations = { type = \"fixed\", rotation_vector = [1e300, 0, 0] }\n",
             "rotation vector [1e300, 0e0, 0e0] rad is longer than 1000 rad",
         ),
+        (
+            "name = \"x\"\nrobot = \"ur5e\"\nprevious = [0, 0, 0, 0, 0, 20]\n[[sweep]]\nname = \"a\"\nregion = { type = \"joint-random\", count = 3, seed = 1 }\n",
+            "previous[5] = 2e1 rad is beyond",
+        ),
     ];
     for (text, needle) in cases {
         let error = parse_experiment(text, |name| {

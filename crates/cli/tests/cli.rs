@@ -239,6 +239,16 @@ fn bad_input_exits_2_with_one_line() {
     );
     assert_refused(&["ik"], "required");
     assert_refused(
+        &[
+            "ik",
+            "--pose",
+            "0.4,-0.2,0.3,0,3.1416,0",
+            "--prev",
+            "1e308,0,0,0,0,0",
+        ],
+        "--prev: item 1 = 1e308 rad is beyond",
+    );
+    assert_refused(
         &["fk", "--joints", "0,0,0,0,0,0", "--tool", "0,0,nan,0,0,0"],
         "not finite",
     );

@@ -201,6 +201,22 @@ fn a_non_finite_previous_configuration_is_refused() {
         )
         .unwrap_err();
     assert!(e.to_string().contains("previous joint 4"), "{e}");
+    let far = [1e308, 0.0, 0.0, 0.0, 0.0, 0.0];
+    let errors = [
+        robot
+            .select_algorithm1(&pose, &far, &SolverSettings::DEFAULT)
+            .unwrap_err(),
+        robot
+            .select_algorithm2(&pose, &far, &SolverSettings::DEFAULT)
+            .unwrap_err(),
+    ];
+    for e in errors {
+        assert!(
+            e.to_string()
+                .contains("previous joint 1 = 1e308 rad is beyond"),
+            "{e}"
+        );
+    }
 }
 
 #[test]

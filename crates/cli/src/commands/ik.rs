@@ -50,6 +50,17 @@ pub fn run(args: &IkArgs) -> Result<String, CliError> {
     let settings = settings(args.robot.profile);
     let pose = target_pose(args.pose.as_deref(), args.matrix.as_deref())?;
     let previous = parse_numbers::<6>("prev", &args.prev)?;
+    if let Some((i, v)) = previous
+        .iter()
+        .enumerate()
+        .find(|(_, v)| v.abs() > urkin_kinematics::MAX_JOINT_ANGLE)
+    {
+        return Err(CliError::Input(format!(
+            "--prev: item {} = {v:e} rad is beyond +-{:.6} rad, the widest joint range",
+            i + 1,
+            urkin_kinematics::MAX_JOINT_ANGLE
+        )));
+    }
     let solutions = model.inverse(&pose, &settings)?;
     let target = model.flange_target(&pose)?;
 

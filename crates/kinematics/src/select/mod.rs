@@ -29,6 +29,9 @@ pub fn joint_distance(previous: &Joints, q: &Joints) -> f64 {
         .sqrt()
 }
 
+/// Checks that the previous configuration is finite and within [`crate::MAX_JOINT_ANGLE`], the
+/// widest joint range a model can have: beyond it, it is no configuration of the arm, and the
+/// joint motion from it (eq 47, 48) is meaningless or infinite.
 pub(crate) fn validate_previous(previous: &Joints) -> Result<()> {
     for (i, v) in previous.iter().enumerate() {
         if !v.is_finite() {
@@ -36,6 +39,13 @@ pub(crate) fn validate_previous(previous: &Joints) -> Result<()> {
                 what: format!("previous joint {}", i + 1),
                 value: *v,
             });
+        }
+        if v.abs() > crate::MAX_JOINT_ANGLE {
+            return Err(KinematicsError::InvalidSetting(format!(
+                "previous joint {} = {v:e} rad is beyond +-{:.6} rad, the widest joint range",
+                i + 1,
+                crate::MAX_JOINT_ANGLE
+            )));
         }
     }
     Ok(())
