@@ -628,3 +628,51 @@ fn map_names_of_different_experiments_and_sweeps_never_collide() {
         );
     }
 }
+
+#[test]
+fn stored_results_of_another_experiment_text_are_refused() {
+    let tmp = tempfile::tempdir().unwrap();
+    write_set(tmp.path());
+    let micro = micro_experiment("micro", "z0.4", "ur5e", "[-0.8, 0.8]", "0.4");
+    fs::write(tmp.path().join("micro.toml"), &micro).unwrap();
+    let set_path = tmp.path().join("micro-set.toml");
+    fs::write(
+        &set_path,
+        "name = \"micro\"\ntitle = \"Micro\"\nexperiments = [\"poses.toml\", \"micro.toml\"]\n",
+    )
+    .unwrap();
+    let good = tmp.path().join("good");
+    build_report(&load(&set_path), &options(&good, None)).unwrap();
+
+    // The stored copy edited after the run.
+    let edited = tmp.path().join("edited");
+    copy_tree(&good.join("data"), &edited);
+    let stored = edited.join("micro").join("experiment.toml");
+    fs::write(&stored, format!("{micro}# edited\n")).unwrap();
+    let out = tmp.path().join("out-edited");
+    let err = build_report(&load(&set_path), &options(&out, Some(edited)))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("experiment.toml") && err.contains("changed after the run"),
+        "{err}"
+    );
+    assert!(!out.exists());
+
+    // The set's file changed since the results were computed (here: another robot).
+    fs::write(
+        tmp.path().join("micro.toml"),
+        micro_experiment("micro", "z0.4", "ur10e", "[-0.8, 0.8]", "0.4"),
+    )
+    .unwrap();
+    let out = tmp.path().join("out-other");
+    let err = build_report(&load(&set_path), &options(&out, Some(good.join("data"))))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("another text of experiment micro") && err.contains("micro.toml"),
+        "{err}"
+    );
+    assert!(!out.exists());
+    assert!(leftovers(tmp.path()).is_empty());
+}

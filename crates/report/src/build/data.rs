@@ -5,6 +5,7 @@ use std::fs;
 use std::path::{Path, PathBuf};
 
 use polars::prelude::*;
+use urkin_analysis::experiment::fingerprint;
 use urkin_analysis::region::Orientations;
 use urkin_analysis::{Experiment, Region, RunManifest, SweepOptions, parse_experiment};
 use urkin_kinematics::SLOT_COUNT;
@@ -120,6 +121,27 @@ pub(crate) fn check_sources<'a>(
             .map_err(|err| bad("experiment.toml", format!("cannot read: {err}")))?;
         let experiment = parse_experiment(&text, |robot| (opts.resolve_robot)(robot, &set.base))
             .map_err(|err| bad("experiment.toml", err.to_string()))?;
+        // The report is labelled from the set's experiment: results of another text (the set's
+        // file edited since, another robot, say) or a stored copy edited after the run would be
+        // drawn under the wrong labels.
+        if fingerprint(&text) != manifest.experiment_hash {
+            return Err(bad(
+                "experiment.toml",
+                "is not the text the results were computed from (run.json's fingerprint differs): \
+                 it was changed after the run"
+                    .into(),
+            ));
+        }
+        if fingerprint(&e.text) != manifest.experiment_hash {
+            return Err(bad(
+                "run.json",
+                format!(
+                    "holds results of another text of experiment {name} than {}: the file \
+                     changed since they were computed; run the set without --from",
+                    e.file
+                ),
+            ));
+        }
         super::maps::check_slices(&experiment).map_err(|reason| bad("experiment.toml", reason))?;
         if experiment.name != *name || manifest.experiment != *name {
             return Err(bad(
