@@ -246,21 +246,39 @@ fn rows_match_their_paths_and_the_frame_has_the_documented_schema() {
 #[test]
 fn a_wrist_crossing_shows_up_and_optimal_travels_least() {
     let model = ur5e();
-    // q5 goes from +0.3 to -0.3 along the move: the straight line passes the wrist singularity.
+    // q5 goes from +0.3 to -0.3 between the ends, but the straight line only passes close to the
+    // wrist singularity (margin 0.012), and the start's branch continues along it: every
+    // strategy keeps it. (Before the sampling followed the start's branch, Algorithm 1 switched
+    // to the other wrist branch here.)
     let start = [0.4, -1.7, 1.5, -1.2, 0.3, 0.1];
     let end = model.forward(&[0.4, -1.7, 1.5, -1.2, -0.3, 0.4]).unwrap();
     let spec = spec(1, 0);
     let rows = plan_path(&model, &spec, 0, &start, &end).unwrap();
     assert_eq!(rows.len(), 3);
-    assert!(rows.iter().all(|r| r.planned), "{rows:?}");
-    assert!(
-        rows.iter().any(|r| r.jumps > 0 || r.branch_changes > 0),
-        "{rows:?}"
-    );
     for r in &rows {
-        // Every strategy passes close to the wrist singularity (or crosses it).
+        assert!(r.planned, "{r:?}");
+        assert_eq!((r.jumps, r.branch_changes), (0, 0), "{r:?}");
         assert_eq!(r.min_margin_family, "wrist", "{r:?}");
         assert!(r.min_margin < 0.05, "{r:?}");
+    }
+    assert_optimal_travels_least(&rows);
+
+    // A line through the singular pose itself: from the start through FK of the start with
+    // q5 = 0, on to the mirror image (position 2 p_s - p_a, orientation R_s R_a^T R_s, so that
+    // the interpolated pose halfway is the singular one). Every strategy crosses or jumps there.
+    let singular = model.forward(&[0.4, -1.7, 1.5, -1.2, 0.0, 0.1]).unwrap();
+    let from = model.forward(&start).unwrap();
+    let mirror = nalgebra::Isometry3::from_parts(
+        nalgebra::Translation3::from(2.0 * singular.translation.vector - from.translation.vector),
+        singular.rotation * from.rotation.inverse() * singular.rotation,
+    );
+    let rows = plan_path(&model, &spec, 0, &start, &mirror).unwrap();
+    assert_eq!(rows.len(), 3);
+    for r in &rows {
+        assert!(r.planned, "{r:?}");
+        assert!(r.jumps > 0, "{r:?}");
+        assert_eq!(r.min_margin_family, "wrist", "{r:?}");
+        assert!(r.min_margin < 1e-3, "{r:?}");
         assert_eq!(r.jumps > 0, r.largest_jump_rad > 0.0, "{r:?}");
     }
     assert_optimal_travels_least(&rows);
@@ -271,9 +289,9 @@ fn a_wrist_crossing_shows_up_and_optimal_travels_least() {
     assert!(compared >= 4, "only {compared} paths compared");
 }
 
-/// `optimal` minimises, over the sampling all strategies share, first the number of steps beyond
-/// the jump limit and then the joint travel (`selection_travel_rad`). Where Algorithm 1's path
-/// has no jump, it is one of the candidates, so optimal travels no more. (The refined
+/// `optimal` minimises, over the sampling all strategies share, first the number of defects
+/// (crossings, steps beyond the jump limit) and then the joint travel (`selection_travel_rad`).
+/// Where Algorithm 1's path has no jump, it is one of the candidates, so optimal travels no more. (The refined
 /// `travel_rad` carries no such guarantee.)
 /// Returns how many paths were compared.
 fn assert_optimal_travels_least(rows: &[PathStatRow]) -> usize {

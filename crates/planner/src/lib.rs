@@ -4,10 +4,12 @@
 //! caps) is turned into a [`Plan`] in five steps:
 //!
 //! 1. **Sampling**: Cartesian segments are cut into equal steps of at most `max_linear_step` and
-//!    `max_angular_step`; PTP segments into joint steps of at most `max_angular_step`.
+//!    `max_angular_step`, halved where Algorithm 1's greedy path or the start's own branch moves
+//!    the joints fast; PTP segments into joint steps of at most `max_angular_step`.
 //! 2. **IK selection** per sample, by the chosen [`Strategy`], always with continuous windings:
-//!    greedy Algorithm 1, greedy Algorithm 2, or `optimal`, the least total weighted joint travel
-//!    over every valid slot and winding of every sample (a shortest path over the layered graph).
+//!    greedy Algorithm 1, greedy Algorithm 2, or `optimal`, the fewest defects (singular
+//!    crossings, jumps) and then the least total weighted joint travel over every valid slot and
+//!    winding of every sample (a shortest path over the layered graph).
 //! 3. **Continuity**: a step whose joint change exceeds the jump limit, or whose joint-space
 //!    mid-point puts the TCP more than `midpoint_tolerance` off the path, is halved recursively.
 //!    If finer sampling makes it smooth, the new samples are kept (a sampling artefact); if not,

@@ -52,8 +52,9 @@ pub enum Strategy {
     Alg1,
     /// Greedy: Algorithm 2 (the state machine) against the previous sample.
     Alg2,
-    /// Least total weighted joint travel over all candidates of all samples, with no step
-    /// beyond the jump limit where possible (a shortest path over the layered candidate graph).
+    /// Least total weighted joint travel over all candidates of all samples, with as few
+    /// defects as possible: singular crossings, and steps beyond the jump limit that
+    /// subdivision does not make smooth (a shortest path over the layered candidate graph).
     Optimal,
 }
 

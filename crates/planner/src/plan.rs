@@ -320,9 +320,13 @@ impl Step<'_> {
     }
 
     /// The sampling every strategy chooses on: the equal steps `base`, plus the samples that make
-    /// Algorithm 1's greedy path smooth where the joints move fast (next to a singularity). With
-    /// one grid for all strategies, legitimately fast motion is not mistaken for a jump by the
-    /// optimal search, and the strategies' travels compare like for like.
+    /// Algorithm 1's greedy path smooth where the joints move fast (next to a singularity), plus
+    /// those that make the start's own branch smooth for as long as it continues. With one grid
+    /// for all strategies, legitimately fast motion is not mistaken for a jump by the optimal
+    /// search, and the strategies' travels compare like for like. The start's branch needs its
+    /// own samples: past a near miss of the wrist singular set, Algorithm 1 takes the other wrist
+    /// branch, while staying on the start's turns q4 and q6 by up to pi within a few base steps,
+    /// and a step of more than pi would be taken at the wrong winding.
     fn adaptive_grid(&self, from: &Choice, base: &[f64]) -> Vec<f64> {
         let mut grid = Vec::with_capacity(base.len());
         let mut previous = (0.0, *from);
@@ -341,7 +345,52 @@ impl Step<'_> {
             grid.push(u);
             previous = (u, choice);
         }
+        let mut branch = Vec::new();
+        let mut previous = (0.0, *from);
+        for &u in base {
+            let start = branch.len();
+            if !self.follow_branch(previous.0, &previous.1, u, 0, &mut branch) {
+                branch.truncate(start);
+                break;
+            }
+            previous = *branch.last().expect("a followed step ends at u");
+        }
+        grid.extend(branch.iter().map(|(v, _)| *v));
+        grid.sort_by(f64::total_cmp);
+        grid.dedup();
         grid
+    }
+
+    /// Follows `a`'s branch from `u0` to `u1`, halving every step that is not smooth, and
+    /// appends the samples after `u0` up to `u1` to `out`. Each sample takes the windings nearest
+    /// the one before it, so a joint that turns more than pi over the whole step is carried
+    /// along. False if the branch has no solution somewhere, or is still not smooth after
+    /// [`MAX_SUBDIVISION_DEPTH`] halvings.
+    fn follow_branch(
+        &self,
+        u0: f64,
+        a: &Choice,
+        u1: f64,
+        depth: u32,
+        out: &mut Vec<(f64, Choice)>,
+    ) -> bool {
+        let pose = self.geometry.pose(u1);
+        let Ok(Some(b)) = strategy::in_slot(self.model, &pose, &a.q, a.slot) else {
+            return false;
+        };
+        if self.is_smooth(u0, &a.q, u1, &b.q) {
+            out.push((u1, b));
+            return true;
+        }
+        if depth >= MAX_SUBDIVISION_DEPTH {
+            return false;
+        }
+        let um = 0.5 * (u0 + u1);
+        if !self.follow_branch(u0, a, um, depth + 1, out) {
+            return false;
+        }
+        let mid = out.last().expect("a followed step ends at um").1;
+        self.follow_branch(um, &mid, u1, depth + 1, out)
     }
 
     /// Halves the step until every piece is smooth, or until it is clear that it cannot be.
@@ -373,20 +422,34 @@ impl Step<'_> {
     }
 }
 
+/// The IK choices of a Cartesian segment's samples at `grid` (their poses `poses`), from `from`.
 fn choose_cartesian(
-    model: &RobotModel,
     settings: &PlanSettings,
+    step: &Step,
+    grid: &[f64],
     poses: &[Isometry3<f64>],
     from: &Choice,
-    limit: &Joints,
     first_sample: usize,
     segment: usize,
 ) -> Result<Vec<Choice>, PlanError> {
+    let model = step.model;
     match settings.strategy {
         Strategy::Optimal => {
-            let limits = vec![*limit; poses.len()];
-            strategy::optimal(model, poses, from, &settings.weights, &limits)
-                .map_err(|i| no_solution(model, first_sample + i, segment, &poses[i]))
+            let limits = vec![step.limit; poses.len()];
+            // A step the continuity check will subdivide into smooth pieces is no jump.
+            let mut resolves = |k: usize, a: &Choice, b: &Choice| {
+                let u0 = if k == 0 { 0.0 } else { grid[k - 1] };
+                matches!(step.refine(u0, a, grid[k], b, 0), Refinement::Resolved(_))
+            };
+            strategy::optimal(
+                model,
+                poses,
+                from,
+                &settings.weights,
+                &limits,
+                &mut resolves,
+            )
+            .map_err(|i| no_solution(model, first_sample + i, segment, &poses[i]))
         }
         greedy => {
             let mut previous = *from;
@@ -640,7 +703,7 @@ pub fn plan(def: &PathDefinition, settings: &PlanSettings) -> Result<Plan, PlanE
             let grid = step.adaptive_grid(&from, &base);
             let poses: Vec<Isometry3<f64>> = grid.iter().map(|u| path.pose(*u)).collect();
             let choices =
-                choose_cartesian(model, settings, &poses, &from, &limit, points.len(), index)?;
+                choose_cartesian(settings, &step, &grid, &poses, &from, points.len(), index)?;
             for ((choice, pose), u) in choices.iter().zip(&poses).zip(&grid) {
                 points.push(PathPoint {
                     q: choice.q,

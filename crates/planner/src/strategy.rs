@@ -3,8 +3,10 @@
 
 use nalgebra::Isometry3;
 use urkin_kinematics::angles::windings;
+use urkin_kinematics::jacobian::singular_factors;
 use urkin_kinematics::{
-    IkSolutions, Joints, RobotModel, SolverSettings, WeightedDistance, algorithm1, algorithm2,
+    IkSolutions, Joints, KinematicsError, RobotModel, SLOT_COUNT, SolverSettings, WeightedDistance,
+    algorithm1, algorithm2,
 };
 
 use crate::path::Strategy;
@@ -61,9 +63,39 @@ pub fn greedy(
     ))
 }
 
+/// The solution in `slot` for `pose`, at the windings nearest `previous` (`None`: the slot has
+/// no valid solution there, or none within the joint limits): one step of following a branch.
+pub fn in_slot(
+    model: &RobotModel,
+    pose: &Isometry3<f64>,
+    previous: &Joints,
+    slot: usize,
+) -> Result<Option<Choice>, KinematicsError> {
+    let solutions = model.inverse(pose, &SETTINGS)?;
+    Ok(solutions
+        .valid()
+        .find(|(s, _)| *s == slot)
+        .and_then(|(_, q)| SETTINGS.angles.place_all(&q, previous, model.limits()))
+        .map(|q| Choice { q, slot }))
+}
+
+/// The signs (-1, 0, +1) of the singular factors `s5`, `s3` and the shoulder term at `q`.
+fn factor_signs(model: &RobotModel, q: &Joints) -> [f64; 3] {
+    let (s3, s5, shoulder) = singular_factors(model.dh(), q);
+    [s5, s3, shoulder].map(|f| if f == 0.0 { 0.0 } else { f.signum() })
+}
+
+/// Whether a singular factor has opposite nonzero signs at the two ends of a step: the motion
+/// between them crosses that singular set.
+fn sign_change(a: &[f64; 3], b: &[f64; 3]) -> bool {
+    a.iter().zip(b).any(|(x, y)| x * y < 0.0)
+}
+
 /// The candidates of one valid slot: each joint's admissible windings.
 struct SlotCandidates {
     windings: [Vec<f64>; 6],
+    /// [`factor_signs`] of the slot's solution; windings do not change them.
+    signs: [f64; 3],
     /// Index of this slot's first node in the layer.
     first: usize,
 }
@@ -126,6 +158,7 @@ impl Layer {
             }
             let candidates = SlotCandidates {
                 windings,
+                signs: factor_signs(model, &q),
                 first: nodes.len(),
             };
             for local in 0..candidates.count() {
@@ -138,37 +171,71 @@ impl Layer {
         }
         Layer { slots, nodes }
     }
+
+    /// The index of the node with the lowest cost among `range`.
+    fn best_of(costs: &[Cost], range: std::ops::Range<usize>) -> usize {
+        range
+            .reduce(|a, b| {
+                if costs[b].better_than(&costs[a]) {
+                    b
+                } else {
+                    a
+                }
+            })
+            .expect("a slot or layer has at least one node")
+    }
 }
 
-/// Lexicographic cost: first the number of jumps, then the travel.
+/// Lexicographic cost: first the number of defects (steps that stay jumps after subdivision,
+/// steps across which a singular factor changes sign), then the travel.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Cost {
-    jumps: usize,
+    defects: usize,
     travel: f64,
 }
 
 impl Cost {
     fn better_than(&self, other: &Cost) -> bool {
-        self.jumps < other.jumps || (self.jumps == other.jumps && self.travel < other.travel)
+        self.defects < other.defects
+            || (self.defects == other.defects && self.travel < other.travel)
     }
+}
+
+/// One step's candidate source in the previous layer (or the start).
+struct Source<'a> {
+    choice: &'a Choice,
+    signs: &'a [f64; 3],
+    cost: Cost,
+    /// Whether this is the winding of its slot nearest to the node: the one source of its slot
+    /// that can be a continuous motion to the node (see [`optimal`]).
+    nearest: bool,
 }
 
 /// The least-travel sequence through `poses` from `start`: a shortest path over the layered graph
 /// of every valid slot and every winding inside the joint limits, minimising first the number of
-/// steps beyond `jump_limit` and then the total weighted travel.
+/// defects and then the total weighted travel. A defect is a step across which a singular factor
+/// changes sign (a singular crossing, refused by the planner whatever the joints do), or a step
+/// beyond `jump_limits[k]` on some joint that `resolves(k, from, to)` does not turn into a
+/// continuous motion. `resolves` is asked only about steps within one slot, at most once per
+/// layer and slot: near a singularity the joints of a branch legitimately move fast, and a coarse
+/// sampling must not make the search prefer a crossing (a branch change through the singular
+/// set, small in joint travel) to staying on the branch.
 ///
 /// The jump limit must be below pi, so that at most one winding of each joint lies within it of a
-/// given angle: the jump-free predecessors of a node are then at most one per slot (the nearest
-/// winding), and a layer costs O(K x slots) instead of O(K^2). Steps with jumps are only taken from
-/// the best node of the previous layer; that keeps the jump count minimal, and the travel exact
-/// whenever a jump-free path exists. Returns the index of the first pose with no valid solution
-/// as the error.
+/// given angle: the defect-free predecessors of a node are then at most one per slot (the nearest
+/// winding), and a layer costs O(K x slots) instead of O(K^2). A predecessor with a defect costs at
+/// least its slot's best node plus one (a crossing depends on the slots alone, as windings do not
+/// change the factors' signs), so the nearest winding and the best node of every previous slot
+/// are all that need to be considered: the defect count is minimal, and the travel exact whenever
+/// a defect-free path exists. Returns the index of the first pose with no valid solution as the
+/// error.
 pub fn optimal(
     model: &RobotModel,
     poses: &[Isometry3<f64>],
     start: &Choice,
     weights: &Joints,
     jump_limits: &[Joints],
+    resolves: &mut dyn FnMut(usize, &Choice, &Choice) -> bool,
 ) -> Result<Vec<Choice>, usize> {
     if poses.is_empty() {
         return Ok(Vec::new());
@@ -182,77 +249,101 @@ pub fn optimal(
         }
         layers.push(layer);
     }
+    let start_signs = factor_signs(model, &start.q);
     // cost and predecessor of every node; the start is layer "-1" with one node.
     let mut costs: Vec<Vec<Cost>> = Vec::with_capacity(layers.len());
     let mut back: Vec<Vec<usize>> = Vec::with_capacity(layers.len());
     for (k, layer) in layers.iter().enumerate() {
         let limit = &jump_limits[k];
-        // The previous layer's best node, the one source of steps with jumps (found once per
-        // layer: scanning it per node would make a layer O(K^2)).
-        let previous_best = (k > 0).then(|| {
-            let previous_costs = &costs[k - 1];
-            (0..previous_costs.len())
-                .reduce(|a, b| {
-                    if previous_costs[b].better_than(&previous_costs[a]) {
-                        b
-                    } else {
-                        a
-                    }
-                })
-                .expect("layers are non-empty")
-        });
+        // Per slot of this layer: whether the nearest step from the same slot resolves.
+        let mut resolved: [Option<bool>; SLOT_COUNT] = [None; SLOT_COUNT];
+        let mut edge = |source: &Source, node: &Choice, signs: &[f64; 3]| {
+            let from = source.choice;
+            let crossing = sign_change(source.signs, signs);
+            let jump = is_jump(limit, &from.q, &node.q)
+                && !(source.nearest
+                    && from.slot == node.slot
+                    && *resolved[node.slot].get_or_insert_with(|| resolves(k, from, node)));
+            Cost {
+                defects: source.cost.defects + usize::from(crossing) + usize::from(jump),
+                travel: source.cost.travel + travel(weights, &from.q, &node.q),
+            }
+        };
+        // The previous layer's best node per slot (found once per layer: scanning per node
+        // would make a layer O(K^2)).
+        let previous_best: Vec<usize> = match k {
+            0 => Vec::new(),
+            _ => layers[k - 1]
+                .slots
+                .iter()
+                .map(|slot| Layer::best_of(&costs[k - 1], slot.first..slot.first + slot.count()))
+                .collect(),
+        };
         let mut layer_costs = Vec::with_capacity(layer.nodes.len());
         let mut layer_back = Vec::with_capacity(layer.nodes.len());
-        for node in &layer.nodes {
-            let edge = |from: &Choice, base: Cost| Cost {
-                jumps: base.jumps + usize::from(is_jump(limit, &from.q, &node.q)),
-                travel: base.travel + travel(weights, &from.q, &node.q),
-            };
-            let (cost, pred) = if k == 0 {
-                (
-                    edge(
-                        start,
-                        Cost {
-                            jumps: 0,
+        for candidates in &layer.slots {
+            let start_nearest = candidates.node(&candidates.nearest(&start.q));
+            for index in candidates.first..candidates.first + candidates.count() {
+                let node = &layer.nodes[index];
+                let (cost, pred) = if k == 0 {
+                    let source = Source {
+                        choice: start,
+                        signs: &start_signs,
+                        cost: Cost {
+                            defects: 0,
                             travel: 0.0,
                         },
-                    ),
-                    0,
-                )
-            } else {
-                let previous = &layers[k - 1];
-                let previous_costs = &costs[k - 1];
-                let mut best: Option<(Cost, usize)> = None;
-                let mut consider = |index: usize| {
-                    let c = edge(&previous.nodes[index], previous_costs[index]);
-                    if best.is_none_or(|(b, _)| c.better_than(&b)) {
-                        best = Some((c, index));
+                        nearest: index == start_nearest,
+                    };
+                    (edge(&source, node, &candidates.signs), 0)
+                } else {
+                    let previous = &layers[k - 1];
+                    let previous_costs = &costs[k - 1];
+                    let mut best: Option<(Cost, usize)> = None;
+                    let mut consider =
+                        |best: &mut Option<(Cost, usize)>, from: usize, signs, nearest| {
+                            let source = Source {
+                                choice: &previous.nodes[from],
+                                signs,
+                                cost: previous_costs[from],
+                                nearest,
+                            };
+                            let c = edge(&source, node, &candidates.signs);
+                            if best.is_none_or(|(b, _)| c.better_than(&b)) {
+                                *best = Some((c, from));
+                            }
+                        };
+                    // Each slot's nearest winding first: usually one of them is defect-free,
+                    // and then no other winding can compete.
+                    let mut nearest = [0; SLOT_COUNT];
+                    for (slot, n) in previous.slots.iter().zip(&mut nearest) {
+                        *n = slot.node(&slot.nearest(&node.q));
+                        consider(&mut best, *n, &slot.signs, true);
                     }
+                    for ((slot, &slot_best), &n) in
+                        previous.slots.iter().zip(&previous_best).zip(&nearest)
+                    {
+                        // Another winding than the nearest is a jump (some joint is pi or more
+                        // away), so it cannot beat a source with fewer defects than its own
+                        // plus the crossing and that jump.
+                        let floor = previous_costs[slot_best].defects
+                            + usize::from(sign_change(&slot.signs, &candidates.signs))
+                            + 1;
+                        if slot_best != n && best.is_none_or(|(b, _)| b.defects >= floor) {
+                            consider(&mut best, slot_best, &slot.signs, false);
+                        }
+                    }
+                    best.expect("the previous layer has at least one slot")
                 };
-                for slot in &previous.slots {
-                    consider(slot.node(&slot.nearest(&node.q)));
-                }
-                if let Some(best) = previous_best {
-                    consider(best);
-                }
-                best.expect("at least one predecessor was considered")
-            };
-            layer_costs.push(cost);
-            layer_back.push(pred);
+                layer_costs.push(cost);
+                layer_back.push(pred);
+            }
         }
         costs.push(layer_costs);
         back.push(layer_back);
     }
     let last = costs.len() - 1;
-    let mut index = (0..costs[last].len())
-        .reduce(|a, b| {
-            if costs[last][b].better_than(&costs[last][a]) {
-                b
-            } else {
-                a
-            }
-        })
-        .expect("layers are non-empty");
+    let mut index = Layer::best_of(&costs[last], 0..costs[last].len());
     let mut path = vec![layers[last].nodes[index]; layers.len()];
     for k in (0..layers.len()).rev() {
         path[k] = layers[k].nodes[index];
@@ -268,6 +359,7 @@ mod tests {
     #[test]
     fn slot_candidates_index_round_trips() {
         let c = SlotCandidates {
+            signs: [1.0; 3],
             windings: [
                 vec![0.0, 1.0],
                 vec![2.0],

@@ -5,7 +5,7 @@ use std::f64::consts::{FRAC_PI_2, PI};
 use nalgebra::Isometry3;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use urkin_kinematics::{Family, Joints, Margins, RobotModel};
+use urkin_kinematics::{Family, Joints, Margins, RobotModel, SolverSettings};
 use urkin_planner::geometry::CartesianPath;
 use urkin_planner::timing::{CartesianCaps, TimingProblem, parameterize};
 use urkin_planner::{
@@ -299,6 +299,21 @@ fn a_path_that_needs_a_branch_change_or_unwinding_is_refused_with_where_and_why(
     }
 }
 
+/// `def` planned with `settings` under `strategy`.
+fn plan_with(
+    def: &PathDefinition,
+    settings: &PlanSettings,
+    strategy: Strategy,
+) -> Result<Plan, PlanError> {
+    plan(
+        def,
+        &PlanSettings {
+            strategy,
+            ..settings.clone()
+        },
+    )
+}
+
 fn random_lin(rng: &mut ChaCha8Rng, model: &RobotModel) -> Option<PathDefinition> {
     let start: Joints = std::array::from_fn(|_| rng.random_range(-PI..PI));
     let (_, margin) = Margins::of(model, &start).nearest();
@@ -330,15 +345,7 @@ fn optimal_never_travels_more_than_the_greedy_strategies_on_random_lin_paths() {
             continue;
         };
         let settings = PlanSettings::defaults_for(&model);
-        let run = |strategy| {
-            plan(
-                &def,
-                &PlanSettings {
-                    strategy,
-                    ..settings.clone()
-                },
-            )
-        };
+        let run = |strategy| plan_with(&def, &settings, strategy);
         let (Ok(a1), Ok(a2), Ok(opt)) = (
             run(Strategy::Alg1),
             run(Strategy::Alg2),
@@ -772,4 +779,224 @@ fn accepted_random_lin_plans_never_cross_a_singularity() {
         }
     }
     assert!(accepted >= 8, "only {accepted} of {attempts} accepted");
+}
+
+/// A LIN from a configuration with `q5 = 0.1` to one near `q5 = -0.1` (the other joints moved
+/// by up to 0.3 rad): the line passes close to the wrist singular set, where one branch's q4
+/// and q6 turn fast and the other wrist branch comes within a small joint step.
+fn near_wrist_singularity_lin(rng: &mut ChaCha8Rng, model: &RobotModel) -> Option<PathDefinition> {
+    let base: Joints = std::array::from_fn(|_| rng.random_range(-2.5..2.5));
+    if base[2].sin().abs() < 0.3 {
+        return None;
+    }
+    let mut start = base;
+    start[4] = 0.1;
+    let mut end: Joints = std::array::from_fn(|j| base[j] + rng.random_range(-0.3..0.3));
+    end[4] = -0.1 + rng.random_range(-0.05..0.05);
+    Some(PathDefinition {
+        model: model.clone(),
+        start,
+        segments: vec![Segment {
+            kind: SegmentKind::Lin(model.forward(&end).ok()?),
+            max_linear_speed: Some(0.25),
+            max_angular_speed: None,
+        }],
+    })
+}
+
+/// Whether the start's branch continues smoothly along the whole of `def`'s one LIN: 20,000 equal
+/// steps of IK in the start's slot, each joint at the winding nearest the step before, no joint
+/// step above 0.01 rad and `s5` keeping its sign. Independent of the planner's sampling.
+fn start_branch_continues(def: &PathDefinition) -> bool {
+    let model = &def.model;
+    let SegmentKind::Lin(end) = def.segments[0].kind else {
+        panic!("one LIN");
+    };
+    let line = CartesianPath::line(model.forward(&def.start).unwrap(), end);
+    let slot = urkin_kinematics::Branch::of_joints(model.dh(), &def.start).slot();
+    let mut previous = def.start;
+    let n = 20_000;
+    for i in 1..=n {
+        let solutions = model
+            .inverse(&line.pose(i as f64 / n as f64), &SolverSettings::DEFAULT)
+            .unwrap();
+        let Some((_, q)) = solutions.valid().find(|(s, _)| *s == slot) else {
+            return false;
+        };
+        let q: Joints = std::array::from_fn(|j| {
+            previous[j] + (q[j] - previous[j] + PI).rem_euclid(2.0 * PI) - PI
+        });
+        if (0..6).any(|j| (q[j] - previous[j]).abs() > 0.01)
+            || (q[4].sin() > 0.0) != (def.start[4].sin() > 0.0)
+        {
+            return false;
+        }
+        previous = q;
+    }
+    true
+}
+
+/// Next to a wrist singularity the least-motion choice at a coarse sampling is often the other
+/// wrist branch: a small joint step across `s5 = 0` (a crossing), or a step that looks like a
+/// jump on the branch while the branch itself moves continuously, fast. Of the 120 lines drawn
+/// here the start's branch continues on 90; Algorithm 1 and `optimal` used to refuse 14 of them
+/// and Algorithm 2 4 (one of those at the wrong winding of a joint that turned more than pi
+/// between two samples). Now the sampling follows the start's branch too, and `optimal` counts
+/// crossings as defects and asks the continuity check about steps within a branch: wherever the
+/// branch continues, every strategy plans the line on it, without a crossing; wherever a greedy
+/// strategy plans a line, `optimal` does too.
+#[test]
+fn every_strategy_stays_on_a_branch_that_continues_past_a_near_wrist_singularity() {
+    let model = RobotModel::preset("ur5e").unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let settings = PlanSettings::defaults_for(&model);
+    let (mut lines, mut continuing) = (0, 0);
+    while lines < 120 {
+        let Some(def) = near_wrist_singularity_lin(&mut rng, &model) else {
+            continue;
+        };
+        lines += 1;
+        let run = |strategy| plan_with(&def, &settings, strategy);
+        let plans = [Strategy::Alg1, Strategy::Alg2, Strategy::Optimal].map(|s| (s, run(s)));
+        for (strategy, result) in &plans {
+            if let Ok(p) = result {
+                assert_no_crossing_and_honest_margin(p);
+            } else if start_branch_continues(&def) {
+                panic!(
+                    "line {lines} (start {:?}): the start's branch continues, {strategy:?}: {}",
+                    def.start,
+                    result.as_ref().unwrap_err()
+                );
+            }
+        }
+        if start_branch_continues(&def) {
+            continuing += 1;
+            for (strategy, result) in &plans {
+                let report = &result.as_ref().unwrap().report;
+                assert!(
+                    report.branch_changes.is_empty(),
+                    "line {lines}, {strategy:?}: {:?}",
+                    report.branch_changes
+                );
+            }
+        }
+        let greedy_planned = plans[..2].iter().any(|(_, r)| r.is_ok());
+        assert!(
+            !greedy_planned || plans[2].1.is_ok(),
+            "line {lines} (start {:?}): a greedy strategy plans it, optimal: {}",
+            def.start,
+            plans[2].1.as_ref().unwrap_err()
+        );
+    }
+    assert!(
+        continuing >= 60,
+        "the start's branch continues on only {continuing} of {lines} lines"
+    );
+}
+
+/// A line of that generator on which `optimal` used to switch to the other wrist branch across
+/// `s5 = 0` (refused as a wrist crossing) while its own branch continues smoothly.
+#[test]
+fn optimal_keeps_its_wrist_branch_past_a_near_wrist_singularity() {
+    let model = RobotModel::preset("ur5e").unwrap();
+    let start = [
+        -1.3271899234095108,
+        -0.18033712893879006,
+        1.533492958372503,
+        -0.7797663181251646,
+        0.1,
+        1.2053739638002803,
+    ];
+    let end = [
+        -1.6248729359592735,
+        -0.0012096836156809676,
+        1.289722251738429,
+        -0.6284073925897747,
+        -0.05740233661568171,
+        1.174732746885242,
+    ];
+    let def = PathDefinition {
+        model: model.clone(),
+        start,
+        segments: vec![Segment {
+            kind: SegmentKind::Lin(model.forward(&end).unwrap()),
+            max_linear_speed: Some(0.25),
+            max_angular_speed: None,
+        }],
+    };
+    let settings = PlanSettings {
+        strategy: Strategy::Optimal,
+        ..PlanSettings::defaults_for(&model)
+    };
+    let p = plan(&def, &settings).unwrap();
+    assert_no_crossing_and_honest_margin(&p);
+    assert!(
+        p.report.branch_changes.is_empty(),
+        "{:?}",
+        p.report.branch_changes
+    );
+    // It passes within 1e-3 of s5 = 0 on its branch: the wrist joints turn fast there.
+    let closest = p
+        .path
+        .iter()
+        .map(|s| s.q[4].sin())
+        .fold(f64::INFINITY, f64::min);
+    assert!(closest > 0.0 && closest < 2e-3, "closest s5 {closest}");
+    assert_on_path(&p, &def, 1e-3);
+    assert_limits_by_finite_differences(&p);
+}
+
+/// `strategy::optimal` on its own, on a line through a wrist-singular pose (from the start,
+/// through FK of the start with q5 = 0, to the mirror image: position 2 p_s - p_a, orientation
+/// R_s R_a^T R_s). Continuing through s5 = 0 onto the other wrist branch is a smooth crossing;
+/// staying on the start's branch takes a flip of q4 and q6, more travel. Told (by `resolves`)
+/// that the flip is continuous, `optimal` must stay, since the crossing is a defect; told that it
+/// is not, both are one defect and the crossing travels less.
+#[test]
+fn optimal_counts_a_crossing_and_a_resolvable_step_as_it_is_told() {
+    use urkin_planner::strategy::{Choice, optimal};
+    let model = RobotModel::preset("ur5e").unwrap();
+    let start = [0.4, -1.7, 1.5, -1.2, 0.3, 0.1];
+    let from_pose = model.forward(&start).unwrap();
+    let singular = model.forward(&[0.4, -1.7, 1.5, -1.2, 0.0, 0.1]).unwrap();
+    let mirror = Isometry3::from_parts(
+        nalgebra::Translation3::from(
+            2.0 * singular.translation.vector - from_pose.translation.vector,
+        ),
+        singular.rotation * from_pose.rotation.inverse() * singular.rotation,
+    );
+    let line = CartesianPath::line(from_pose, mirror);
+    let n = 41; // an even count of steps puts no sample on the singular pose itself
+    let poses: Vec<_> = (1..=n).map(|i| line.pose(i as f64 / n as f64)).collect();
+    let slot = urkin_kinematics::Branch::of_joints(model.dh(), &start).slot();
+    let from = Choice { q: start, slot };
+    let limits = vec![[0.5; 6]; n];
+    let sign_changes = |chosen: &[Choice]| {
+        let mut previous = factors(&model, &start);
+        let mut changes = 0;
+        for c in chosen {
+            let now = factors(&model, &c.q);
+            changes += (0..3).filter(|&f| previous[f] * now[f] < 0.0).count();
+            previous = now;
+        }
+        changes
+    };
+    for continuous in [true, false] {
+        let mut asked = 0;
+        let mut resolves = |_: usize, _: &Choice, _: &Choice| {
+            asked += 1;
+            continuous
+        };
+        let chosen = optimal(&model, &poses, &from, &[1.0; 6], &limits, &mut resolves).unwrap();
+        assert!(
+            asked > 0,
+            "no step within a slot went beyond the jump limit"
+        );
+        let stays = chosen.iter().all(|c| c.slot == slot);
+        if continuous {
+            assert!(stays && sign_changes(&chosen) == 0, "{chosen:?}");
+        } else {
+            assert!(!stays && sign_changes(&chosen) == 1, "{chosen:?}");
+        }
+    }
 }
