@@ -89,14 +89,12 @@ pub fn factor_sign_change(model: &RobotModel, a: &Joints, b: &Joints) -> Option<
 
 /// Whether `family`'s factor has opposite nonzero signs at `a` and `b`.
 fn crosses(model: &RobotModel, a: &Joints, b: &Joints, family: Family) -> bool {
-    let (a3, a5, ash) = singular_factors(model.dh(), a);
-    let (b3, b5, bsh) = singular_factors(model.dh(), b);
-    let (fa, fb) = match family {
-        Family::Wrist => (a5, b5),
-        Family::Elbow => (a3, b3),
-        Family::Shoulder => (ash, bsh),
+    let f = match family {
+        Family::Wrist => 0,
+        Family::Elbow => 1,
+        Family::Shoulder => 2,
     };
-    fa != 0.0 && fb != 0.0 && (fa > 0.0) != (fb > 0.0)
+    strategy::factor_signs(model, a)[f] * strategy::factor_signs(model, b)[f] < 0.0
 }
 
 /// Checks every exported sample against the joint position limits: the spline keeps each joint

@@ -80,7 +80,7 @@ pub fn in_slot(
 }
 
 /// The signs (-1, 0, +1) of the singular factors `s5`, `s3` and the shoulder term at `q`.
-fn factor_signs(model: &RobotModel, q: &Joints) -> [f64; 3] {
+pub(crate) fn factor_signs(model: &RobotModel, q: &Joints) -> [f64; 3] {
     let (s3, s5, shoulder) = singular_factors(model.dh(), q);
     [s5, s3, shoulder].map(|f| if f == 0.0 { 0.0 } else { f.signum() })
 }
