@@ -162,6 +162,10 @@ pub struct Plan {
     pub settings: PlanSettings,
     /// The path samples, after refinement.
     pub path: Vec<PathPoint>,
+    /// Per path step (between `path[i]` and `path[i + 1]`), the factor its segment's Cartesian
+    /// caps were tightened by so that they hold between the timing's grid points too (1 where
+    /// they held at once, and on steps without caps).
+    pub cap_scales: Vec<f64>,
     /// The timed trajectory at the controller rate.
     pub trajectory: Trajectory,
     /// The report.
@@ -548,8 +552,12 @@ fn choose_cartesian(
     }
 }
 
-/// Resampled states, the TCP pose (FK) of each, and the cap scale used.
-type TimedStates = (Vec<crate::timing::ResampledState>, Vec<Isometry3<f64>>, f64);
+/// Resampled states, the TCP pose (FK) of each, and the cap scale used on each path step.
+type TimedStates = (
+    Vec<crate::timing::ResampledState>,
+    Vec<Isometry3<f64>>,
+    Vec<f64>,
+);
 
 /// How many times the timing is redone with tighter caps when the resampled TCP speed (measured
 /// by finite differences of FK, as a user would) exceeds a cap between the timing's grid points.
@@ -557,9 +565,11 @@ const CAP_ITERATIONS: usize = 8;
 
 /// Times the path so that the joint limits hold (the timing guarantees those on its output) and
 /// the Cartesian caps hold on the resampled output too: the caps are enforced at the grid points,
-/// and the joint-space spline between them can carry the TCP slightly faster, so the caps are
-/// tightened by the measured excess until the output complies. Returns the states, their TCP poses
-/// (kept for the output) and the final cap scale (1 when no tightening was needed).
+/// and the joint-space spline between them can carry the TCP slightly faster, so the caps of the
+/// path steps where it does are tightened by the measured excess until the output complies. The
+/// other steps keep their caps: one global scale would slow the whole path for one fast tick.
+/// Returns the states, their TCP poses (kept for the output) and each path step's cap scale (1
+/// where no tightening was needed).
 fn time_within_caps(
     model: &RobotModel,
     settings: &PlanSettings,
@@ -567,11 +577,13 @@ fn time_within_caps(
     tcp: &[Isometry3<f64>],
     caps: &[CartesianCaps],
 ) -> Result<TimedStates, PlanError> {
-    let mut scale = 1.0;
+    let mut scales = vec![1.0; caps.len()];
+    let last = caps.len() - 1;
     for _ in 0..CAP_ITERATIONS {
         let scaled: Vec<CartesianCaps> = caps
             .iter()
-            .map(|c| CartesianCaps {
+            .zip(&scales)
+            .map(|(c, &scale)| CartesianCaps {
                 linear: c.linear.map(|v| v * scale),
                 angular: c.angular.map(|w| w * scale),
             })
@@ -587,42 +599,44 @@ fn time_within_caps(
         let states = timed
             .resample(settings.controller_period)
             .map_err(|e| PlanError::Timing(e.to_string()))?;
-        let mut excess: f64 = 1.0;
         let poses = states
             .iter()
             .map(|s| model.forward(&s.q))
             .collect::<Result<Vec<_>, _>>()?;
-        for k in 0..states.len().saturating_sub(1) {
-            let cap = &caps[states[k].interval.min(caps.len() - 1)];
-            let next = &caps[states[k + 1].interval.min(caps.len() - 1)];
-            let dt = states[k + 1].t - states[k].t;
+        // Per path step, the largest ratio of a tick's speed to the step's own caps.
+        let mut excess = vec![1.0_f64; caps.len()];
+        for (k, pair) in states.windows(2).enumerate() {
+            let dt = pair[1].t - pair[0].t;
             if dt <= 0.0 {
                 continue;
             }
             let (a, b) = (&poses[k], &poses[k + 1]);
             let v = (b.translation.vector - a.translation.vector).norm() / dt;
             let w = urkin_kinematics::pose::pose_distance(a, b).1 / dt;
-            // A tick step that leaves a capped segment for an uncapped one (a LIN into a PTP)
-            // is still partly on the capped one: the cap of either end holds on it.
-            let tighter = |x: Option<f64>, y: Option<f64>| match (x, y) {
-                (Some(x), Some(y)) => Some(x.min(y)),
-                (x, y) => x.or(y),
-            };
-            for (speed, limit) in [
-                (v, tighter(cap.linear, next.linear)),
-                (w, tighter(cap.angular, next.angular)),
-            ] {
-                if let Some(limit) = limit {
-                    excess = excess.max(speed / limit);
+            // A tick step that leaves a capped step for an uncapped one (a LIN into a PTP) is
+            // still partly on the capped one, so the caps of every step it touches hold on it.
+            let from = pair[0].interval.min(last);
+            let to = pair[1].interval.min(last);
+            for step in from.min(to)..=from.max(to) {
+                let cap = &caps[step];
+                for (speed, limit) in [(v, cap.linear), (w, cap.angular)] {
+                    if let Some(limit) = limit {
+                        excess[step] = excess[step].max(speed / limit);
+                    }
                 }
             }
         }
-        if excess <= 1.0 {
-            return Ok((states, poses, scale));
+        if excess.iter().all(|&e| e <= 1.0) {
+            return Ok((states, poses, scales));
         }
-        // The excess is not proportional to the scale (it comes from the spline between grid
-        // points, partly in phases that no cap binds), so over-correct to converge in few rounds.
-        scale /= excess * excess * (1.0 + 1e-3);
+        for (scale, &e) in scales.iter_mut().zip(&excess) {
+            if e > 1.0 {
+                // The excess is not proportional to the scale (it comes from the spline between
+                // grid points, partly in phases that no cap binds), so over-correct to converge
+                // in few rounds; only the steps that were too fast pay for it.
+                *scale /= e * e * (1.0 + 1e-3);
+            }
+        }
     }
     Err(PlanError::Timing(format!(
         "the Cartesian speed caps still do not hold after {CAP_ITERATIONS} tightenings"
@@ -1064,7 +1078,7 @@ pub fn plan(def: &PathDefinition, settings: &PlanSettings) -> Result<Plan, PlanE
     // tolerance (the spline bowing out next to a corner between two moves, whose samples all lie
     // on the path), the steps there are halved and the path timed again.
     let mut rounds = 0;
-    let (states, poses, cap_scale, deviation) = loop {
+    let (states, poses, cap_scales, deviation) = loop {
         let q: Vec<Joints> = points.iter().map(|p| p.q).collect();
         let tcp = points
             .iter()
@@ -1080,11 +1094,11 @@ pub fn plan(def: &PathDefinition, settings: &PlanSettings) -> Result<Plan, PlanE
                 }
             })
             .collect();
-        let (states, poses, cap_scale) = time_within_caps(model, settings, &q, &tcp, &caps)?;
+        let (states, poses, cap_scales) = time_within_caps(model, settings, &q, &tcp, &caps)?;
         let deviation = PathDeviation::of(&points, &ik_step, &geometries, &states, &poses);
         let over = deviation.steps_beyond(settings.midpoint_tolerance);
         if over.is_empty() {
-            break (states, poses, cap_scale, deviation);
+            break (states, poses, cap_scales, deviation);
         }
         let added = if rounds < DEVIATION_ROUNDS {
             let steps = Steps {
@@ -1122,7 +1136,7 @@ pub fn plan(def: &PathDefinition, settings: &PlanSettings) -> Result<Plan, PlanE
         )?;
     }
     report.max_path_deviation_m = deviation.largest.1;
-    report.cap_scale = cap_scale;
+    report.cap_scale = cap_scales.iter().copied().fold(1.0, f64::min);
     let jump_steps = jump_steps(points.len(), &report.jumps);
     // The path step (between path samples `i` and `i + 1`) each exported sample lies in.
     let intervals = deviation.steps;
@@ -1203,6 +1217,7 @@ pub fn plan(def: &PathDefinition, settings: &PlanSettings) -> Result<Plan, PlanE
         model: model.clone(),
         settings: settings.clone(),
         path: points,
+        cap_scales,
         trajectory,
         report,
     })

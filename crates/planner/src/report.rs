@@ -152,8 +152,9 @@ pub struct PlanReport {
     pub peak_velocity_fraction: [f64; 6],
     /// Peak |qdd| as a fraction of each joint's acceleration limit.
     pub peak_acceleration_fraction: [f64; 6],
-    /// Factor the Cartesian caps were tightened by so that they hold between the timing's grid
-    /// points too (1 when they held at once).
+    /// Smallest factor any path step's Cartesian caps were tightened by so that they hold
+    /// between the timing's grid points too (1 when they held at once); only the steps where the
+    /// output was too fast are tightened (per step in `Plan::cap_scales`).
     pub cap_scale: f64,
     /// Largest distance of an exported sample's TCP from the commanded path of its Cartesian
     /// segment (m); at most the plan's `midpoint_tolerance`.

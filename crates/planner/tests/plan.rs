@@ -393,13 +393,10 @@ fn the_timing_is_time_optimal_at_every_sample_of_a_plan() {
     let tcp: Vec<Isometry3<f64>> = q.iter().map(|q| plan.model.forward(q).unwrap()).collect();
     let caps: Vec<CartesianCaps> = plan.path[1..]
         .iter()
-        .map(|p| CartesianCaps {
-            linear: def.segments[p.segment]
-                .max_linear_speed
-                .map(|v| v * plan.report.cap_scale),
-            angular: def.segments[p.segment]
-                .max_angular_speed
-                .map(|w| w * plan.report.cap_scale),
+        .zip(&plan.cap_scales)
+        .map(|(p, &scale)| CartesianCaps {
+            linear: def.segments[p.segment].max_linear_speed.map(|v| v * scale),
+            angular: def.segments[p.segment].max_angular_speed.map(|w| w * scale),
         })
         .collect();
     let timed = parameterize(&TimingProblem {
@@ -1222,26 +1219,27 @@ fn the_slot_of_every_sample_of_a_joint_move_is_the_branch_of_its_joints() {
     );
 }
 
-/// A LIN capped at 0.064 m/s followed by an uncapped PTP (an audit's UR20 path, 250 Hz): the
-/// tick step that leaves the LIN for the PTP was not held to the LIN's cap and ran at 1.022
-/// times it.
-#[test]
-fn the_cap_of_a_lin_holds_up_to_its_end_before_a_ptp() {
-    let (def, settings) = parse(
-        "robot = \"ur20\"\nstart = [0.266399792, -2.02938757, -2.0428464, 0.308360383, \
-         1.41099951, 2.47049841]\n[sampling]\ncontroller_rate = 250.0\n[[segments]]\n\
-         type = \"circ\"\nvia = { position = [1.4530822, 0.0339563513, 0.997158451], \
-         quaternion = [0.684005154, 0.249110193, 0.62944197, 0.271815871] }\n\
-         pose = [1.41472698, -0.0702365327, 1.28266018, 0.44171039, 0.950913034, 0.67699643]\n\
-         [[segments]]\ntype = \"lin\"\npose = [0.967251713, 1.05028755, 1.14026384, \
-         0.977113552, 0.977256348, 1.26619595]\nmax_linear_speed = 1.071\n[[segments]]\n\
-         type = \"lin\"\npose = [0.363941374, 0.227446033, 1.6956078, 1.25940276, \
-         -0.84641937, 2.44490568]\nmax_linear_speed = 0.06426\nmax_angular_speed = 1.99\n\
-         [[segments]]\ntype = \"ptp\"\njoints = [0.826544545, -0.671574855, 0.517024708, \
-         2.26295118, 0.473117111, 1.18833814]\n",
-    );
-    let plan = plan(&def, &settings).unwrap();
-    let line = cartesian_geometries(&plan, &def)[2];
+/// An audit's UR20 path (250 Hz): a CIRC, a LIN, a LIN capped at [`SLOW_LIN_CAP`] m/s and an
+/// uncapped PTP.
+const SLOW_LIN_INTO_PTP: &str = "robot = \"ur20\"\nstart = [0.266399792, -2.02938757, -2.0428464, \
+    0.308360383, 1.41099951, 2.47049841]\n[sampling]\ncontroller_rate = 250.0\n[[segments]]\n\
+    type = \"circ\"\nvia = { position = [1.4530822, 0.0339563513, 0.997158451], \
+    quaternion = [0.684005154, 0.249110193, 0.62944197, 0.271815871] }\n\
+    pose = [1.41472698, -0.0702365327, 1.28266018, 0.44171039, 0.950913034, 0.67699643]\n\
+    [[segments]]\ntype = \"lin\"\npose = [0.967251713, 1.05028755, 1.14026384, \
+    0.977113552, 0.977256348, 1.26619595]\nmax_linear_speed = 1.071\n[[segments]]\n\
+    type = \"lin\"\npose = [0.363941374, 0.227446033, 1.6956078, 1.25940276, \
+    -0.84641937, 2.44490568]\nmax_linear_speed = 0.06426\nmax_angular_speed = 1.99\n\
+    [[segments]]\ntype = \"ptp\"\njoints = [0.826544545, -0.671574855, 0.517024708, \
+    2.26295118, 0.473117111, 1.18833814]\n";
+
+/// The linear cap of the third segment of [`SLOW_LIN_INTO_PTP`] (m/s).
+const SLOW_LIN_CAP: f64 = 0.06426;
+
+/// The TCP speed of every tick step of `plan` that starts on the third segment of
+/// [`SLOW_LIN_INTO_PTP`] (m/s), with the time it starts.
+fn slow_lin_tick_speeds(plan: &Plan, def: &PathDefinition) -> Vec<(f64, f64)> {
+    let line = cartesian_geometries(plan, def)[2];
     let CartesianPath::Line { start, end } = line else {
         unreachable!("segment 3 is a LIN")
     };
@@ -1250,16 +1248,63 @@ fn the_cap_of_a_lin_holds_up_to_its_end_before_a_ptp() {
         let f = (p - a).dot(&(b - a)) / (b - a).norm_squared();
         (0.0..1.0).contains(&f) && distance_to(&line, p) <= 5e-4
     };
-    let s = &plan.trajectory.samples;
-    let mut checked = 0;
-    for k in 0..s.len() - 1 {
-        let (p, q) = (s[k].tcp.translation.vector, s[k + 1].tcp.translation.vector);
-        if !on_lin(&p) {
-            continue;
-        }
-        let v = (q - p).norm() / (s[k + 1].t - s[k].t);
-        assert!(v <= 0.06426 * (1.0 + 1e-9), "{v} m/s at t = {}", s[k].t);
-        checked += 1;
+    plan.trajectory
+        .samples
+        .windows(2)
+        .filter(|s| on_lin(&s[0].tcp.translation.vector))
+        .map(|s| {
+            let step = s[1].tcp.translation.vector - s[0].tcp.translation.vector;
+            (step.norm() / (s[1].t - s[0].t), s[0].t)
+        })
+        .collect()
+}
+
+/// The tick step that leaves the slow LIN for the PTP was not held to the LIN's cap and ran at
+/// 1.022 times it.
+#[test]
+fn the_cap_of_a_lin_holds_up_to_its_end_before_a_ptp() {
+    let (def, settings) = parse(SLOW_LIN_INTO_PTP);
+    let plan = plan(&def, &settings).unwrap();
+    let speeds = slow_lin_tick_speeds(&plan, &def);
+    for &(v, t) in &speeds {
+        assert!(v <= SLOW_LIN_CAP * (1.0 + 1e-9), "{v} m/s at t = {t}");
     }
-    assert!(checked > 1000, "{checked}");
+    assert!(speeds.len() > 1000, "{}", speeds.len());
+}
+
+/// Only the path steps where the output ran faster than a cap have their caps tightened. With one
+/// scale for the whole path, the one fast tick at the slow LIN's end (the test above) slowed the
+/// whole LIN to at most 0.88 of its cap, and the plan took 42.3 s instead of 22.3 s.
+#[test]
+fn caps_are_tightened_only_on_the_steps_that_ran_too_fast() {
+    let (def, settings) = parse(SLOW_LIN_INTO_PTP);
+    let plan = plan(&def, &settings).unwrap();
+    assert_eq!(plan.cap_scales.len(), plan.path.len() - 1);
+    assert!(plan.report.cap_scale < 0.9, "{}", plan.report.cap_scale);
+    assert_eq!(
+        plan.report.cap_scale,
+        plan.cap_scales.iter().copied().fold(1.0, f64::min)
+    );
+    let lin_steps: Vec<f64> = plan.path[1..]
+        .iter()
+        .zip(&plan.cap_scales)
+        .filter(|(p, _)| p.segment == 2)
+        .map(|(_, &scale)| scale)
+        .collect();
+    let tightened = lin_steps.iter().filter(|&&scale| scale < 1.0).count();
+    assert!(
+        tightened >= 1 && tightened * 10 < lin_steps.len(),
+        "{tightened} of the LIN's {} steps tightened",
+        lin_steps.len()
+    );
+    let fastest = slow_lin_tick_speeds(&plan, &def)
+        .iter()
+        .map(|&(v, _)| v)
+        .fold(0.0, f64::max);
+    assert!(fastest > 0.97 * SLOW_LIN_CAP, "{fastest} m/s");
+    assert!(
+        plan.report.duration_s < 30.0,
+        "{} s",
+        plan.report.duration_s
+    );
 }
