@@ -10,11 +10,14 @@ use crate::timing::ResampledState;
 pub(crate) struct PathDeviation {
     /// Per exported sample: the path step it lies in (between path samples `i` and `i + 1`).
     pub steps: Vec<usize>,
-    /// Per exported sample: its TCP's distance from that step's piece of the path (m); 0 on
-    /// steps that follow no Cartesian path (PTP segments, jumps played as joint moves).
-    pub distances: Vec<f64>,
+    /// Per exported sample: its TCP's distance from that step's piece of the path (m) and the
+    /// angle between its orientation and the path's there (rad); 0 on steps that follow no
+    /// Cartesian path (PTP segments, jumps played as joint moves).
+    pub deviations: Vec<(f64, f64)>,
     /// The exported sample farthest from the path, and its distance (m).
     pub largest: (usize, f64),
+    /// The exported sample turned farthest from the path's orientation, and its angle (rad).
+    pub largest_angle: (usize, f64),
 }
 
 impl PathDeviation {
@@ -30,44 +33,46 @@ impl PathDeviation {
     ) -> PathDeviation {
         let last_step = points.len().saturating_sub(2);
         let steps: Vec<usize> = states.iter().map(|s| s.interval.min(last_step)).collect();
-        let distances: Vec<f64> = steps
+        let deviations: Vec<(f64, f64)> = steps
             .iter()
             .zip(poses)
             .map(|(&i, pose)| {
                 let (Some(a), Some(b)) = (points.get(i), points.get(i + 1)) else {
-                    return 0.0;
+                    return (0.0, 0.0);
                 };
                 match &geometries[b.segment] {
-                    Some(path) if ik_step[i + 1] => {
-                        path.distance_over(a.u_before(b), b.u, &pose.translation.vector)
-                    }
-                    _ => 0.0,
+                    Some(path) if ik_step[i + 1] => path.deviation_over(a.u_before(b), b.u, pose),
+                    _ => (0.0, 0.0),
                 }
             })
             .collect();
-        let largest = distances
-            .iter()
-            .copied()
-            .enumerate()
-            .fold(
-                (0, 0.0),
-                |best, (k, d)| if d > best.1 { (k, d) } else { best },
-            );
+        let largest_by = |part: fn(&(f64, f64)) -> f64| {
+            deviations
+                .iter()
+                .map(part)
+                .enumerate()
+                .fold(
+                    (0, 0.0),
+                    |best, (k, d)| if d > best.1 { (k, d) } else { best },
+                )
+        };
         PathDeviation {
+            largest: largest_by(|d| d.0),
+            largest_angle: largest_by(|d| d.1),
             steps,
-            distances,
-            largest,
+            deviations,
         }
     }
 
-    /// The path steps holding an exported sample farther than `tolerance` from the path, in
-    /// increasing order, each once.
-    pub fn steps_beyond(&self, tolerance: f64) -> Vec<usize> {
+    /// The path steps holding an exported sample farther than `tolerance` (m) from the path or
+    /// turned more than `angular_tolerance` (rad) from its orientation, in increasing order, each
+    /// once.
+    pub fn steps_beyond(&self, tolerance: f64, angular_tolerance: f64) -> Vec<usize> {
         let mut over: Vec<usize> = self
             .steps
             .iter()
-            .zip(&self.distances)
-            .filter(|(_, d)| **d > tolerance)
+            .zip(&self.deviations)
+            .filter(|(_, (d, a))| *d > tolerance || *a > angular_tolerance)
             .map(|(i, _)| *i)
             .collect();
         over.dedup();

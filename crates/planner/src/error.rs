@@ -79,6 +79,29 @@ pub enum PlanError {
         /// How many times the steps were halved.
         rounds: usize,
     },
+    /// The timed trajectory's TCP orientation turns from a Cartesian segment's commanded
+    /// orientation by more than `orientation_tolerance`, and halving the path steps there
+    /// [`crate::plan::DEVIATION_ROUNDS`] times did not bring it back.
+    #[error(
+        "the timed trajectory turns from the orientation of segment {segment} by {deviation_rad:.3e} \
+         rad at sample {sample} (t = {t:.4} s), beyond the tolerance of {tolerance_rad:.3e} rad \
+         (orientation_tolerance), after halving the path steps there {rounds} times; the plan is \
+         refused"
+    )]
+    OrientationDeviation {
+        /// Trajectory sample index.
+        sample: usize,
+        /// Its time (s).
+        t: f64,
+        /// Segment number (1-based).
+        segment: usize,
+        /// The angle between the TCP's orientation and the path's there (rad).
+        deviation_rad: f64,
+        /// The tolerance (rad).
+        tolerance_rad: f64,
+        /// How many times the steps were halved.
+        rounds: usize,
+    },
     /// The time parameterisation failed.
     #[error("timing: {0}")]
     Timing(String),

@@ -135,11 +135,14 @@ impl CartesianPath {
         }
     }
 
-    /// How far `p` lies from the path between `u0` and `u1` (m): the distance to the path's point
-    /// at the parameter where `p` projects onto that piece's chord (clamped to the piece). Exact
-    /// on a line; on an arc, the distance to a point of the piece next to the nearest one, so it
-    /// never understates (pieces are a sampling step long, far shorter than the radius).
-    pub fn distance_over(&self, u0: f64, u1: f64, p: &Vector3<f64>) -> f64 {
+    /// How far `pose` lies from the path between `u0` and `u1`: the distance (m) of its
+    /// position from the path's point at the parameter where it projects onto that piece's chord
+    /// (clamped to the piece), and the angle (rad) between its orientation and the path's at
+    /// that parameter. The distance is exact on a line; on an arc it is the distance to a point
+    /// of the piece next to the nearest one, so it never understates (pieces are a sampling step
+    /// long, far shorter than the radius).
+    pub fn deviation_over(&self, u0: f64, u1: f64, pose: &Isometry3<f64>) -> (f64, f64) {
+        let p = &pose.translation.vector;
         let a = self.position(u0);
         let chord = self.position(u1) - a;
         let length2 = chord.norm_squared();
@@ -148,7 +151,11 @@ impl CartesianPath {
         } else {
             0.0
         };
-        (self.position(u0 + f * (u1 - u0)) - p).norm()
+        let nearest = self.pose(u0 + f * (u1 - u0));
+        (
+            (nearest.translation.vector - p).norm(),
+            nearest.rotation.angle_to(&pose.rotation),
+        )
     }
 
     /// Length of the TCP path (m) and rotation from start to end (rad).

@@ -18,6 +18,7 @@
 //! max_acceleration = [...]            # rad/s^2 per joint; default: see PlanSettings
 //! jump_limit = [...]                  # rad per joint and step; default: from speeds and sampling
 //! midpoint_tolerance = 0.0005         # m
+//! orientation_tolerance = 0.005       # rad
 //!
 //! [[segments]]
 //! type = "lin"                        # ptp | lin | circ
@@ -146,6 +147,8 @@ pub struct PathFileSettings {
     pub jump_limit: Option<Joints>,
     /// `[limits] midpoint_tolerance` (m).
     pub midpoint_tolerance: Option<f64>,
+    /// `[limits] orientation_tolerance` (rad).
+    pub orientation_tolerance: Option<f64>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -194,6 +197,7 @@ struct LimitsSpec {
     max_acceleration: Option<Vec<f64>>,
     jump_limit: Option<Vec<f64>>,
     midpoint_tolerance: Option<f64>,
+    orientation_tolerance: Option<f64>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -383,6 +387,10 @@ pub fn parse_path_file(
         midpoint_tolerance: positive(
             "midpoint_tolerance",
             limits.and_then(|l| l.midpoint_tolerance),
+        )?,
+        orientation_tolerance: positive(
+            "orientation_tolerance",
+            limits.and_then(|l| l.orientation_tolerance),
         )?,
     };
     if let Some(limit) = settings.jump_limit

@@ -188,6 +188,7 @@ fn validate(model: &RobotModel, def: &PathDefinition, s: &PlanSettings) -> Resul
         ("max_angular_step", s.max_angular_step),
         ("controller period", s.controller_period),
         ("midpoint_tolerance", s.midpoint_tolerance),
+        ("orientation_tolerance", s.orientation_tolerance),
     ] {
         if !(v.is_finite() && v > 0.0) {
             return bad(what, v);
@@ -806,6 +807,7 @@ fn path_report(
         max_velocity: model.limits().max_velocity,
         max_acceleration: settings.max_acceleration,
         max_path_deviation_m: 0.0,
+        max_orientation_deviation_rad: 0.0,
     })
 }
 
@@ -1096,7 +1098,8 @@ pub fn plan(def: &PathDefinition, settings: &PlanSettings) -> Result<Plan, PlanE
             .collect();
         let (states, poses, cap_scales) = time_within_caps(model, settings, &q, &tcp, &caps)?;
         let deviation = PathDeviation::of(&points, &ik_step, &geometries, &states, &poses);
-        let over = deviation.steps_beyond(settings.midpoint_tolerance);
+        let over =
+            deviation.steps_beyond(settings.midpoint_tolerance, settings.orientation_tolerance);
         if over.is_empty() {
             break (states, poses, cap_scales, deviation);
         }
@@ -1112,13 +1115,25 @@ pub fn plan(def: &PathDefinition, settings: &PlanSettings) -> Result<Plan, PlanE
             0
         };
         if added == 0 {
+            let segment_of = |k: usize| points[deviation.steps[k] + 1].segment + 1;
             let (k, deviation_m) = deviation.largest;
-            return Err(PlanError::PathDeviation {
+            if deviation_m > settings.midpoint_tolerance {
+                return Err(PlanError::PathDeviation {
+                    sample: k,
+                    t: states[k].t,
+                    segment: segment_of(k),
+                    deviation_m,
+                    tolerance_m: settings.midpoint_tolerance,
+                    rounds,
+                });
+            }
+            let (k, deviation_rad) = deviation.largest_angle;
+            return Err(PlanError::OrientationDeviation {
                 sample: k,
                 t: states[k].t,
-                segment: points[deviation.steps[k] + 1].segment + 1,
-                deviation_m,
-                tolerance_m: settings.midpoint_tolerance,
+                segment: segment_of(k),
+                deviation_rad,
+                tolerance_rad: settings.orientation_tolerance,
                 rounds,
             });
         }
@@ -1136,6 +1151,7 @@ pub fn plan(def: &PathDefinition, settings: &PlanSettings) -> Result<Plan, PlanE
         )?;
     }
     report.max_path_deviation_m = deviation.largest.1;
+    report.max_orientation_deviation_rad = deviation.largest_angle.1;
     report.cap_scale = cap_scales.iter().copied().fold(1.0, f64::min);
     let jump_steps = jump_steps(points.len(), &report.jumps);
     // The path step (between path samples `i` and `i + 1`) each exported sample lies in.

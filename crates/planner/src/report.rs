@@ -159,6 +159,9 @@ pub struct PlanReport {
     /// Largest distance of an exported sample's TCP from the commanded path of its Cartesian
     /// segment (m); at most the plan's `midpoint_tolerance`.
     pub max_path_deviation_m: f64,
+    /// Largest angle between an exported sample's TCP orientation and the commanded orientation
+    /// at its point of the path (rad), over the Cartesian segments.
+    pub max_orientation_deviation_rad: f64,
     /// Joint speed limits used (rad/s).
     pub max_velocity: [f64; 6],
     /// Joint acceleration limits used (rad/s^2).
@@ -207,6 +210,10 @@ impl PlanReport {
             row(
                 "largest path deviation",
                 format!("{:.4} mm", self.max_path_deviation_m * 1e3),
+            ),
+            row(
+                "largest orientation deviation",
+                format!("{:.4} mrad", self.max_orientation_deviation_rad * 1e3),
             ),
             row("joint travel", format!("{:.4} rad", self.travel_rad)),
             row(

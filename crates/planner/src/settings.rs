@@ -12,6 +12,12 @@ pub const NOMINAL_LINEAR_SPEED: f64 = 0.25;
 /// See [`NOMINAL_LINEAR_SPEED`].
 pub const NOMINAL_ANGULAR_SPEED: f64 = 1.0;
 
+/// Default of [`PlanSettings::orientation_tolerance`] (rad, 0.29 degrees): the default
+/// 0.5 mm position tolerance seen at the end of a 0.1 m tool. Without any bound, exported samples
+/// next to corners turned up to 0.012 rad from the commanded orientation while their positions
+/// stayed within 0.15 mm of the path.
+pub const DEFAULT_ORIENTATION_TOLERANCE: f64 = 5e-3;
+
 /// How a plan is made.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct PlanSettings {
@@ -28,8 +34,12 @@ pub struct PlanSettings {
     /// Per-joint change between consecutive samples beyond which a step is a jump candidate
     /// (rad); `None` derives it per segment from the speed limits and the sampling.
     pub jump_limit: Option<Joints>,
-    /// How far the TCP at the joint-space mid-point of a step may leave the path (m).
+    /// How far the TCP at the joint-space mid-point of a step, and every exported TCP on a
+    /// Cartesian segment, may leave the path (m).
     pub midpoint_tolerance: f64,
+    /// How far every exported TCP orientation on a Cartesian segment may turn from the commanded
+    /// orientation at its point of the path (rad).
+    pub orientation_tolerance: f64,
     /// Joint weights of the travel cost.
     pub weights: Joints,
     /// Plan despite jumps (they are then reported, not refused).
@@ -95,7 +105,8 @@ pub fn default_acceleration(model: &RobotModel) -> Joints {
 
 impl PlanSettings {
     /// Defaults for a model: optimal strategy, 5 mm / 0.02 rad sampling, the model's controller
-    /// rate, [`default_acceleration`], derived jump limits, 0.5 mm mid-point tolerance.
+    /// rate, [`default_acceleration`], derived jump limits, 0.5 mm mid-point tolerance,
+    /// [`DEFAULT_ORIENTATION_TOLERANCE`].
     pub fn defaults_for(model: &RobotModel) -> PlanSettings {
         PlanSettings {
             strategy: Strategy::Optimal,
@@ -105,6 +116,7 @@ impl PlanSettings {
             max_acceleration: default_acceleration(model),
             jump_limit: None,
             midpoint_tolerance: 5e-4,
+            orientation_tolerance: DEFAULT_ORIENTATION_TOLERANCE,
             weights: [1.0; 6],
             allow_jumps: false,
         }
@@ -131,6 +143,9 @@ impl PlanSettings {
         s.jump_limit = file.jump_limit.or(s.jump_limit);
         if let Some(v) = file.midpoint_tolerance {
             s.midpoint_tolerance = v;
+        }
+        if let Some(v) = file.orientation_tolerance {
+            s.orientation_tolerance = v;
         }
         s
     }

@@ -1,6 +1,6 @@
 //! The planner end to end on the example paths and on seeded random LIN paths.
 
-use std::f64::consts::{FRAC_PI_2, PI};
+use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
 use nalgebra::Isometry3;
 use rand::{RngExt, SeedableRng};
@@ -465,6 +465,14 @@ fn bad_path_files_are_refused_with_a_reason() {
             "robot = \"ur5e\"\nstart = [0,0,0,0,0,0]\n[[segments]]\ntype = \"lin\"\npose = { position = [0.4,0,0.3], quaternion = [2,0,0,0] }\n",
             "norm",
         ),
+        (
+            "robot = \"ur5e\"\nstart = [0,0,0,0,0,0]\n[limits]\norientation_tolerance = 0\n[[segments]]\ntype = \"ptp\"\njoints = [0,0,0,0,0,0]\n",
+            "orientation_tolerance = 0 must be a positive finite number",
+        ),
+        (
+            "robot = \"ur5e\"\nstart = [0,0,0,0,0,0]\n[limits]\norientation_tolerance = nan\n[[segments]]\ntype = \"ptp\"\njoints = [0,0,0,0,0,0]\n",
+            "orientation_tolerance = NaN must be a positive finite number",
+        ),
         ("not toml at all", "path file"),
     ];
     for (text, needle) in cases {
@@ -496,6 +504,14 @@ fn bad_path_files_are_refused_with_a_reason() {
         urkin_kinematics::pose::pose_from_rotation_vector(&[3.0, 0.0, 0.3, 0.0, PI, 0.0]).unwrap();
     let e = plan(&def(SegmentKind::Lin(far)), &settings).unwrap_err();
     assert!(matches!(e, PlanError::NoSolution { .. }), "{e}");
+    let mut unbounded = settings.clone();
+    unbounded.orientation_tolerance = f64::INFINITY;
+    assert!(
+        plan(&def(SegmentKind::Lin(p0)), &unbounded)
+            .unwrap_err()
+            .to_string()
+            .contains("orientation_tolerance = inf must be a positive finite number")
+    );
     let mut outside = settings.clone();
     outside.max_acceleration[2] = 0.0;
     assert!(
@@ -1010,20 +1026,147 @@ fn optimal_counts_a_crossing_and_a_resolvable_step_as_it_is_told() {
     }
 }
 
-/// The largest distance of an exported sample's TCP from the nearest of the path's Cartesian
-/// segments (closed form, [`distance_to`]); every segment of `def` is Cartesian.
-fn largest_distance_from_path(plan: &Plan, def: &PathDefinition) -> f64 {
+/// [`cartesian_geometries`] of a path whose every segment is Cartesian.
+fn only_cartesian_geometries(plan: &Plan, def: &PathDefinition) -> Vec<CartesianPath> {
     let geometries = cartesian_geometries(plan, def);
     assert_eq!(
         geometries.len(),
         def.segments.len(),
         "Cartesian segments only"
     );
+    geometries
+}
+
+/// The largest distance of an exported sample's TCP from the nearest of the path's Cartesian
+/// segments (closed form, [`distance_to`]); every segment of `def` is Cartesian.
+fn largest_distance_from_path(plan: &Plan, def: &PathDefinition) -> f64 {
+    let geometries = only_cartesian_geometries(plan, def);
     plan.trajectory
         .samples
         .iter()
         .map(|s| distance_from_path(&geometries, &s.tcp.translation.vector))
         .fold(0.0, f64::max)
+}
+
+/// The parameter in [0, 1] of the point of `geometry` nearest to `p`, in closed form.
+fn nearest_parameter(geometry: &CartesianPath, p: &nalgebra::Vector3<f64>) -> f64 {
+    match geometry {
+        CartesianPath::Line { start, end } => {
+            let (a, b) = (start.translation.vector, end.translation.vector);
+            let d = b - a;
+            if d.norm_squared() > 0.0 {
+                ((p - a).dot(&d) / d.norm_squared()).clamp(0.0, 1.0)
+            } else {
+                0.0
+            }
+        }
+        CartesianPath::Arc {
+            centre,
+            e1,
+            e2,
+            sweep,
+            ..
+        } => {
+            let r = p - centre;
+            let angle = r.dot(e2).atan2(r.dot(e1)).rem_euclid(TAU);
+            if angle <= *sweep {
+                angle / sweep
+            } else if angle - sweep < TAU - angle {
+                1.0
+            } else {
+                0.0
+            }
+        }
+    }
+}
+
+/// The largest angle (rad) between an exported sample's TCP orientation and the commanded
+/// orientation at the nearest point of the nearest of the Cartesian segments (slerp from the
+/// segment's start to its end orientation at that point's parameter).
+fn largest_orientation_error(plan: &Plan, def: &PathDefinition) -> f64 {
+    let geometries = only_cartesian_geometries(plan, def);
+    plan.trajectory
+        .samples
+        .iter()
+        .map(|sample| {
+            let p = sample.tcp.translation.vector;
+            // The nearest point of each segment itself: an arc's circle goes on past its ends.
+            let distance = |g: &CartesianPath| (g.position(nearest_parameter(g, &p)) - p).norm();
+            let nearest = geometries
+                .iter()
+                .min_by(|a, b| distance(a).total_cmp(&distance(b)))
+                .unwrap();
+            let (CartesianPath::Line { start, end } | CartesianPath::Arc { start, end, .. }) =
+                nearest;
+            let wanted = start
+                .rotation
+                .slerp(&end.rotation, nearest_parameter(nearest, &p));
+            wanted.angle_to(&sample.tcp.rotation)
+        })
+        .fold(0.0, f64::max)
+}
+
+/// Two LINs of an audit's UR5 path: a 13 mm move turning the tool by 1.26 rad, then a longer one
+/// turning it again.
+const TURNING_CORNER: &str = "robot = \"ur5\"\nstart = [-2.93682719, -1.58616542, -1.47392502, \
+    0.852224747, -0.481110374, -2.68047576]\n[[segments]]\ntype = \"lin\"\npose = [-0.322648264, \
+    0.113948603, 0.560753867, -0.952405751, -0.40309953, -1.03013521]\n\
+    max_linear_speed = 0.232\n[[segments]]\ntype = \"lin\"\npose = [-0.411720813, \
+    0.0907554963, 0.382275602, -1.44146607, -1.83647208, -0.126209389]\n\
+    max_linear_speed = 0.457\n";
+
+/// Next to the corner of [`TURNING_CORNER`] the exported TCP turned 0.0121 rad from the commanded
+/// orientation, while its position stayed within 0.15 mm of the path.
+#[test]
+fn a_corner_stays_within_the_orientation_tolerance() {
+    let (def, settings) = parse(TURNING_CORNER);
+    assert_eq!(settings.orientation_tolerance, 5e-3);
+    let bounded = plan(&def, &settings).unwrap();
+    let unbounded = plan(
+        &def,
+        &PlanSettings {
+            orientation_tolerance: 1.0,
+            ..settings.clone()
+        },
+    )
+    .unwrap();
+    let (before, after) = (
+        largest_orientation_error(&unbounded, &def),
+        largest_orientation_error(&bounded, &def),
+    );
+    assert!(before > 0.0115, "{before} rad without the bound");
+    assert!(after <= 5e-3, "{after} rad");
+    assert!(bounded.report.max_orientation_deviation_rad <= 5e-3);
+    assert!(bounded.report.max_orientation_deviation_rad >= after - 1e-9);
+    assert!(bounded.report.refined_samples > unbounded.report.refined_samples);
+    assert!(bounded.report.max_path_deviation_m <= 5e-4);
+    assert_limits_by_finite_differences(&bounded);
+}
+
+/// Halving the steps next to the corner of [`TURNING_CORNER`] brings its orientation to within
+/// about 2e-5 rad of the path's; a tolerance below that is refused, naming the setting.
+#[test]
+fn an_orientation_tolerance_that_halving_cannot_reach_is_refused() {
+    let (def, settings) = parse(&format!(
+        "{TURNING_CORNER}[limits]\norientation_tolerance = 1e-6\n"
+    ));
+    assert_eq!(settings.orientation_tolerance, 1e-6);
+    let error = plan(&def, &settings).unwrap_err();
+    let PlanError::OrientationDeviation {
+        deviation_rad,
+        tolerance_rad,
+        rounds,
+        segment,
+        ..
+    } = error
+    else {
+        panic!("{error}")
+    };
+    assert_eq!((tolerance_rad, rounds), (1e-6, 8));
+    assert!(deviation_rad > 1e-6, "{deviation_rad}");
+    assert!(segment == 1 || segment == 2, "{segment}");
+    let message = error.to_string();
+    assert!(message.contains("orientation_tolerance"), "{message}");
 }
 
 /// Two LINs meeting at 60 degrees, sampled every 20 mm: the timing's spline used to bow 1.35 mm
@@ -1099,6 +1242,7 @@ fn every_exported_sample_of_random_corner_paths_lies_within_the_tolerance_of_the
         let settings = PlanSettings {
             max_linear_step: [0.005, 0.01, 0.02][rng.random_range(0..3)],
             midpoint_tolerance: [5e-4, 1e-4][rng.random_range(0..2)],
+            orientation_tolerance: [5e-3, 1e-3][rng.random_range(0..2)],
             ..PlanSettings::defaults_for(&model)
         };
         let Ok(plan) = plan(&def, &settings) else {
@@ -1118,6 +1262,14 @@ fn every_exported_sample_of_random_corner_paths_lies_within_the_tolerance_of_the
         assert!(
             reported <= tolerance && reported >= largest - 1e-12,
             "{reported} {largest}"
+        );
+        let turned = largest_orientation_error(&plan, &def);
+        let reported = plan.report.max_orientation_deviation_rad;
+        assert!(
+            turned <= settings.orientation_tolerance && reported <= settings.orientation_tolerance,
+            "attempt {attempts}: turned {turned} rad from the path's orientation, {reported} \
+             reported (tolerance {} rad)",
+            settings.orientation_tolerance
         );
     }
     assert!(planned >= 24, "only {planned} of {attempts} planned");
