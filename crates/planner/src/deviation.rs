@@ -1,4 +1,5 @@
-//! How far the timed trajectory's TCP leaves the commanded path of the Cartesian segments.
+//! How far the timed trajectory's TCP leaves the commanded path of the Cartesian segments, in
+//! position and in orientation.
 
 use nalgebra::Isometry3;
 
@@ -6,13 +7,13 @@ use crate::geometry::CartesianPath;
 use crate::plan::PathPoint;
 use crate::timing::ResampledState;
 
-/// The distance of every exported sample's TCP from the path it is meant to follow.
+/// The distance and the angle of every exported sample's TCP from the path it is meant to follow.
 pub(crate) struct PathDeviation {
     /// Per exported sample: the path step it lies in (between path samples `i` and `i + 1`).
     pub steps: Vec<usize>,
     /// Per exported sample: its TCP's distance from that step's piece of the path (m) and the
-    /// angle between its orientation and the path's there (rad); 0 on steps that follow no
-    /// Cartesian path (PTP segments, jumps played as joint moves).
+    /// angle between its orientation and the nearest commanded one there (rad); 0 on steps that
+    /// follow no Cartesian path (PTP segments, jumps played as joint moves).
     pub deviations: Vec<(f64, f64)>,
     /// The exported sample farthest from the path, and its distance (m).
     pub largest: (usize, f64),
@@ -23,13 +24,15 @@ pub(crate) struct PathDeviation {
 impl PathDeviation {
     /// Measures the exported samples `states` (TCP poses `poses`) against the path samples
     /// `points`; `ik_step[i + 1]` tells whether step `i` follows the Cartesian path
-    /// `geometries[points[i + 1].segment]`.
+    /// `geometries[points[i + 1].segment]`. Orientations are compared with the commanded poses
+    /// within `tolerance` (m) of each sample ([`CartesianPath::deviation_over`]).
     pub fn of(
         points: &[PathPoint],
         ik_step: &[bool],
         geometries: &[Option<CartesianPath>],
         states: &[ResampledState],
         poses: &[Isometry3<f64>],
+        tolerance: f64,
     ) -> PathDeviation {
         let last_step = points.len().saturating_sub(2);
         let steps: Vec<usize> = states.iter().map(|s| s.interval.min(last_step)).collect();
@@ -41,7 +44,9 @@ impl PathDeviation {
                     return (0.0, 0.0);
                 };
                 match &geometries[b.segment] {
-                    Some(path) if ik_step[i + 1] => path.deviation_over(a.u_before(b), b.u, pose),
+                    Some(path) if ik_step[i + 1] => {
+                        path.deviation_over(a.u_before(b), b.u, pose, tolerance)
+                    }
                     _ => (0.0, 0.0),
                 }
             })

@@ -1,6 +1,6 @@
 //! Cartesian segment geometry: poses along LIN and CIRC segments as functions of `u` in [0, 1].
 
-use nalgebra::{Isometry3, Translation3, Unit, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Quaternion, Translation3, Unit, UnitQuaternion, Vector3};
 
 use crate::error::PlanError;
 
@@ -137,25 +137,81 @@ impl CartesianPath {
 
     /// How far `pose` lies from the path between `u0` and `u1`: the distance (m) of its
     /// position from the path's point at the parameter where it projects onto that piece's chord
-    /// (clamped to the piece), and the angle (rad) between its orientation and the path's at
-    /// that parameter. The distance is exact on a line; on an arc it is the distance to a point
-    /// of the piece next to the nearest one, so it never understates (pieces are a sampling step
-    /// long, far shorter than the radius).
-    pub fn deviation_over(&self, u0: f64, u1: f64, pose: &Isometry3<f64>) -> (f64, f64) {
+    /// (clamped to the piece), and the smallest angle (rad) between its orientation and the
+    /// commanded orientations of the piece's poses whose positions lie within `tolerance` of its
+    /// own ([`CartesianPath::angle_over`] that window; the angle at the projection when none
+    /// does). The distance is exact on a line; on an arc it is the distance to a point of the
+    /// piece next to the nearest one, so it never understates (pieces are a sampling step long,
+    /// far shorter than the radius).
+    ///
+    /// The window matters where the tool turns much faster than it moves: an along-track offset
+    /// that the position allows would otherwise count as an angle (0.1 rad per mm on a move
+    /// turning 1.26 rad over 13 mm), and where it does not move at all, the position tells
+    /// nothing about where along the turn a sample is.
+    pub fn deviation_over(
+        &self,
+        u0: f64,
+        u1: f64,
+        pose: &Isometry3<f64>,
+        tolerance: f64,
+    ) -> (f64, f64) {
         let p = &pose.translation.vector;
         let a = self.position(u0);
         let chord = self.position(u1) - a;
-        let length2 = chord.norm_squared();
-        let f = if length2 > 0.0 {
-            ((p - a).dot(&chord) / length2).clamp(0.0, 1.0)
+        let length = chord.norm();
+        let f = if length > 0.0 {
+            ((p - a).dot(&chord) / (length * length)).clamp(0.0, 1.0)
         } else {
             0.0
         };
-        let nearest = self.pose(u0 + f * (u1 - u0));
-        (
-            (nearest.translation.vector - p).norm(),
-            nearest.rotation.angle_to(&pose.rotation),
-        )
+        let u = u0 + f * (u1 - u0);
+        let distance = (self.position(u) - p).norm();
+        let (from, to) = if distance > tolerance {
+            (u, u)
+        } else if length > 0.0 {
+            let half = (tolerance * tolerance - distance * distance).sqrt() / length * (u1 - u0);
+            ((u - half).max(u0), (u + half).min(u1))
+        } else {
+            (u0, u1)
+        };
+        (distance, self.angle_over(from, to, &pose.rotation))
+    }
+
+    /// The smallest angle (rad) between `rotation` and the orientations the path passes through
+    /// between `u0` and `u1`. The orientation turns along one geodesic (the slerp from the
+    /// start's to the end's), so this is the angle to the nearest point of that arc of the unit
+    /// quaternions' great circle, in closed form. It is measured apart from the position: on a
+    /// move that turns the tool without moving it, the position tells nothing about where along
+    /// the turn a sample is.
+    pub fn angle_over(&self, u0: f64, u1: f64, rotation: &UnitQuaternion<f64>) -> f64 {
+        let (CartesianPath::Line { start, end } | CartesianPath::Arc { start, end, .. }) = self;
+        let from = Self::orientation(start, end, u0);
+        let a = from.coords;
+        let mut b = Self::orientation(start, end, u1).coords;
+        if a.dot(&b) < 0.0 {
+            b = -b;
+        }
+        // (a, e): an orthonormal basis of the plane of the great circle through a and b.
+        let across = b - a * a.dot(&b);
+        let norm = across.norm();
+        // Below this the piece does not turn (half its angle, in the quaternions' coordinates),
+        // and `across` is rounding noise, no direction.
+        if norm <= 1e-12 {
+            return from.angle_to(rotation);
+        }
+        let e = across / norm;
+        let sweep = b.dot(&e).atan2(a.dot(&b));
+        // q and -q are the same rotation; each is nearest to its own point of the arc.
+        [rotation.coords, -rotation.coords]
+            .iter()
+            .map(|q| {
+                let phi = q.dot(&e).atan2(q.dot(&a)).clamp(0.0, sweep);
+                let nearest = UnitQuaternion::new_normalize(Quaternion::from_vector(
+                    a * phi.cos() + e * phi.sin(),
+                ));
+                nearest.angle_to(rotation)
+            })
+            .fold(f64::INFINITY, f64::min)
     }
 
     /// Length of the TCP path (m) and rotation from start to end (rad).

@@ -26,7 +26,7 @@
 //!    singular crossings between samples on Cartesian segments; the reported minimum margin is
 //!    taken over the path samples, the exported samples and the crossings. On Cartesian
 //!    segments every exported TCP must lie within `midpoint_tolerance` of the commanded path,
-//!    and its orientation within `orientation_tolerance` of the commanded orientation there:
+//!    and its orientation within `orientation_tolerance` of the commanded ones near it:
 //!    where the spline bows out further (next to a corner between two moves), the path steps
 //!    there are halved and the path is timed again ([`plan::DEVIATION_ROUNDS`] times at most,
 //!    then the plan is refused).

@@ -20,9 +20,9 @@ use crate::trajectory::{TimedSample, Trajectory};
 /// times finer than the sampling (5 um for 5 mm steps).
 pub const MAX_SUBDIVISION_DEPTH: u32 = 10;
 
-/// How many times the steps next to the timed trajectory's excursions off the path are halved
-/// (each time followed by a new timing) before the plan is refused: 2^8 times finer than the
-/// sampling there. An excursion shrinks with the step it lies in.
+/// How many times the steps next to the timed trajectory's excursions off the path (in position
+/// or orientation) are halved (each time followed by a new timing) before the plan is refused:
+/// 2^8 times finer than the sampling there. An excursion shrinks with the step it lies in.
 pub const DEVIATION_ROUNDS: usize = 8;
 
 /// Most samples one segment may be cut into; beyond this the sampling is refused as impossible
@@ -178,6 +178,9 @@ const MIN_CONTROLLER_PERIOD: f64 = 1e-5;
 const MAX_CONTROLLER_PERIOD: f64 = 1.0;
 
 fn validate(model: &RobotModel, def: &PathDefinition, s: &PlanSettings) -> Result<(), PlanError> {
+    if def.segments.is_empty() {
+        return Err(PlanError::Definition("the path has no segments".into()));
+    }
     let bad = |what: &str, v: f64| {
         Err(PlanError::Definition(format!(
             "{what} = {v} must be a positive finite number"
@@ -579,7 +582,7 @@ fn time_within_caps(
     caps: &[CartesianCaps],
 ) -> Result<TimedStates, PlanError> {
     let mut scales = vec![1.0; caps.len()];
-    let last = caps.len() - 1;
+    let last = caps.len().saturating_sub(1);
     for _ in 0..CAP_ITERATIONS {
         let scaled: Vec<CartesianCaps> = caps
             .iter()
@@ -1076,9 +1079,10 @@ pub fn plan(def: &PathDefinition, settings: &PlanSettings) -> Result<Plan, PlanE
         return Err(PlanError::Jumps(Box::new(report)));
     }
 
-    // Timing. Where the timed trajectory leaves a Cartesian segment's path by more than the
-    // tolerance (the spline bowing out next to a corner between two moves, whose samples all lie
-    // on the path), the steps there are halved and the path timed again.
+    // Timing. Where the timed trajectory leaves a Cartesian segment's path, or turns from its
+    // orientation, by more than the tolerances (the spline bowing out next to a corner between
+    // two moves, whose samples all lie on the path), the steps there are halved and the path
+    // timed again.
     let mut rounds = 0;
     let (states, poses, cap_scales, deviation) = loop {
         let q: Vec<Joints> = points.iter().map(|p| p.q).collect();
@@ -1097,7 +1101,14 @@ pub fn plan(def: &PathDefinition, settings: &PlanSettings) -> Result<Plan, PlanE
             })
             .collect();
         let (states, poses, cap_scales) = time_within_caps(model, settings, &q, &tcp, &caps)?;
-        let deviation = PathDeviation::of(&points, &ik_step, &geometries, &states, &poses);
+        let deviation = PathDeviation::of(
+            &points,
+            &ik_step,
+            &geometries,
+            &states,
+            &poses,
+            settings.midpoint_tolerance,
+        );
         let over =
             deviation.steps_beyond(settings.midpoint_tolerance, settings.orientation_tolerance);
         if over.is_empty() {

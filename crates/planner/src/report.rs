@@ -159,8 +159,9 @@ pub struct PlanReport {
     /// Largest distance of an exported sample's TCP from the commanded path of its Cartesian
     /// segment (m); at most the plan's `midpoint_tolerance`.
     pub max_path_deviation_m: f64,
-    /// Largest angle between an exported sample's TCP orientation and the commanded orientation
-    /// at its point of the path (rad), over the Cartesian segments.
+    /// Largest angle between an exported sample's TCP orientation and the nearest commanded
+    /// orientation of its path step's poses within `midpoint_tolerance` of it (rad), over the
+    /// Cartesian segments; at most the plan's `orientation_tolerance`.
     pub max_orientation_deviation_rad: f64,
     /// Joint speed limits used (rad/s).
     pub max_velocity: [f64; 6],

@@ -408,7 +408,7 @@ fn the_timing_is_time_optimal_at_every_sample_of_a_plan() {
     })
     .unwrap();
     // The caps were tightened a little so that they hold between grid points too.
-    assert!(plan.report.cap_scale > 0.95 && plan.report.cap_scale <= 1.0);
+    assert!(plan.report.cap_scale > 0.95 && plan.report.cap_scale < 1.0);
     let active = timed.active_constraints();
     assert_eq!(active.len(), timed.profile().len());
     for c in active {
@@ -504,6 +504,16 @@ fn bad_path_files_are_refused_with_a_reason() {
         urkin_kinematics::pose::pose_from_rotation_vector(&[3.0, 0.0, 0.3, 0.0, PI, 0.0]).unwrap();
     let e = plan(&def(SegmentKind::Lin(far)), &settings).unwrap_err();
     assert!(matches!(e, PlanError::NoSolution { .. }), "{e}");
+    let empty = PathDefinition {
+        segments: Vec::new(),
+        ..def(SegmentKind::Lin(p0))
+    };
+    assert!(
+        plan(&empty, &settings)
+            .unwrap_err()
+            .to_string()
+            .contains("no segments")
+    );
     let mut unbounded = settings.clone();
     unbounded.orientation_tolerance = f64::INFINITY;
     assert!(
@@ -1080,11 +1090,41 @@ fn nearest_parameter(geometry: &CartesianPath, p: &nalgebra::Vector3<f64>) -> f6
     }
 }
 
+/// The smallest angle (rad) between `rotation` and the orientations of `geometry` between the
+/// parameters `u0 <= u1`: a scan, then a golden-section search around its best point (the angle
+/// to the points of one geodesic has a single minimum on an arc shorter than a half turn).
+fn smallest_angle_between(
+    geometry: &CartesianPath,
+    u0: f64,
+    u1: f64,
+    rotation: &nalgebra::UnitQuaternion<f64>,
+) -> f64 {
+    let angle = |u: f64| geometry.pose(u).rotation.angle_to(rotation);
+    const SCAN: usize = 64;
+    let at = |i: usize| u0 + (u1 - u0) * i as f64 / SCAN as f64;
+    let best = (0..=SCAN)
+        .min_by(|&i, &j| angle(at(i)).total_cmp(&angle(at(j))))
+        .unwrap();
+    let (mut lo, mut hi) = (at(best.saturating_sub(1)), at((best + 1).min(SCAN)));
+    let ratio = (5f64.sqrt() - 1.0) / 2.0;
+    for _ in 0..100 {
+        let (a, b) = (hi - ratio * (hi - lo), lo + ratio * (hi - lo));
+        if angle(a) <= angle(b) {
+            hi = b;
+        } else {
+            lo = a;
+        }
+    }
+    angle(0.5 * (lo + hi)).min(angle(at(best)))
+}
+
 /// The largest angle (rad) between an exported sample's TCP orientation and the commanded
-/// orientation at the nearest point of the nearest of the Cartesian segments (slerp from the
-/// segment's start to its end orientation at that point's parameter).
+/// orientations of the nearest of the Cartesian segments at the points within the plan's
+/// `midpoint_tolerance` of the sample (along-track on a line; over the whole segment where it
+/// does not move the TCP; at the nearest point where none is that close).
 fn largest_orientation_error(plan: &Plan, def: &PathDefinition) -> f64 {
     let geometries = only_cartesian_geometries(plan, def);
+    let tolerance = plan.settings.midpoint_tolerance;
     plan.trajectory
         .samples
         .iter()
@@ -1096,14 +1136,99 @@ fn largest_orientation_error(plan: &Plan, def: &PathDefinition) -> f64 {
                 .iter()
                 .min_by(|a, b| distance(a).total_cmp(&distance(b)))
                 .unwrap();
-            let (CartesianPath::Line { start, end } | CartesianPath::Arc { start, end, .. }) =
-                nearest;
-            let wanted = start
-                .rotation
-                .slerp(&end.rotation, nearest_parameter(nearest, &p));
-            wanted.angle_to(&sample.tcp.rotation)
+            let (length, _) = nearest.extent();
+            let (u, d) = (nearest_parameter(nearest, &p), distance(nearest));
+            let (u0, u1) = if length < 1e-9 {
+                (0.0, 1.0)
+            } else if d > tolerance {
+                (u, u)
+            } else {
+                let half = (tolerance * tolerance - d * d).sqrt() / length;
+                ((u - half).max(0.0), (u + half).min(1.0))
+            };
+            smallest_angle_between(nearest, u0, u1, &sample.tcp.rotation)
         })
         .fold(0.0, f64::max)
+}
+
+proptest::proptest! {
+    /// [`CartesianPath::angle_over`] (closed form on the quaternions' great circle) against a
+    /// search along the slerp, for rotations near and far from a piece of a LIN that turns the
+    /// tool with or without moving it.
+    #[test]
+    fn the_angle_to_a_piece_of_a_turning_move_is_the_smallest_along_it(
+        start_axis in proptest::array::uniform3(-3.0..3.0f64),
+        turn_axis in proptest::array::uniform3(-1.0..1.0f64),
+        turn in 0.0..3.0f64,
+        moves in proptest::bool::ANY,
+        u0 in 0.0..1.0f64,
+        length in proptest::prop_oneof![proptest::strategy::Just(0.0), 0.0..1.0f64],
+        along in 0.0..1.0f64,
+        off_axis in proptest::array::uniform3(-1.0..1.0f64),
+        off in 0.0..1.0f64,
+    ) {
+        let turn_axis = nalgebra::Vector3::from(turn_axis);
+        let off_axis = nalgebra::Vector3::from(off_axis);
+        proptest::prop_assume!(turn_axis.norm() > 0.1 && off_axis.norm() > 0.1);
+        let first = Isometry3::from_parts(
+            nalgebra::Translation3::new(0.3, -0.1, 0.4),
+            nalgebra::UnitQuaternion::from_scaled_axis(nalgebra::Vector3::from(start_axis)),
+        );
+        let last = Isometry3::from_parts(
+            nalgebra::Translation3::new(if moves { -0.2 } else { 0.3 }, -0.1, 0.4),
+            first.rotation * nalgebra::UnitQuaternion::from_scaled_axis(turn_axis.normalize() * turn),
+        );
+        let line = CartesianPath::line(first, last);
+        let u1 = (u0 + length).min(1.0);
+        let query = line.pose(along).rotation
+            * nalgebra::UnitQuaternion::from_scaled_axis(off_axis.normalize() * off);
+        let closed_form = line.angle_over(u0, u1, &query);
+        let searched = smallest_angle_between(&line, u0, u1, &query);
+        proptest::prop_assert!(
+            (closed_form - searched).abs() < 1e-9,
+            "closed form {closed_form} rad, searched {searched} rad"
+        );
+    }
+}
+
+/// A LIN that only turns the tool. The orientation was measured at the parameter where a
+/// sample's position projects onto its step's chord, which is rounding noise when the TCP does
+/// not move: a turn about the tool's own axis, which follows its path exactly (only q6 moves),
+/// had 111 samples inserted and 5.0 mrad reported.
+#[test]
+fn a_move_that_only_turns_the_tool_is_measured_along_the_turn() {
+    let model = RobotModel::preset("ur5e").unwrap();
+    let start = [0.3, -1.9, 1.9, -1.2, -1.4, 0.4];
+    let here = model.forward(&start).unwrap();
+    let mut wrist_turned = start;
+    wrist_turned[5] += 0.8;
+    let about_x = nalgebra::UnitQuaternion::from_axis_angle(&nalgebra::Vector3::x_axis(), 0.5);
+    let ends = [
+        (model.forward(&wrist_turned).unwrap(), 1e-9),
+        (
+            Isometry3::from_parts(here.translation, here.rotation * about_x),
+            1e-4,
+        ),
+    ];
+    for (end, bound) in ends {
+        let def = PathDefinition {
+            model: model.clone(),
+            start,
+            segments: vec![Segment {
+                kind: SegmentKind::Lin(end),
+                max_linear_speed: None,
+                max_angular_speed: None,
+            }],
+        };
+        let plan = plan(&def, &PlanSettings::defaults_for(&model)).unwrap();
+        assert_eq!(plan.report.refined_samples, 0);
+        let reported = plan.report.max_orientation_deviation_rad;
+        let turned = largest_orientation_error(&plan, &def);
+        assert!(
+            reported <= bound && turned <= reported + 1e-12,
+            "{reported} {turned}"
+        );
+    }
 }
 
 /// Two LINs of an audit's UR5 path: a 13 mm move turning the tool by 1.26 rad, then a longer one
@@ -1115,42 +1240,71 @@ const TURNING_CORNER: &str = "robot = \"ur5\"\nstart = [-2.93682719, -1.58616542
     0.0907554963, 0.382275602, -1.44146607, -1.83647208, -0.126209389]\n\
     max_linear_speed = 0.457\n";
 
-/// Next to the corner of [`TURNING_CORNER`] the exported TCP turned 0.0121 rad from the commanded
-/// orientation, while its position stayed within 0.15 mm of the path.
+/// Three LINs of an audit's UR5e path with a tool, 125 Hz: next to its corners the exported TCP
+/// turns 4.7 mrad from the commanded orientations.
+const TURNING_CORNERS: &str = "robot = \"ur5e\"\nstart = [-0.62222323, -2.46709452, 1.41228172, \
+    1.09581267, 2.71338772, 2.7170742]\n[tool]\ntranslation = [-0.033142924, 0.00146059633, \
+    0.0238588026]\nquaternion = [0.954291067, -0.241573527, 0.175707292, -0.00988630069]\n\
+    [sampling]\nmax_linear_step = 0.006152\nmax_angular_step = 0.01514\ncontroller_rate = 125.0\n\
+    [[segments]]\ntype = \"lin\"\npose = [0.0191512767, -0.04445087, 0.591550105, -1.79314408, \
+    -0.499692224, -1.63829615]\nmax_linear_speed = 1.464\nmax_angular_speed = 0.2963\n\
+    [[segments]]\ntype = \"lin\"\npose = [0.135719573, -0.239909307, 0.526282711, -1.97755952, \
+    -0.237267078, -2.17775501]\n[[segments]]\ntype = \"lin\"\npose = [0.169715338, -0.329942142, \
+    0.54296058, 1.90778355, 1.28786893, 1.99092278]\n";
+
+/// With a 1 mrad tolerance, the steps next to the corners of [`TURNING_CORNERS`] are halved until
+/// every exported orientation is within it of the commanded ones.
 #[test]
-fn a_corner_stays_within_the_orientation_tolerance() {
-    let (def, settings) = parse(TURNING_CORNER);
+fn corners_stay_within_the_orientation_tolerance() {
+    let (def, settings) = parse(TURNING_CORNERS);
     assert_eq!(settings.orientation_tolerance, 5e-3);
-    let bounded = plan(&def, &settings).unwrap();
-    let unbounded = plan(
-        &def,
-        &PlanSettings {
-            orientation_tolerance: 1.0,
+    let within = |tolerance: f64| {
+        let settings = PlanSettings {
+            orientation_tolerance: tolerance,
             ..settings.clone()
-        },
-    )
-    .unwrap();
-    let (before, after) = (
-        largest_orientation_error(&unbounded, &def),
-        largest_orientation_error(&bounded, &def),
-    );
-    assert!(before > 0.0115, "{before} rad without the bound");
-    assert!(after <= 5e-3, "{after} rad");
-    assert!(bounded.report.max_orientation_deviation_rad <= 5e-3);
-    assert!(bounded.report.max_orientation_deviation_rad >= after - 1e-9);
+        };
+        let plan = plan(&def, &settings).unwrap();
+        let turned = largest_orientation_error(&plan, &def);
+        (plan, turned)
+    };
+    let (unbounded, before) = within(1.0);
+    let (bounded, after) = within(1e-3);
+    assert!(before > 4.5e-3, "{before} rad without the bound");
+    assert!(after <= 1e-3, "{after} rad");
+    let reported = bounded.report.max_orientation_deviation_rad;
+    assert!(reported <= 1e-3 && reported >= after - 1e-12, "{reported}");
     assert!(bounded.report.refined_samples > unbounded.report.refined_samples);
-    assert!(bounded.report.max_path_deviation_m <= 5e-4);
+    assert!(bounded.report.max_path_deviation_m <= settings.midpoint_tolerance);
     assert_limits_by_finite_differences(&bounded);
 }
 
-/// Halving the steps next to the corner of [`TURNING_CORNER`] brings its orientation to within
-/// about 2e-5 rad of the path's; a tolerance below that is refused, naming the setting.
+/// At the corner of [`TURNING_CORNER`] the tool turns about 0.1 rad per mm of travel. The
+/// orientation was compared with the commanded one where the sample's position projects onto
+/// the path, so an along-track offset of 0.12 mm, which the position tolerance allows, showed as
+/// 0.0121 rad and had steps halved; against the commanded poses within the position tolerance
+/// the samples turn at most 0.39 mrad.
+#[test]
+fn an_along_track_offset_is_not_an_orientation_error() {
+    let (def, settings) = parse(TURNING_CORNER);
+    let plan = plan(&def, &settings).unwrap();
+    assert_eq!(plan.report.refined_samples, 0);
+    let reported = plan.report.max_orientation_deviation_rad;
+    let turned = largest_orientation_error(&plan, &def);
+    assert!(
+        reported < 5e-4 && turned <= reported + 1e-12,
+        "{reported} {turned}"
+    );
+}
+
+/// Halving the steps next to the corner of [`TURNING_CORNER`] eight times brings its orientation
+/// to within about 6e-7 rad of the commanded ones; a tolerance below that is refused, naming the
+/// setting.
 #[test]
 fn an_orientation_tolerance_that_halving_cannot_reach_is_refused() {
     let (def, settings) = parse(&format!(
-        "{TURNING_CORNER}[limits]\norientation_tolerance = 1e-6\n"
+        "{TURNING_CORNER}[limits]\norientation_tolerance = 1e-7\n"
     ));
-    assert_eq!(settings.orientation_tolerance, 1e-6);
+    assert_eq!(settings.orientation_tolerance, 1e-7);
     let error = plan(&def, &settings).unwrap_err();
     let PlanError::OrientationDeviation {
         deviation_rad,
@@ -1162,8 +1316,8 @@ fn an_orientation_tolerance_that_halving_cannot_reach_is_refused() {
     else {
         panic!("{error}")
     };
-    assert_eq!((tolerance_rad, rounds), (1e-6, 8));
-    assert!(deviation_rad > 1e-6, "{deviation_rad}");
+    assert_eq!((tolerance_rad, rounds), (1e-7, 8));
+    assert!(deviation_rad > 1e-7, "{deviation_rad}");
     assert!(segment == 1 || segment == 2, "{segment}");
     let message = error.to_string();
     assert!(message.contains("orientation_tolerance"), "{message}");
@@ -1233,6 +1387,8 @@ fn random_corners(rng: &mut ChaCha8Rng, model: &RobotModel) -> Option<PathDefini
 fn every_exported_sample_of_random_corner_paths_lies_within_the_tolerance_of_the_path() {
     let model = RobotModel::preset("ur5e").unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(60);
+    // Its own stream, so that the paths and position tolerances stay those of the position test.
+    let mut orientation_rng = ChaCha8Rng::seed_from_u64(61);
     let (mut planned, mut halved, mut attempts) = (0, 0, 0);
     while planned < 24 && attempts < 300 {
         attempts += 1;
@@ -1242,11 +1398,16 @@ fn every_exported_sample_of_random_corner_paths_lies_within_the_tolerance_of_the
         let settings = PlanSettings {
             max_linear_step: [0.005, 0.01, 0.02][rng.random_range(0..3)],
             midpoint_tolerance: [5e-4, 1e-4][rng.random_range(0..2)],
-            orientation_tolerance: [5e-3, 1e-3][rng.random_range(0..2)],
+            orientation_tolerance: [5e-3, 1e-3][orientation_rng.random_range(0..2)],
             ..PlanSettings::defaults_for(&model)
         };
-        let Ok(plan) = plan(&def, &settings) else {
-            continue;
+        let plan = match plan(&def, &settings) {
+            Ok(plan) => plan,
+            Err(e @ (PlanError::PathDeviation { .. } | PlanError::OrientationDeviation { .. })) => {
+                panic!("attempt {attempts}: halving did not reach the tolerances: {e}")
+            }
+            // No solution or a jump: not a path this test is about.
+            Err(_) => continue,
         };
         planned += 1;
         halved += usize::from(plan.report.refined_samples > 0);
