@@ -80,7 +80,8 @@ pub enum PlanError {
         rounds: usize,
     },
     /// The timed trajectory's TCP orientation turns from a Cartesian segment's commanded
-    /// orientation by more than `orientation_tolerance`, and halving the path steps there
+    /// orientations near it (those of the poses within `midpoint_tolerance`) by more than
+    /// `orientation_tolerance`, and halving the path steps there
     /// [`crate::plan::DEVIATION_ROUNDS`] times did not bring it back.
     #[error(
         "the timed trajectory turns from the orientation of segment {segment} by {deviation_rad:.3e} \
@@ -95,7 +96,7 @@ pub enum PlanError {
         t: f64,
         /// Segment number (1-based).
         segment: usize,
-        /// The angle between the TCP's orientation and the path's there (rad).
+        /// The angle between the TCP's orientation and the nearest commanded one near it (rad).
         deviation_rad: f64,
         /// The tolerance (rad).
         tolerance_rad: f64,

@@ -159,18 +159,32 @@ impl CartesianPath {
         let a = self.position(u0);
         let chord = self.position(u1) - a;
         let length = chord.norm();
+        // How far along the chord the sample projects (m), before clamping to the piece.
+        let along = if length > 0.0 {
+            (p - a).dot(&chord) / length
+        } else {
+            0.0
+        };
         let f = if length > 0.0 {
-            ((p - a).dot(&chord) / (length * length)).clamp(0.0, 1.0)
+            (along / length).clamp(0.0, 1.0)
         } else {
             0.0
         };
         let u = u0 + f * (u1 - u0);
         let distance = (self.position(u) - p).norm();
+        let (path_length, _) = self.extent();
         let (from, to) = if distance > tolerance {
             (u, u)
-        } else if length > 0.0 {
-            let half = (tolerance * tolerance - distance * distance).sqrt() / length * (u1 - u0);
-            ((u - half).max(u0), (u + half).min(u1))
+        } else if length > 0.0 && path_length > 0.0 {
+            // The poses within `tolerance`: along the track, around the foot of the
+            // perpendicular, as far as the perpendicular distance leaves room. Metres per unit
+            // of `u` from the path's length: exact on a line, on the strict side on an arc.
+            let across = (p - a - chord * (along / length)).norm();
+            let reach = (tolerance * tolerance - across * across).max(0.0).sqrt();
+            let centre = u0 + along / path_length;
+            let half = reach / path_length;
+            let (from, to) = ((centre - half).max(u0), (centre + half).min(u1));
+            if from <= to { (from, to) } else { (u, u) }
         } else {
             (u0, u1)
         };
@@ -199,13 +213,17 @@ impl CartesianPath {
         if norm <= 1e-12 {
             return from.angle_to(rotation);
         }
-        let e = across / norm;
-        let sweep = b.dot(&e).atan2(a.dot(&b));
+        // A second pass removes what rounding left of a in the first.
+        let across = across - a * a.dot(&across);
+        let e = across.normalize();
+        // Half the piece's turn, in (0, pi/2]; from `norm`, which rounding cannot make negative
+        // (`b . e` can be, for turns of 1e-11 to 1e-8 rad).
+        let sweep = norm.atan2(a.dot(&b));
         // q and -q are the same rotation; each is nearest to its own point of the arc.
         [rotation.coords, -rotation.coords]
             .iter()
             .map(|q| {
-                let phi = q.dot(&e).atan2(q.dot(&a)).clamp(0.0, sweep);
+                let phi = q.dot(&e).atan2(q.dot(&a)).max(0.0).min(sweep);
                 let nearest = UnitQuaternion::new_normalize(Quaternion::from_vector(
                     a * phi.cos() + e * phi.sin(),
                 ));

@@ -38,7 +38,10 @@ pub struct PlanSettings {
     /// Cartesian segment, may leave the path (m).
     pub midpoint_tolerance: f64,
     /// How far every exported TCP orientation on a Cartesian segment may turn from the commanded
-    /// orientations of its path step's poses within `midpoint_tolerance` of it (rad).
+    /// orientations of its path step's poses within `midpoint_tolerance` of it (rad). Where the
+    /// tool turns fast, the orientation at a given position may therefore differ from the
+    /// commanded one there by this plus the turn over `midpoint_tolerance` of travel (about
+    /// 0.05 rad on a move turning 1.26 rad over 13 mm).
     pub orientation_tolerance: f64,
     /// Joint weights of the travel cost.
     pub weights: Joints,

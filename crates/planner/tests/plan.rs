@@ -1091,8 +1091,9 @@ fn nearest_parameter(geometry: &CartesianPath, p: &nalgebra::Vector3<f64>) -> f6
 }
 
 /// The smallest angle (rad) between `rotation` and the orientations of `geometry` between the
-/// parameters `u0 <= u1`: a scan, then a golden-section search around its best point (the angle
-/// to the points of one geodesic has a single minimum on an arc shorter than a half turn).
+/// parameters `u0 <= u1`: a scan, then a golden-section search around its best point (near the
+/// path, the angle to the points of one geodesic has a single minimum; far from it, the scan
+/// finds the nearer end).
 fn smallest_angle_between(
     geometry: &CartesianPath,
     u0: f64,
@@ -1154,31 +1155,22 @@ fn largest_orientation_error(plan: &Plan, def: &PathDefinition) -> f64 {
 proptest::proptest! {
     /// [`CartesianPath::angle_over`] (closed form on the quaternions' great circle) against a
     /// search along the slerp, for rotations near and far from a piece of a LIN that turns the
-    /// tool with or without moving it.
+    /// tool by up to 3 rad or by 1e-10 to 1e-6 rad (where rounding decides the sign of terms).
     #[test]
     fn the_angle_to_a_piece_of_a_turning_move_is_the_smallest_along_it(
         start_axis in proptest::array::uniform3(-3.0..3.0f64),
         turn_axis in proptest::array::uniform3(-1.0..1.0f64),
-        turn in 0.0..3.0f64,
-        moves in proptest::bool::ANY,
+        turn in proptest::prop_oneof![1e-10..1e-6f64, 0.0..3.0f64],
         u0 in 0.0..1.0f64,
         length in proptest::prop_oneof![proptest::strategy::Just(0.0), 0.0..1.0f64],
         along in 0.0..1.0f64,
         off_axis in proptest::array::uniform3(-1.0..1.0f64),
-        off in 0.0..1.0f64,
+        off in proptest::prop_oneof![0.0..1e-6f64, 0.0..1.0f64],
     ) {
         let turn_axis = nalgebra::Vector3::from(turn_axis);
         let off_axis = nalgebra::Vector3::from(off_axis);
         proptest::prop_assume!(turn_axis.norm() > 0.1 && off_axis.norm() > 0.1);
-        let first = Isometry3::from_parts(
-            nalgebra::Translation3::new(0.3, -0.1, 0.4),
-            nalgebra::UnitQuaternion::from_scaled_axis(nalgebra::Vector3::from(start_axis)),
-        );
-        let last = Isometry3::from_parts(
-            nalgebra::Translation3::new(if moves { -0.2 } else { 0.3 }, -0.1, 0.4),
-            first.rotation * nalgebra::UnitQuaternion::from_scaled_axis(turn_axis.normalize() * turn),
-        );
-        let line = CartesianPath::line(first, last);
+        let line = turning_line(start_axis, turn_axis.normalize() * turn, 0.3);
         let u1 = (u0 + length).min(1.0);
         let query = line.pose(along).rotation
             * nalgebra::UnitQuaternion::from_scaled_axis(off_axis.normalize() * off);
@@ -1189,6 +1181,91 @@ proptest::proptest! {
             "closed form {closed_form} rad, searched {searched} rad"
         );
     }
+
+    /// [`CartesianPath::deviation_over`] against a brute force over a fine grid of the piece:
+    /// the smallest angle to the orientations of the grid's poses within the tolerance of the
+    /// sample, for samples beside, before and past the piece, on LINs that move or only turn.
+    #[test]
+    fn the_orientation_deviation_is_the_smallest_over_the_poses_within_the_tolerance(
+        start_axis in proptest::array::uniform3(-3.0..3.0f64),
+        turn_axis in proptest::array::uniform3(-1.0..1.0f64),
+        turn in proptest::prop_oneof![1e-10..1e-6f64, 0.0..3.0f64],
+        travel in proptest::prop_oneof![proptest::strategy::Just(0.0), 1e-3..0.5f64],
+        u0 in 0.0..1.0f64,
+        piece in proptest::prop_oneof![proptest::strategy::Just(0.0), 0.0..0.2f64],
+        along in -0.2..1.2f64,
+        aside in proptest::array::uniform3(-1.0..1.0f64),
+        aside_m in 0.0..1e-3f64,
+        off_axis in proptest::array::uniform3(-1.0..1.0f64),
+        off in 0.0..0.01f64,
+    ) {
+        let (turn_axis, aside, off_axis) = (
+            nalgebra::Vector3::from(turn_axis),
+            nalgebra::Vector3::from(aside),
+            nalgebra::Vector3::from(off_axis),
+        );
+        proptest::prop_assume!(
+            turn_axis.norm() > 0.1 && aside.norm() > 0.1 && off_axis.norm() > 0.1
+        );
+        let line = turning_line(start_axis, turn_axis.normalize() * turn, travel);
+        let u1 = (u0 + piece).min(1.0);
+        let at = (u0 + along * (u1 - u0)).clamp(0.0, 1.0);
+        let sample = Isometry3::from_parts(
+            nalgebra::Translation3::from(line.position(at) + aside.normalize() * aside_m),
+            line.pose(at).rotation
+                * nalgebra::UnitQuaternion::from_scaled_axis(off_axis.normalize() * off),
+        );
+        let tolerance = 5e-4;
+        let (distance, angle) = line.deviation_over(u0, u1, &sample, tolerance);
+        const GRID: usize = 2000;
+        let within: Vec<f64> = (0..=GRID)
+            .map(|i| u0 + (u1 - u0) * i as f64 / GRID as f64)
+            .filter(|&u| (line.position(u) - sample.translation.vector).norm() <= tolerance)
+            .map(|u| line.pose(u).rotation.angle_to(&sample.rotation))
+            .collect();
+        if distance > tolerance {
+            proptest::prop_assert!(within.is_empty(), "{} grid poses within", within.len());
+        } else if !within.is_empty() {
+            let brute = within.iter().copied().fold(f64::INFINITY, f64::min);
+            // Between grid points the orientation turns by this much at most.
+            let spacing = turn * (u1 - u0) / GRID as f64;
+            proptest::prop_assert!(
+                angle <= brute + 1e-9 && angle >= brute - spacing - 1e-9,
+                "closed form {angle} rad, grid {brute} rad"
+            );
+        }
+    }
+}
+
+/// A LIN from a pose (rotation vector `start_axis`) turning the tool by the rotation vector
+/// `turn` while moving it `travel` metres along x.
+fn turning_line(start_axis: [f64; 3], turn: nalgebra::Vector3<f64>, travel: f64) -> CartesianPath {
+    let first = Isometry3::from_parts(
+        nalgebra::Translation3::new(0.3, -0.1, 0.4),
+        nalgebra::UnitQuaternion::from_scaled_axis(nalgebra::Vector3::from(start_axis)),
+    );
+    let last = Isometry3::from_parts(
+        nalgebra::Translation3::new(0.3 - travel, -0.1, 0.4),
+        first.rotation * nalgebra::UnitQuaternion::from_scaled_axis(turn),
+    );
+    CartesianPath::line(first, last)
+}
+
+/// A 50 mm LIN whose end orientation is the start's rotation vector scaled by 1 + 1e-9 (a rounded
+/// copy): its pieces turn by a few 1e-10 rad, where rounding made the great circle's sweep
+/// negative and the orientation check panicked.
+#[test]
+fn a_lin_that_turns_by_rounding_noise_plans() {
+    let (def, settings) = parse(
+        "robot = \"ur5e\"\nstart = [0.3, -1.9, 1.9, -1.2, -1.4, 0.4]\n[[segments]]\n\
+         type = \"lin\"\npose = [-0.20382272016162283, -0.23576872935788823, \
+         0.43707009365155935, 2.1125456197488566, 1.850395104898352, 0.37612244428499786]\n",
+    );
+    let plan = plan(&def, &settings).unwrap();
+    assert!(plan.report.max_orientation_deviation_rad < 1e-5);
+    assert!(
+        largest_orientation_error(&plan, &def) <= plan.report.max_orientation_deviation_rad + 1e-12
+    );
 }
 
 /// A LIN that only turns the tool. The orientation was measured at the parameter where a
