@@ -172,7 +172,7 @@ impl CartesianPath {
         };
         let u = u0 + f * (u1 - u0);
         let distance = (self.position(u) - p).norm();
-        let (path_length, _) = self.extent();
+        let path_length = self.length();
         let (from, to) = if distance > tolerance {
             (u, u)
         } else if length > 0.0 && path_length > 0.0 {
@@ -239,14 +239,17 @@ impl CartesianPath {
                 (start, end)
             }
         };
-        let angle = start.rotation.angle_to(&end.rotation);
-        let length = match self {
-            CartesianPath::Line { .. } => {
+        (self.length(), start.rotation.angle_to(&end.rotation))
+    }
+
+    /// Length of the TCP path (m).
+    fn length(&self) -> f64 {
+        match self {
+            CartesianPath::Line { start, end } => {
                 (end.translation.vector - start.translation.vector).norm()
             }
             CartesianPath::Arc { radius, sweep, .. } => radius * sweep,
-        };
-        (length, angle)
+        }
     }
 
     /// Number of equal steps in `u` so that no step exceeds the given TCP translation and rotation.

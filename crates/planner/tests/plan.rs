@@ -72,15 +72,8 @@ fn assert_limits_by_finite_differences(plan: &Plan) {
 /// Distance from `p` to a segment's geometry, computed in closed form.
 fn distance_to(geometry: &CartesianPath, p: &nalgebra::Vector3<f64>) -> f64 {
     match geometry {
-        CartesianPath::Line { start, end } => {
-            let (a, b) = (start.translation.vector, end.translation.vector);
-            let d = b - a;
-            let t = if d.norm_squared() > 0.0 {
-                ((p - a).dot(&d) / d.norm_squared()).clamp(0.0, 1.0)
-            } else {
-                0.0
-            };
-            (a + d * t - p).norm()
+        CartesianPath::Line { .. } => {
+            (geometry.position(nearest_parameter(geometry, p)) - p).norm()
         }
         CartesianPath::Arc {
             centre,
