@@ -47,7 +47,7 @@ fn assert_refused(args: &[&str], needle: &str) {
 fn robots_lists_every_preset_with_parameters_and_limits() {
     let v = json(&["robots", "--json"]);
     let robots = v["robots"].as_array().unwrap();
-    assert_eq!(robots.len(), 10);
+    assert_eq!(robots.len(), 14);
     let ur10 = robots.iter().find(|r| r["name"] == "ur10").unwrap();
     assert_eq!(ur10["dh_m"]["d4"], 0.163941);
     assert_eq!(
@@ -57,8 +57,23 @@ fn robots_lists_every_preset_with_parameters_and_limits() {
     assert_eq!(ur10["zero_convention"], "universal-robots");
     let paper = robots.iter().find(|r| r["name"] == "ur5-paper").unwrap();
     assert_eq!(paper["zero_convention"], "positive-lengths");
+    assert_eq!(numbers(&ur10["joint_map"]["signs"]), [1.0; 6]);
+    let tm12 = robots.iter().find(|r| r["name"] == "tm12").unwrap();
+    assert_eq!(tm12["joint_names"][0], "joint_1");
+    assert_eq!(
+        numbers(&tm12["joint_map"]["signs"]),
+        [1.0, -1.0, -1.0, -1.0, 1.0, 1.0]
+    );
+    assert_eq!(
+        numbers(&tm12["upper_limits_rad"])[2],
+        166.0_f64.to_radians()
+    );
     let md = String::from_utf8(urkin(&["robots"]).stdout).unwrap();
     assert!(md.contains("| ur30 |"));
+    assert!(
+        md.contains("signs +---++, offsets [0, 90, 0, 90, 0, 180] deg"),
+        "{md}"
+    );
 }
 
 #[test]

@@ -13,6 +13,18 @@ pub enum ExportError {
     #[error("the trajectory has no samples")]
     EmptyTrajectory,
 
+    /// URScript asked for a model whose joint angles are not a Universal Robots controller's.
+    #[error(
+        "URScript runs on Universal Robots controllers, but model {model:?} maps its joint \
+         angles to the DH angles differently (its joint map is not the identity, as on a Techman \
+         arm), so a UR controller would read them as another configuration; export CSV, Parquet \
+         or MCAP instead"
+    )]
+    NotUniversalRobots {
+        /// The model's name.
+        model: String,
+    },
+
     /// The controller period is not a positive finite number.
     #[error("controller period must be positive and finite, got {period} s")]
     InvalidPeriod {

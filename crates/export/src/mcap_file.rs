@@ -324,8 +324,10 @@ pub(crate) fn write_mcap(file: &mut File, input: &ExportInput) -> Result<(), Exp
             TF_FRAMES[1],
             model.base(),
         ));
+        // The TF frames are the DH frames, so they turn by the DH angles.
+        let dh_angles = model.dh_angles(&s.q);
         for i in 0..6 {
-            let link = isometry_of_matrix(&dh_transform(dh, i, s.q[i]));
+            let link = isometry_of_matrix(&dh_transform(dh, i, dh_angles[i]));
             transforms.push(frame_transform(
                 timestamp,
                 TF_FRAMES[i + 1],

@@ -268,7 +268,7 @@ fn batch_generic<const W: usize>(
         let results = &mut out[start..(start + W).min(n)];
         for (l, solutions) in results.iter_mut().enumerate() {
             let view = LaneView { core: &core, l };
-            assemble_into(&view, &settings.angles, model.limits(), solutions);
+            assemble_into(&view, &settings.angles, model, solutions);
         }
         start += W;
     }

@@ -121,10 +121,11 @@ pub fn flange_dh_product(dh: &DhParameters, q: &Joints) -> Matrix4<f64> {
 }
 
 impl RobotModel {
-    /// Flange pose in the robot base frame (closed form), after checking `q` is finite.
+    /// Flange pose in the robot base frame (closed form), after checking `q` is finite; `q` is in
+    /// the controller's angles ([`crate::JointMap`]).
     pub fn flange_pose(&self, q: &Joints) -> Result<FlangeFrame> {
         ensure_finite_joints(q)?;
-        Ok(flange_closed_form(self.dh(), q))
+        Ok(flange_closed_form(self.dh(), &self.dh_angles(q)))
     }
 
     /// TCP pose in the world frame: `base * flange(q) * tool`.

@@ -2,8 +2,14 @@
 //!
 //! What is here, following the project's reference (`spec/ur-kinematics.md`, after Villalobos,
 //! Sanchez and Martell, *Robotics* 2022):
-//! - [`RobotModel`]: DH lengths in metres, joint limits and names, base and tool frames; the
-//!   [`presets`] `ur5-paper`, `ur3` .. `ur30`.
+//! - [`RobotModel`]: DH lengths in metres, joint limits and names, base and tool frames, and a
+//!   [`JointMap`] from the controller's joint angles to the DH angles; the [`presets`]
+//!   `ur5-paper`, `ur3` .. `ur30` and Techman's `tm5-700` .. `tm14`.
+//!
+//! Joint angles in and out of [`RobotModel`]'s methods are the controller's; the free functions
+//! that take [`DhParameters`] ([`fk::flange_closed_form`], [`jacobian::geometric_jacobian`],
+//! [`Branch::of_joints`], ...) take DH angles ([`RobotModel::dh_angles`]). The two are the same
+//! for Universal Robots' arms.
 //! - Forward kinematics in closed form and as the DH product ([`fk`]).
 //! - Inverse kinematics in eight fixed slots with a status each ([`ik`]).
 //! - The geometric Jacobian, det J by eq 46 ([`jacobian`]) and a scale-aware
@@ -50,7 +56,7 @@ pub use batch::{FlangeBatch, solve_flange_batch};
 pub use error::{KinematicsError, Result};
 pub use fk::{FlangeFrame, Joints};
 pub use ik::{Branch, IkSolutions, SLOT_COUNT, Sign, Slot, SlotStatus};
-pub use model::{DhParameters, JointLimits, MAX_JOINT_ANGLE, RobotModel, ZeroConvention};
+pub use model::{DhParameters, JointLimits, JointMap, MAX_JOINT_ANGLE, RobotModel, ZeroConvention};
 pub use select::{
     Alg2Outcome, FsmState, JointCost, Selected, WeightedDistance, algorithm1, algorithm2,
     joint_distance,

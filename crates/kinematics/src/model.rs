@@ -177,6 +177,83 @@ impl JointLimits {
     }
 }
 
+/// How the controller's joint angles relate to the DH angles of [`DhParameters`]: joint `j`'s DH
+/// angle is `signs[j] * angle + offsets[j]`.
+///
+/// Universal Robots' tables need no map (their DH angles are the pendant's). Other makers of arms
+/// with this geometry count some joints the other way round or from another zero: a Techman arm
+/// stands upright at all zeros, and its joints 2 to 4 turn against the DH axes. Everything urkin
+/// takes or returns (joint limits, IK solutions, selection, plans, exports) is in the
+/// controller's angles; the DH angles exist only inside the kinematics. Signs of +-1 and constant
+/// offsets keep every distance between configurations and every +-2 pi winding as it is.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct JointMap {
+    /// `+1` where the joint turns with its DH axis, `-1` where it turns against it.
+    pub signs: [f64; 6],
+    /// DH angle of each joint at the controller's zero (rad).
+    pub offsets: [f64; 6],
+}
+
+impl JointMap {
+    /// The controller's angles are the DH angles (Universal Robots' arms, the paper's table).
+    pub const IDENTITY: JointMap = JointMap {
+        signs: [1.0; 6],
+        offsets: [0.0; 6],
+    };
+
+    /// Checks that every sign is +1 or -1 and every offset finite and within +-2 pi.
+    pub fn validate(&self) -> Result<()> {
+        for j in 0..6 {
+            let (sign, offset) = (self.signs[j], self.offsets[j]);
+            if sign != 1.0 && sign != -1.0 {
+                return Err(KinematicsError::InvalidSetting(format!(
+                    "joint {}: the sign of the joint map is {sign}, not 1 or -1",
+                    j + 1
+                )));
+            }
+            ensure_finite(|| format!("joint {} zero offset", j + 1), offset)?;
+            if offset.abs() > TAU {
+                return Err(KinematicsError::InvalidSetting(format!(
+                    "joint {}: zero offset {offset} rad is beyond +-2 pi",
+                    j + 1
+                )));
+            }
+        }
+        Ok(())
+    }
+
+    /// Whether the map changes nothing.
+    pub fn is_identity(&self) -> bool {
+        *self == Self::IDENTITY
+    }
+
+    /// The DH angles of a configuration given in the controller's angles.
+    pub fn to_dh(&self, q: &[f64; 6]) -> [f64; 6] {
+        std::array::from_fn(|j| self.signs[j] * q[j] + self.offsets[j])
+    }
+
+    /// Joint `joint`'s controller angle for its DH angle `dh_angle` (not wrapped).
+    pub fn from_dh(&self, joint: usize, dh_angle: f64) -> f64 {
+        self.signs[joint] * (dh_angle - self.offsets[joint])
+    }
+
+    /// The product of the signs: the Jacobian in the controller's angles is the DH one with its
+    /// columns multiplied by the signs, so its determinant is the DH one times this.
+    pub fn determinant_sign(&self) -> f64 {
+        self.signs.iter().product()
+    }
+
+    /// A DH Jacobian's determinant as that of the Jacobian in the controller's angles (a zero
+    /// stays +0, not -0, so a singular pose never prints as "-0").
+    pub fn controller_determinant(&self, dh_determinant: f64) -> f64 {
+        if self.determinant_sign() < 0.0 {
+            0.0 - dh_determinant
+        } else {
+            dh_determinant
+        }
+    }
+}
+
 /// Universal Robots' joint names, base to flange.
 pub const UR_JOINT_NAMES: [&str; 6] = [
     "shoulder_pan_joint",
@@ -203,6 +280,8 @@ pub struct RobotModel {
     joint_names: [String; 6],
     base: Isometry3<f64>,
     tool: Isometry3<f64>,
+    /// `None` for the identity, so the hot paths test one discriminant instead of twelve numbers.
+    joint_map: Option<JointMap>,
 }
 
 impl RobotModel {
@@ -217,7 +296,16 @@ impl RobotModel {
             joint_names: UR_JOINT_NAMES.map(String::from),
             base: Isometry3::identity(),
             tool: Isometry3::identity(),
+            joint_map: None,
         })
+    }
+
+    /// Sets how the controller's joint angles map to the DH angles ([`JointMap`]). The joint
+    /// limits stay in the controller's angles.
+    pub fn with_joint_map(mut self, joint_map: JointMap) -> Result<Self> {
+        joint_map.validate()?;
+        self.joint_map = (!joint_map.is_identity()).then_some(joint_map);
+        Ok(self)
     }
 
     /// Replaces the joint names.
@@ -275,6 +363,47 @@ impl RobotModel {
     /// Flange-to-TCP transform.
     pub fn tool(&self) -> &Isometry3<f64> {
         &self.tool
+    }
+
+    /// How the controller's joint angles map to the DH angles.
+    pub fn joint_map(&self) -> &JointMap {
+        self.joint_map.as_ref().unwrap_or(&JointMap::IDENTITY)
+    }
+
+    /// The factors of eq 46 that vanish at the singularities, `(s3, s5, shoulder term)`, of a
+    /// configuration in the controller's angles ([`crate::jacobian::singular_factors`] of its DH
+    /// angles).
+    pub fn singular_factors(&self, q: &[f64; 6]) -> (f64, f64, f64) {
+        crate::jacobian::singular_factors(&self.dh, &self.dh_angles(q))
+    }
+
+    /// The IK branch (and so the slot) a configuration in the controller's angles lies on
+    /// ([`crate::Branch::of_joints`] of its DH angles).
+    pub fn branch_of(&self, q: &[f64; 6]) -> crate::Branch {
+        crate::Branch::of_joints(&self.dh, &self.dh_angles(q))
+    }
+
+    /// The joint map unless it is the identity.
+    pub(crate) fn mapped_joints(&self) -> Option<&JointMap> {
+        self.joint_map.as_ref()
+    }
+
+    /// Joint `joint`'s controller angle for its DH angle (not wrapped).
+    #[inline(always)]
+    pub(crate) fn controller_angle(&self, joint: usize, dh_angle: f64) -> f64 {
+        match &self.joint_map {
+            None => dh_angle,
+            Some(map) => map.from_dh(joint, dh_angle),
+        }
+    }
+
+    /// The DH angles of `q` (given in the controller's angles), as the DH-level functions of
+    /// [`crate::fk`], [`crate::jacobian`] and [`crate::Branch::of_joints`] take them.
+    pub fn dh_angles(&self, q: &[f64; 6]) -> [f64; 6] {
+        match &self.joint_map {
+            None => *q,
+            Some(map) => map.to_dh(q),
+        }
     }
 
     /// Looks up a named preset; see [`crate::presets`].

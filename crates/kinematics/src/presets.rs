@@ -1,12 +1,20 @@
 //! Named robot presets.
 //!
 //! `ur5-paper` is the paper's Table 1 (given there in millimetres, stored here in metres, positive
-//! `a2`, `a3`). The others are Universal Robots' published DH tables (negative `a2`, `a3`, so joint
-//! angles mean what the teach pendant shows). The two UR5 models differ in where `q = 0` points
-//! the arm; see [`crate::ZeroConvention`].
+//! `a2`, `a3`). The `ur` presets are Universal Robots' published DH tables (negative `a2`, `a3`,
+//! so joint angles mean what the teach pendant shows). The two UR5 models differ in where `q = 0`
+//! points the arm; see [`crate::ZeroConvention`].
+//!
+//! The `tm` presets are Techman's nominal kinematics (the joint origins of the `tm_description`
+//! package of Techman's ROS 2 driver, `TechmanRobotInc/tmr_ros2`, commit 54136799), with
+//! Techman's default joint limits and speeds from the same files. The DH lengths are positive and
+//! a [`JointMap`] turns them into Techman's joint angles: at all zeros the arm stands upright,
+//! and joints 2 to 4 count against the DH axes.
+
+use std::f64::consts::{FRAC_PI_2, PI};
 
 use crate::error::{KinematicsError, Result};
-use crate::model::{DhParameters, JointLimits, RobotModel};
+use crate::model::{DhParameters, JointLimits, JointMap, RobotModel, UR_JOINT_NAMES};
 
 /// One preset's table row.
 #[derive(Debug, Clone, Copy)]
@@ -19,6 +27,12 @@ pub struct PresetSpec {
     pub dh: DhParameters,
     /// Joint speed limits (deg/s), joints 1 to 6.
     pub max_velocity_deg: [f64; 6],
+    /// Joint position limits (deg), joints 1 to 6: each joint may turn this far either way.
+    pub position_limit_deg: [f64; 6],
+    /// How the controller's joint angles map to the DH angles.
+    pub joint_map: JointMap,
+    /// The controller's joint names, base to flange.
+    pub joint_names: [&'static str; 6],
 }
 
 const fn dh(d1: f64, a2: f64, a3: f64, d4: f64, d5: f64, d6: f64) -> DhParameters {
@@ -37,15 +51,76 @@ const SPEEDS_UR5: [f64; 6] = [180.0; 6];
 const SPEEDS_UR10: [f64; 6] = [120.0, 120.0, 180.0, 180.0, 180.0, 180.0];
 const SPEEDS_UR20: [f64; 6] = [120.0, 120.0, 150.0, 210.0, 210.0, 210.0];
 
+const SPEEDS_TM5: [f64; 6] = [180.0, 180.0, 180.0, 225.0, 225.0, 225.0];
+const SPEEDS_TM12: [f64; 6] = [120.0, 120.0, 180.0, 180.0, 180.0, 180.0];
+const SPEEDS_TM14: [f64; 6] = [120.0, 120.0, 180.0, 150.0, 150.0, 180.0];
+
+/// Universal Robots' range: two full turns on every joint.
+const FULL_TURNS: [f64; 6] = [360.0; 6];
+
+/// Techman's default limits (deg); only the elbow's differs between models.
+const fn tm_limits(elbow_deg: f64) -> [f64; 6] {
+    [270.0, 180.0, elbow_deg, 180.0, 180.0, 270.0]
+}
+
+/// Techman's joint zeros and directions against the DH table (verified against the URDF chain in
+/// the crate's tests): the upper arm and wrist 1 start a quarter turn up, the flange a half turn
+/// round, and joints 2 to 4 turn the other way.
+const TM_JOINT_MAP: JointMap = JointMap {
+    signs: [1.0, -1.0, -1.0, -1.0, 1.0, 1.0],
+    offsets: [0.0, FRAC_PI_2, 0.0, FRAC_PI_2, 0.0, PI],
+};
+
+const TM_JOINT_NAMES: [&str; 6] = [
+    "joint_1", "joint_2", "joint_3", "joint_4", "joint_5", "joint_6",
+];
+
+/// A Universal Robots preset: full turns, no joint map, UR's joint names.
+const fn ur(
+    name: &'static str,
+    description: &'static str,
+    dh: DhParameters,
+    max_velocity_deg: [f64; 6],
+) -> PresetSpec {
+    PresetSpec {
+        name,
+        description,
+        dh,
+        max_velocity_deg,
+        position_limit_deg: FULL_TURNS,
+        joint_map: JointMap::IDENTITY,
+        joint_names: UR_JOINT_NAMES,
+    }
+}
+
+/// A Techman preset: Techman's limits, joint map and joint names.
+const fn tm(
+    name: &'static str,
+    description: &'static str,
+    dh: DhParameters,
+    max_velocity_deg: [f64; 6],
+    elbow_limit_deg: f64,
+) -> PresetSpec {
+    PresetSpec {
+        name,
+        description,
+        dh,
+        max_velocity_deg,
+        position_limit_deg: tm_limits(elbow_limit_deg),
+        joint_map: TM_JOINT_MAP,
+        joint_names: TM_JOINT_NAMES,
+    }
+}
+
 /// Millimetres per metre, for the paper's table.
 const MM: f64 = 1e-3;
 
 /// Every preset, in the order `urkin robots` lists them.
-pub const PRESETS: [PresetSpec; 10] = [
-    PresetSpec {
-        name: "ur5-paper",
-        description: "UR5 as in Villalobos et al. 2022, Table 1 (positive a2, a3)",
-        dh: dh(
+pub const PRESETS: [PresetSpec; 14] = [
+    ur(
+        "ur5-paper",
+        "UR5 as in Villalobos et al. 2022, Table 1 (positive a2, a3)",
+        dh(
             89.2 * MM,
             425.0 * MM,
             392.0 * MM,
@@ -53,62 +128,90 @@ pub const PRESETS: [PresetSpec; 10] = [
             94.75 * MM,
             82.5 * MM,
         ),
-        max_velocity_deg: SPEEDS_UR5,
-    },
-    PresetSpec {
-        name: "ur3",
-        description: "Universal Robots UR3 (CB3)",
-        dh: dh(0.1519, -0.24365, -0.21325, 0.11235, 0.08535, 0.0819),
-        max_velocity_deg: SPEEDS_UR3,
-    },
-    PresetSpec {
-        name: "ur5",
-        description: "Universal Robots UR5 (CB3)",
-        dh: dh(0.089159, -0.425, -0.39225, 0.10915, 0.09465, 0.0823),
-        max_velocity_deg: SPEEDS_UR5,
-    },
-    PresetSpec {
-        name: "ur10",
-        description: "Universal Robots UR10 (CB3)",
-        dh: dh(0.1273, -0.612, -0.5723, 0.163941, 0.1157, 0.0922),
-        max_velocity_deg: SPEEDS_UR10,
-    },
-    PresetSpec {
-        name: "ur3e",
-        description: "Universal Robots UR3e (e-Series)",
-        dh: dh(0.15185, -0.24355, -0.2132, 0.13105, 0.08535, 0.0921),
-        max_velocity_deg: SPEEDS_UR3,
-    },
-    PresetSpec {
-        name: "ur5e",
-        description: "Universal Robots UR5e (e-Series)",
-        dh: dh(0.1625, -0.425, -0.3922, 0.1333, 0.0997, 0.0996),
-        max_velocity_deg: SPEEDS_UR5,
-    },
-    PresetSpec {
-        name: "ur10e",
-        description: "Universal Robots UR10e (e-Series)",
-        dh: dh(0.1807, -0.6127, -0.57155, 0.17415, 0.11985, 0.11655),
-        max_velocity_deg: SPEEDS_UR10,
-    },
-    PresetSpec {
-        name: "ur16e",
-        description: "Universal Robots UR16e (e-Series)",
-        dh: dh(0.1807, -0.4784, -0.36, 0.17415, 0.11985, 0.11655),
-        max_velocity_deg: SPEEDS_UR10,
-    },
-    PresetSpec {
-        name: "ur20",
-        description: "Universal Robots UR20",
-        dh: dh(0.2363, -0.862, -0.7287, 0.201, 0.1593, 0.1543),
-        max_velocity_deg: SPEEDS_UR20,
-    },
-    PresetSpec {
-        name: "ur30",
-        description: "Universal Robots UR30",
-        dh: dh(0.2363, -0.637, -0.5037, 0.201, 0.1593, 0.1543),
-        max_velocity_deg: SPEEDS_UR20,
-    },
+        SPEEDS_UR5,
+    ),
+    ur(
+        "ur3",
+        "Universal Robots UR3 (CB3)",
+        dh(0.1519, -0.24365, -0.21325, 0.11235, 0.08535, 0.0819),
+        SPEEDS_UR3,
+    ),
+    ur(
+        "ur5",
+        "Universal Robots UR5 (CB3)",
+        dh(0.089159, -0.425, -0.39225, 0.10915, 0.09465, 0.0823),
+        SPEEDS_UR5,
+    ),
+    ur(
+        "ur10",
+        "Universal Robots UR10 (CB3)",
+        dh(0.1273, -0.612, -0.5723, 0.163941, 0.1157, 0.0922),
+        SPEEDS_UR10,
+    ),
+    ur(
+        "ur3e",
+        "Universal Robots UR3e (e-Series)",
+        dh(0.15185, -0.24355, -0.2132, 0.13105, 0.08535, 0.0921),
+        SPEEDS_UR3,
+    ),
+    ur(
+        "ur5e",
+        "Universal Robots UR5e (e-Series)",
+        dh(0.1625, -0.425, -0.3922, 0.1333, 0.0997, 0.0996),
+        SPEEDS_UR5,
+    ),
+    ur(
+        "ur10e",
+        "Universal Robots UR10e (e-Series)",
+        dh(0.1807, -0.6127, -0.57155, 0.17415, 0.11985, 0.11655),
+        SPEEDS_UR10,
+    ),
+    ur(
+        "ur16e",
+        "Universal Robots UR16e (e-Series)",
+        dh(0.1807, -0.4784, -0.36, 0.17415, 0.11985, 0.11655),
+        SPEEDS_UR10,
+    ),
+    ur(
+        "ur20",
+        "Universal Robots UR20",
+        dh(0.2363, -0.862, -0.7287, 0.201, 0.1593, 0.1543),
+        SPEEDS_UR20,
+    ),
+    ur(
+        "ur30",
+        "Universal Robots UR30",
+        dh(0.2363, -0.637, -0.5037, 0.201, 0.1593, 0.1543),
+        SPEEDS_UR20,
+    ),
+    tm(
+        "tm5-700",
+        "Techman TM5-700",
+        dh(0.1452, 0.329, 0.3115, 0.1223, 0.106, 0.11315),
+        SPEEDS_TM5,
+        155.0,
+    ),
+    tm(
+        "tm5-900",
+        "Techman TM5-900",
+        dh(0.1452, 0.429, 0.4115, 0.1223, 0.106, 0.11315),
+        SPEEDS_TM5,
+        155.0,
+    ),
+    tm(
+        "tm12",
+        "Techman TM12",
+        dh(0.1652, 0.6361, 0.5579, 0.1563, 0.106, 0.11315),
+        SPEEDS_TM12,
+        166.0,
+    ),
+    tm(
+        "tm14",
+        "Techman TM14",
+        dh(0.1652, 0.5361, 0.4579, 0.1563, 0.106, 0.11315),
+        SPEEDS_TM14,
+        163.0,
+    ),
 ];
 
 /// The preset names, in listing order.
@@ -126,9 +229,49 @@ pub fn preset(name: &str) -> Result<RobotModel> {
                 name: name.to_owned(),
                 known: preset_names().collect::<Vec<_>>().join(", "),
             })?;
-    RobotModel::new(
-        spec.name,
-        spec.dh,
-        JointLimits::full_turns_with_speeds_deg(spec.max_velocity_deg),
-    )
+    spec.model()
+}
+
+impl PresetSpec {
+    /// The preset's joint limits.
+    pub fn limits(&self) -> JointLimits {
+        let upper = self.position_limit_deg.map(f64::to_radians);
+        JointLimits {
+            lower: upper.map(|u| -u),
+            upper,
+            max_velocity: self.max_velocity_deg.map(f64::to_radians),
+        }
+    }
+
+    /// Builds the preset's model.
+    pub fn model(&self) -> Result<RobotModel> {
+        RobotModel::new(self.name, self.dh, self.limits())?
+            .with_joint_names(self.joint_names.map(String::from))
+            .with_joint_map(self.joint_map)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn universal_robots_presets_keep_two_full_turns_exactly() {
+        for spec in PRESETS.iter().filter(|p| p.name.starts_with("ur")) {
+            let model = spec.model().unwrap();
+            assert_eq!(
+                model.limits().lower,
+                [-std::f64::consts::TAU; 6],
+                "{}",
+                spec.name
+            );
+            assert_eq!(
+                model.limits().upper,
+                [std::f64::consts::TAU; 6],
+                "{}",
+                spec.name
+            );
+            assert!(model.joint_map().is_identity(), "{}", spec.name);
+        }
+    }
 }

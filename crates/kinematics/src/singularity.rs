@@ -21,6 +21,7 @@
 //! |det J| / L^3` are of that scaled Jacobian.
 
 use faer::Mat;
+use nalgebra::Matrix6;
 
 use crate::error::{KinematicsError, Result, ensure_finite_joints};
 use crate::fk::Joints;
@@ -70,7 +71,8 @@ impl Margins {
     /// The margins and `det J` (eq 46, m^3) of a joint vector, from one evaluation of eq 46's
     /// factors; the same values as [`Margins::of`] and
     /// [`det_closed_form`](crate::jacobian::det_closed_form), for half the sines and cosines of
-    /// calling both.
+    /// calling both. `q` is in the controller's angles and `det J` is that of the Jacobian with
+    /// respect to them: the DH one times [`JointMap::determinant_sign`](crate::JointMap).
     ///
     /// ```
     /// use urkin_kinematics::{Margins, RobotModel, jacobian::det_closed_form};
@@ -82,10 +84,12 @@ impl Margins {
     /// ```
     pub fn with_det(model: &RobotModel, q: &Joints) -> (Margins, f64) {
         let dh = model.dh();
-        let (s3, s5, shoulder) = singular_factors(dh, q);
+        let (s3, s5, shoulder) = model.singular_factors(q);
         (
             Margins::from_factors(dh, s3, s5, shoulder),
-            det_from_factors(dh, s3, s5, shoulder),
+            model
+                .joint_map()
+                .controller_determinant(det_from_factors(dh, s3, s5, shoulder)),
         )
     }
 
@@ -116,9 +120,9 @@ impl Margins {
 /// Everything about a joint vector's closeness to singularity.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct SingularityReport {
-    /// `sin q3`.
+    /// `sin q3` of the DH angle q3 (the controller's angle through the [`crate::JointMap`]).
     pub s3: f64,
-    /// `sin q5`.
+    /// `sin q5` of the DH angle q5.
     pub s5: f64,
     /// `d5 s234 + a2 c2 + a3 c23` (m).
     pub shoulder_term_m: f64,
@@ -130,9 +134,9 @@ pub struct SingularityReport {
     pub nearest_margin: f64,
     /// `L = |a2| + |a3| + |d5|` (m), the normalising length.
     pub characteristic_length_m: f64,
-    /// det J by eq 46 (m^3).
+    /// det J by eq 46 (m^3), of the Jacobian with respect to the controller's angles.
     pub det_closed_form_m3: f64,
-    /// det J of the numeric 6x6 Jacobian (m^3).
+    /// det J of the numeric 6x6 Jacobian with respect to the controller's angles (m^3).
     pub det_numeric_m3: f64,
     /// Smallest singular value of the scaled Jacobian.
     pub sigma_min: f64,
@@ -145,7 +149,38 @@ pub struct SingularityReport {
 }
 
 impl RobotModel {
-    /// The singularity report of a joint vector.
+    /// The geometric Jacobian of the flange origin in the base frame, rows `[v; omega]`, with
+    /// respect to the controller's joint angles `q`: [`geometric_jacobian`] of the DH angles with
+    /// each column multiplied by its joint's sign ([`crate::JointMap`]).
+    ///
+    /// ```
+    /// use urkin_kinematics::RobotModel;
+    /// let robot = RobotModel::preset("tm5-900").unwrap();
+    /// let q = [0.1, -0.4, 1.2, 0.3, 1.0, 0.2];
+    /// let h = 1e-6;
+    /// let mut plus = q;
+    /// plus[2] += h;
+    /// let moved = (robot.forward(&plus).unwrap().translation.vector
+    ///     - robot.forward(&q).unwrap().translation.vector) / h;
+    /// let column = robot.jacobian(&q).unwrap().fixed_view::<3, 1>(0, 2).into_owned();
+    /// assert!((moved - column).norm() < 1e-5);
+    /// ```
+    pub fn jacobian(&self, q: &Joints) -> Result<Matrix6<f64>> {
+        ensure_finite_joints(q)?;
+        Ok(self.jacobian_of_dh_angles(&self.dh_angles(q)))
+    }
+
+    fn jacobian_of_dh_angles(&self, dh_angles: &Joints) -> Matrix6<f64> {
+        let mut jacobian = geometric_jacobian(self.dh(), dh_angles);
+        for (j, sign) in self.joint_map().signs.iter().enumerate() {
+            if *sign < 0.0 {
+                jacobian.column_mut(j).neg_mut();
+            }
+        }
+        jacobian
+    }
+
+    /// The singularity report of a joint vector (in the controller's angles).
     ///
     /// ```
     /// use urkin_kinematics::{Family, RobotModel};
@@ -159,10 +194,12 @@ impl RobotModel {
         ensure_finite_joints(q)?;
         let dh = self.dh();
         let length = dh.characteristic_length();
-        let (s3, s5, shoulder) = singular_factors(dh, q);
+        let dh_angles = self.dh_angles(q);
+        let (s3, s5, shoulder) = singular_factors(dh, &dh_angles);
         let margins = Margins::from_factors(dh, s3, s5, shoulder);
         let (nearest, nearest_margin) = margins.nearest();
-        let jacobian = geometric_jacobian(dh, q);
+        let map = self.joint_map();
+        let jacobian = self.jacobian_of_dh_angles(&dh_angles);
         let scaled = Mat::<f64>::from_fn(6, 6, |i, j| {
             if i < 3 {
                 jacobian[(i, j)] / length
@@ -183,7 +220,7 @@ impl RobotModel {
             nearest,
             nearest_margin,
             characteristic_length_m: length,
-            det_closed_form_m3: det_from_factors(dh, s3, s5, shoulder),
+            det_closed_form_m3: map.controller_determinant(det_from_factors(dh, s3, s5, shoulder)),
             det_numeric_m3: jacobian.determinant(),
             sigma_min,
             sigma_max,

@@ -9,8 +9,6 @@
 
 mod common;
 
-use std::f64::consts::PI;
-
 use common::*;
 use urkin_kinematics::{RobotModel, SolverSettings};
 
@@ -39,7 +37,7 @@ fn measure(model: &RobotModel, settings: &SolverSettings, seed: u64, n: usize) -
     let mut rng = rng(seed);
     let mut acc = Accuracy::default();
     for _ in 0..n {
-        let q = random_joints(&mut rng, PI);
+        let q = random_joints_within(&mut rng, model);
         let pose = model.forward(&q).unwrap();
         let solutions = model.inverse(&pose, settings).unwrap();
         let mut recovered = false;

@@ -41,6 +41,41 @@ fn geometric_jacobian_matches_finite_differences_of_fk() {
             let numeric = finite_difference_jacobian(&robot, &q);
             let err = (analytic - numeric).abs().max();
             assert!(err < 1e-8, "{name}: Jacobian differs by {err} at {q:?}");
+            assert_eq!(
+                robot.jacobian(&q).unwrap(),
+                analytic,
+                "{name}: no joint map"
+            );
+        }
+    }
+}
+
+/// With a joint map, the model's Jacobian is taken with respect to the controller's angles:
+/// finite differences of FK in those angles, with columns 2 to 4 of a Techman arm reversed
+/// against the DH Jacobian, and det J of the same sign as eq 46 times the signs' product.
+#[test]
+fn a_mapped_models_jacobian_is_in_the_controllers_angles() {
+    let mut rng = rng(17);
+    for name in ["tm5-700", "tm12"] {
+        let robot = RobotModel::preset(name).unwrap();
+        for _ in 0..200 {
+            let q = random_joints_within(&mut rng, &robot);
+            let analytic = robot.jacobian(&q).unwrap();
+            let numeric = finite_difference_jacobian(&robot, &q);
+            let err = (analytic - numeric).abs().max();
+            assert!(err < 1e-8, "{name}: Jacobian differs by {err} at {q:?}");
+            let report = robot.singularity_report(&q).unwrap();
+            let det = numeric.determinant();
+            assert!(
+                (report.det_numeric_m3 - det).abs() < 1e-6 * det.abs().max(1e-6),
+                "{name}: {} against {det}",
+                report.det_numeric_m3
+            );
+            assert!(
+                (report.det_closed_form_m3 - det).abs() < 1e-6 * det.abs().max(1e-6),
+                "{name}: eq 46 gives {} against {det}",
+                report.det_closed_form_m3
+            );
         }
     }
 }
@@ -54,7 +89,7 @@ fn singular_values_match_an_independent_svd_and_margins_multiply_to_det() {
         for _ in 0..300 {
             let q = random_joints(&mut rng, PI);
             let report = robot.singularity_report(&q).unwrap();
-            let mut scaled = geometric_jacobian(&dh, &q);
+            let mut scaled = robot.jacobian(&q).unwrap();
             for r in 0..3 {
                 for c in 0..6 {
                     scaled[(r, c)] /= l;
@@ -74,7 +109,8 @@ fn singular_values_match_an_independent_svd_and_margins_multiply_to_det() {
             let m = report.margins;
             let product = (dh.a2 * dh.a3).abs() * l * m.wrist * m.elbow * m.shoulder;
             assert!((product - report.det_closed_form_m3.abs()).abs() < 1e-12 * (1.0 + product));
-            let det = det_closed_form(&dh, &q);
+            let det =
+                det_closed_form(&dh, &robot.dh_angles(&q)) * robot.joint_map().determinant_sign();
             assert_eq!(det, report.det_closed_form_m3);
         }
     }
@@ -111,21 +147,24 @@ fn margins_with_det_are_eq_46_and_the_margin_definitions() {
     let mut rng = rng(9);
     for robot in all_presets() {
         let dh = *robot.dh();
+        let map = *robot.joint_map();
         for _ in 0..500 {
-            let q = random_joints(&mut rng, 2.0 * PI);
+            let joints = random_joints(&mut rng, 2.0 * PI);
+            let q: [f64; 6] = std::array::from_fn(|j| map.signs[j] * joints[j] + map.offsets[j]);
             let (s3, s5) = (q[2].sin(), q[4].sin());
             let shoulder = q[1].cos() * dh.a2
                 + (q[1] + q[2]).cos() * dh.a3
                 + (q[1] + q[2] + q[3]).sin() * dh.d5;
             let length = dh.a2.abs() + dh.a3.abs() + dh.d5.abs();
-            let (margins, det) = urkin_kinematics::Margins::with_det(&robot, &q);
+            let (margins, det) = urkin_kinematics::Margins::with_det(&robot, &joints);
             assert_eq!(margins.wrist, s5.abs(), "{q:?}");
             assert_eq!(margins.elbow, s3.abs(), "{q:?}");
             assert_eq!(margins.shoulder, shoulder.abs() / length, "{q:?}");
             let eq_46 = s3 * s5 * dh.a2 * dh.a3 * shoulder;
-            assert_eq!(det.to_bits(), eq_46.to_bits(), "{q:?}");
+            let sign: f64 = map.signs.iter().product();
+            assert_eq!(det.to_bits(), (eq_46 * sign).to_bits(), "{q:?}");
             assert_eq!(det_closed_form(&dh, &q).to_bits(), eq_46.to_bits());
-            let report = robot.singularity_report(&q).unwrap();
+            let report = robot.singularity_report(&joints).unwrap();
             assert_eq!(report.margins, margins);
             assert_eq!(report.det_closed_form_m3.to_bits(), det.to_bits());
             assert_eq!(

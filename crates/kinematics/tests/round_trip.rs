@@ -5,8 +5,6 @@
 
 mod common;
 
-use std::f64::consts::PI;
-
 use common::*;
 use urkin_kinematics::fk::{flange_closed_form, flange_dh_product};
 use urkin_kinematics::jacobian::{det_closed_form, geometric_jacobian};
@@ -37,8 +35,8 @@ fn check_preset(model: &RobotModel, seed: u64, settings: &SolverSettings) -> Sta
     let dh = model.dh();
     let det_scale = (dh.a2 * dh.a3).abs() * dh.characteristic_length();
     for _ in 0..SAMPLES {
-        let q = random_joints(&mut rng, PI);
-        let previous = random_joints(&mut rng, PI);
+        let q = random_joints_within(&mut rng, model);
+        let previous = random_joints_within(&mut rng, model);
 
         let closed = flange_closed_form(dh, &q).to_matrix();
         let product = flange_dh_product(dh, &q);
@@ -51,7 +49,7 @@ fn check_preset(model: &RobotModel, seed: u64, settings: &SolverSettings) -> Sta
         let mut recovered = false;
         for (slot, s) in solutions.valid() {
             assert_eq!(
-                urkin_kinematics::Branch::of_joints(dh, &s).slot(),
+                model.branch_of(&s).slot(),
                 slot,
                 "{}: the branch of slot {slot}'s joints is not slot {slot}",
                 model.name()

@@ -20,6 +20,10 @@
 //!          6.283185307179586, 6.283185307179586, 6.283185307179586]      # rad
 //! max_velocity = [3.14, 3.14, 3.14, 3.14, 3.14, 3.14]                   # rad/s
 //!
+//! [joint_map]               # optional: DH angle = sign * controller angle + offset
+//! signs = [1.0, -1.0, -1.0, -1.0, 1.0, 1.0]                            # +1 or -1 each
+//! offsets = [0.0, 1.5707963267948966, 0.0, 1.5707963267948966, 0.0, 3.141592653589793]  # rad
+//!
 //! [tool]                    # optional flange -> TCP
 //! translation = [0.0, 0.0, 0.15]        # m, default [0, 0, 0]
 //! rotation_vector = [0.0, 0.0, 0.0]     # rad, axis * angle (UR style) ...
@@ -36,7 +40,7 @@ use serde::Deserialize;
 use toml::Spanned;
 use urkin_kinematics::model::UR_JOINT_NAMES;
 use urkin_kinematics::pose::{pose_from_quaternion, pose_from_rotation_vector};
-use urkin_kinematics::{DhParameters, JointLimits, RobotModel};
+use urkin_kinematics::{DhParameters, JointLimits, JointMap, RobotModel};
 
 use crate::CONSERVATIVE_MAX_VELOCITY_DEG;
 use crate::error::{ModelFileError, ModelFormat, TextLocation};
@@ -51,6 +55,7 @@ struct TomlModel {
     joint_names: Option<Spanned<Vec<String>>>,
     dh: Option<Spanned<TomlDh>>,
     limits: Option<TomlLimits>,
+    joint_map: Option<TomlJointMap>,
     tool: Option<TomlFrame>,
     base: Option<TomlFrame>,
 }
@@ -72,6 +77,13 @@ struct TomlLimits {
     lower: Option<Spanned<Vec<f64>>>,
     upper: Option<Spanned<Vec<f64>>>,
     max_velocity: Option<Spanned<Vec<f64>>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TomlJointMap {
+    signs: Option<Spanned<Vec<f64>>>,
+    offsets: Option<Spanned<Vec<f64>>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -187,8 +199,12 @@ fn joint_names(text: &str, list: &Spanned<Vec<String>>) -> Result<[String; 6], M
 /// documentation for the keys).
 ///
 /// - Exactly one of `preset = "<name>"` and a `[dh]` table must be present.
-/// - With a preset, the model starts from that preset's DH lengths, limits and joint names; any
-///   of `[limits]`, `joint_names`, `[tool]`, `[base]` then overrides the corresponding part.
+/// - With a preset, the model starts from that preset's DH lengths, limits, joint names and joint
+///   map; any of `[limits]`, `joint_names`, `[joint_map]`, `[tool]`, `[base]` then overrides the
+///   corresponding part.
+/// - Without a preset the joint map is the identity (the DH angles are the controller's, as on
+///   Universal Robots' arms); `[joint_map]` sets `signs` (+1 or -1) and `offsets` (rad) per joint,
+///   DH angle = sign * controller angle + offset.
 /// - Without a preset, limits default to `+-2 pi` rad and, for speeds, to
 ///   [`CONSERVATIVE_MAX_VELOCITY_DEG`] (120, 120, 150, 180, 180, 180 deg/s, the lowest value of
 ///   each joint over Universal Robots' arms), converted to rad/s.
@@ -236,11 +252,16 @@ pub fn parse_toml_model(text: &str, fallback_name: &str) -> Result<RobotModel, M
         None => fallback_name.to_owned(),
     };
 
-    let (dh, limits, names) = match (&file.preset, &file.dh) {
+    let (dh, limits, names, joint_map) = match (&file.preset, &file.dh) {
         (Some(preset), None) => {
             let model = RobotModel::preset(preset.get_ref())
                 .map_err(ModelFileError::invalid("`preset`"))?;
-            (*model.dh(), *model.limits(), model.joint_names().clone())
+            (
+                *model.dh(),
+                *model.limits(),
+                model.joint_names().clone(),
+                *model.joint_map(),
+            )
         }
         (None, Some(dh)) => {
             let t = dh.get_ref();
@@ -254,7 +275,12 @@ pub fn parse_toml_model(text: &str, fallback_name: &str) -> Result<RobotModel, M
             };
             dh.validate().map_err(ModelFileError::invalid("[dh]"))?;
             let limits = JointLimits::full_turns_with_speeds_deg(CONSERVATIVE_MAX_VELOCITY_DEG);
-            (dh, limits, UR_JOINT_NAMES.map(String::from))
+            (
+                dh,
+                limits,
+                UR_JOINT_NAMES.map(String::from),
+                JointMap::IDENTITY,
+            )
         }
         (Some(preset), Some(_)) => {
             return Err(ModelFileError::schema(
@@ -311,9 +337,31 @@ pub fn parse_toml_model(text: &str, fallback_name: &str) -> Result<RobotModel, M
         None => names,
     };
 
+    let joint_map = match &file.joint_map {
+        Some(table) => JointMap {
+            signs: joint_array(
+                text,
+                "joint_map.signs",
+                "+1 or -1 per joint",
+                &table.signs,
+                joint_map.signs,
+            )?,
+            offsets: joint_array(
+                text,
+                "joint_map.offsets",
+                "one angle per joint, rad",
+                &table.offsets,
+                joint_map.offsets,
+            )?,
+        },
+        None => joint_map,
+    };
+
     let mut model = RobotModel::new(name, dh, limits)
         .map_err(ModelFileError::invalid("model"))?
-        .with_joint_names(names);
+        .with_joint_names(names)
+        .with_joint_map(joint_map)
+        .map_err(ModelFileError::invalid("[joint_map]"))?;
     if let Some(tool) = &file.tool {
         model = model
             .with_tool(frame(text, "tool", tool)?)

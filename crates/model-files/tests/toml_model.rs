@@ -375,3 +375,56 @@ fn malformed_toml_is_a_syntax_error_with_a_line() {
     let error = refused("preset = \"ur5e\"\npreset = \"ur3\"\n");
     assert!(matches!(error, ModelFileError::Syntax { .. }), "{error:?}");
 }
+
+/// A Techman preset read from a file keeps its joint map, so the file's model turns the same
+/// joint angles into the same poses as the preset; a `[dh]` table with Techman's lengths and a
+/// `[joint_map]` table gives that arm too.
+#[test]
+fn a_techman_preset_or_its_tables_keep_the_joint_map() {
+    let preset = RobotModel::preset("tm5-700").unwrap();
+    let from_preset = parse_toml_model("preset = \"tm5-700\"\n", "cell").unwrap();
+    assert_eq!(from_preset.joint_map(), preset.joint_map());
+    let tables = "\
+[dh]
+d1 = 0.1452
+a2 = 0.329
+a3 = 0.3115
+d4 = 0.1223
+d5 = 0.106
+d6 = 0.11315
+[joint_map]
+signs = [1.0, -1.0, -1.0, -1.0, 1.0, 1.0]
+offsets = [0.0, 1.5707963267948966, 0.0, 1.5707963267948966, 0.0, 3.141592653589793]
+";
+    let from_tables = parse_toml_model(tables, "custom").unwrap();
+    for q in JOINT_VECTORS {
+        let expected = preset.forward(&q).unwrap();
+        for model in [&from_preset, &from_tables] {
+            let distance = pose_distance(&model.forward(&q).unwrap(), &expected);
+            assert!(
+                distance.0 < 1e-15 && distance.1 < 1e-15,
+                "{q:?}: {distance:?}"
+            );
+        }
+    }
+    // Only the offsets given: the signs stay the identity's.
+    let offsets_only =
+        UR5E_DH.to_owned() + "[joint_map]\noffsets = [0.0, 0.1, 0.0, 0.0, 0.0, 0.0]\n";
+    let model = parse_toml_model(&offsets_only, "x").unwrap();
+    assert_eq!(model.joint_map().signs, [1.0; 6]);
+    assert_eq!(model.joint_map().offsets[1], 0.1);
+}
+
+#[test]
+fn a_bad_joint_map_is_refused_naming_the_table() {
+    for (table, expected) in [
+        ("signs = [1.0, 1.0, 0.0, 1.0, 1.0, 1.0]", "joint 3"),
+        ("offsets = [0.0, 0.0, 0.0, 0.0, 9.0, 0.0]", "joint 5"),
+        ("signs = [1.0, 1.0]", "joint_map.signs"),
+        ("sign = [1.0, 1.0, 1.0, 1.0, 1.0, 1.0]", "sign"),
+    ] {
+        let text = format!("{UR5E_DH}[joint_map]\n{table}\n");
+        let message = refused(&text).to_string();
+        assert!(message.contains(expected), "{table}: {message}");
+    }
+}

@@ -3,8 +3,7 @@
 use std::f64::consts::PI;
 
 use nalgebra::Isometry3;
-use urkin_kinematics::jacobian::singular_factors;
-use urkin_kinematics::{Branch, Family, Joints, Margins, RobotModel, SlotStatus};
+use urkin_kinematics::{Family, Joints, Margins, RobotModel, SlotStatus};
 
 use crate::deviation::PathDeviation;
 use crate::error::PlanError;
@@ -67,7 +66,7 @@ impl FactorSigns {
     /// Moves on to `q`: the first family (wrist, elbow, shoulder) whose factor changed sign
     /// since it was last nonzero.
     fn advance(&mut self, model: &RobotModel, q: &Joints) -> Option<Family> {
-        let (s3, s5, shoulder) = singular_factors(model.dh(), q);
+        let (s3, s5, shoulder) = model.singular_factors(q);
         let mut crossed = None;
         let families = [Family::Wrist, Family::Elbow, Family::Shoulder];
         for ((family, last), factor) in families
@@ -821,7 +820,7 @@ pub fn plan(def: &PathDefinition, settings: &PlanSettings) -> Result<Plan, PlanE
     let start_pose = model.forward(&def.start)?;
     let mut points = vec![PathPoint {
         q: def.start,
-        slot: Branch::of_joints(model.dh(), &def.start).slot(),
+        slot: model.branch_of(&def.start).slot(),
         segment: 0,
         u: 0.0,
         target: Some(start_pose),
@@ -868,7 +867,7 @@ pub fn plan(def: &PathDefinition, settings: &PlanSettings) -> Result<Plan, PlanE
                     let q: Joints = std::array::from_fn(|j| from.q[j] + u * (goal[j] - from.q[j]));
                     points.push(PathPoint {
                         q,
-                        slot: Branch::of_joints(model.dh(), &q).slot(),
+                        slot: model.branch_of(&q).slot(),
                         segment: index,
                         u,
                         target: None,
@@ -1048,7 +1047,7 @@ pub fn plan(def: &PathDefinition, settings: &PlanSettings) -> Result<Plan, PlanE
                             let q: Joints = std::array::from_fn(|j| a.q[j] + f * (b.q[j] - a.q[j]));
                             refined.push(PathPoint {
                                 q,
-                                slot: Branch::of_joints(model.dh(), &q).slot(),
+                                slot: model.branch_of(&q).slot(),
                                 segment: b.segment,
                                 u: b.u,
                                 target: None,
@@ -1175,7 +1174,7 @@ pub fn plan(def: &PathDefinition, settings: &PlanSettings) -> Result<Plan, PlanE
         let slot = if ik_step.get(step + 1).copied().unwrap_or(false) {
             points[step].slot
         } else {
-            Branch::of_joints(model.dh(), &state.q).slot()
+            model.branch_of(&state.q).slot()
         };
         samples.push(TimedSample {
             t: state.t,

@@ -49,8 +49,8 @@ pub struct PlanSettings {
     pub allow_jumps: bool,
 }
 
-/// The presets that are CB3 arms (125 Hz controller); every other preset is e-Series, UR20 or
-/// UR30 (500 Hz). `ur5-paper` is the paper's UR5, a CB3 arm.
+/// The presets that are CB3 arms (125 Hz controller); every other preset is e-Series, UR20, UR30
+/// (500 Hz) or Techman (given 500 Hz too). `ur5-paper` is the paper's UR5, a CB3 arm.
 pub const CB3_PRESETS: [&str; 4] = ["ur3", "ur5", "ur10", "ur5-paper"];
 
 /// How far (m) each DH length of a model may lie from a preset's for the model to count as that

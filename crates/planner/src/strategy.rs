@@ -3,7 +3,6 @@
 
 use nalgebra::Isometry3;
 use urkin_kinematics::angles::windings;
-use urkin_kinematics::jacobian::singular_factors;
 use urkin_kinematics::{
     IkSolutions, Joints, KinematicsError, RobotModel, SLOT_COUNT, SolverSettings, WeightedDistance,
     algorithm1, algorithm2,
@@ -81,7 +80,7 @@ pub fn in_slot(
 
 /// The signs (-1, 0, +1) of the singular factors `s5`, `s3` and the shoulder term at `q`.
 pub(crate) fn factor_signs(model: &RobotModel, q: &Joints) -> [f64; 3] {
-    let (s3, s5, shoulder) = singular_factors(model.dh(), q);
+    let (s3, s5, shoulder) = model.singular_factors(q);
     [s5, s3, shoulder].map(|f| if f == 0.0 { 0.0 } else { f.signum() })
 }
 

@@ -319,8 +319,13 @@ fn plan_with(
     )
 }
 
+/// A LIN of up to 0.4 rad per joint from a random start inside the model's limits and +-pi that
+/// keeps a margin of 0.1 from every singular set.
 fn random_lin(rng: &mut ChaCha8Rng, model: &RobotModel) -> Option<PathDefinition> {
-    let start: Joints = std::array::from_fn(|_| rng.random_range(-PI..PI));
+    let limits = model.limits();
+    let start: Joints = std::array::from_fn(|j| {
+        rng.random_range(limits.lower[j].max(-PI)..limits.upper[j].min(PI))
+    });
     let (_, margin) = Margins::of(model, &start).nearest();
     if margin < 0.1 {
         return None;
@@ -713,7 +718,7 @@ fn a_wrist_crossing_between_samples_is_a_crossing_at_any_sampling() {
 
 /// Signed singular factors `(s5, s3, shoulder term)` of a configuration.
 fn factors(model: &RobotModel, q: &Joints) -> [f64; 3] {
-    let (s3, s5, shoulder) = urkin_kinematics::jacobian::singular_factors(model.dh(), q);
+    let (s3, s5, shoulder) = model.singular_factors(q);
     [s5, s3, shoulder]
 }
 
@@ -807,6 +812,59 @@ fn accepted_random_lin_plans_never_cross_a_singularity() {
         }
     }
     assert!(accepted >= 8, "only {accepted} of {attempts} accepted");
+}
+
+/// A Techman arm plans in Techman's joint angles: random LINs on a TM5-900 and a TM14 from
+/// starts inside Techman's limits (elbow +-155 and +-163 degrees), under every strategy, stay
+/// inside those limits, on the path, within the speed and acceleration limits and clear of every
+/// singular set, and each sample's TCP is the model's FK of its joints.
+#[test]
+fn techman_lin_paths_plan_in_techmans_joint_angles_and_limits() {
+    for name in ["tm5-900", "tm14"] {
+        let model = RobotModel::preset(name).unwrap();
+        let limits = *model.limits();
+        let mut rng = ChaCha8Rng::seed_from_u64(55);
+        let (mut accepted, mut attempts) = (0, 0);
+        while accepted < 4 && attempts < 100 {
+            attempts += 1;
+            let Some(def) = random_lin(&mut rng, &model) else {
+                continue;
+            };
+            let settings = PlanSettings::defaults_for(&model);
+            let plans: Vec<Plan> = [Strategy::Alg1, Strategy::Alg2, Strategy::Optimal]
+                .into_iter()
+                .filter_map(|strategy| plan_with(&def, &settings, strategy).ok())
+                .collect();
+            if plans.is_empty() {
+                continue;
+            }
+            accepted += 1;
+            for plan in &plans {
+                assert_no_crossing_and_honest_margin(plan);
+                assert_limits_by_finite_differences(plan);
+                assert_on_path(plan, &def, 1e-3);
+                for sample in &plan.trajectory.samples {
+                    for j in 0..6 {
+                        assert!(
+                            (limits.lower[j]..=limits.upper[j]).contains(&sample.q[j]),
+                            "{name}: joint {} at {} rad",
+                            j + 1,
+                            sample.q[j]
+                        );
+                    }
+                    let (dp, dr) = urkin_kinematics::pose::pose_distance(
+                        &model.forward(&sample.q).unwrap(),
+                        &sample.tcp,
+                    );
+                    assert!(dp < 1e-12 && dr < 1e-12, "{name}: TCP {dp} m, {dr} rad");
+                }
+            }
+        }
+        assert!(
+            accepted >= 4,
+            "{name}: only {accepted} of {attempts} planned"
+        );
+    }
 }
 
 /// A LIN from a configuration with `q5 = 0.1` to one near `q5 = -0.1` (the other joints moved

@@ -33,14 +33,14 @@ pub struct ChosenView {
 
 impl ChosenView {
     pub fn new(model: &RobotModel, slot: usize, q: Joints, previous: &Joints) -> ChosenView {
-        let margins = Margins::of(model, &q);
+        let (margins, det_m3) = Margins::with_det(model, &q);
         let (family, margin) = margins.nearest();
         ChosenView {
             slot,
             label: Branch::of_slot(slot).label(),
             q,
             diff: joint_distance(previous, &q),
-            det_m3: urkin_kinematics::jacobian::det_closed_form(model.dh(), &q),
+            det_m3,
             margins,
             nearest_family: family.name(),
             nearest_margin: margin,

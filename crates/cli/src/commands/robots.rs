@@ -2,7 +2,7 @@
 
 use serde::Serialize;
 use urkin_kinematics::presets::PRESETS;
-use urkin_kinematics::{DhParameters, RobotModel, ZeroConvention};
+use urkin_kinematics::{DhParameters, JointMap, RobotModel, ZeroConvention};
 
 use crate::args::RobotsArgs;
 use crate::commands::to_json;
@@ -20,6 +20,24 @@ struct RobotView {
     max_velocity_rad_s: [f64; 6],
     max_velocity_deg_s: [f64; 6],
     joint_names: [String; 6],
+    /// DH angle = sign * controller angle + offset (rad).
+    joint_map: JointMap,
+}
+
+/// The joint map in a table cell: `identity`, or the signs and the zero offsets in degrees.
+fn joint_map_cell(map: &JointMap) -> String {
+    if map.is_identity() {
+        return "identity".into();
+    }
+    let signs: String = map
+        .signs
+        .iter()
+        .map(|s| if *s > 0.0 { '+' } else { '-' })
+        .collect();
+    format!(
+        "signs {signs}, offsets {} deg",
+        vector(&map.offsets.map(f64::to_degrees), 0)
+    )
 }
 
 pub fn run(args: &RobotsArgs) -> Result<String, CliError> {
@@ -37,6 +55,7 @@ pub fn run(args: &RobotsArgs) -> Result<String, CliError> {
             max_velocity_rad_s: limits.max_velocity,
             max_velocity_deg_s: spec.max_velocity_deg,
             joint_names: model.joint_names().clone(),
+            joint_map: *model.joint_map(),
         });
     }
     if args.output.json {
@@ -48,13 +67,19 @@ pub fn run(args: &RobotsArgs) -> Result<String, CliError> {
             let dh = v.dh_m;
             let mut row = vec![v.name.to_string()];
             row.extend([dh.d1, dh.a2, dh.a3, dh.d4, dh.d5, dh.d6].map(|x| format!("{x}")));
+            row.push(format!(
+                "+-{}",
+                vector(&v.upper_limits_rad.map(f64::to_degrees), 0)
+            ));
             row.push(vector(&v.max_velocity_deg_s, 0));
+            row.push(joint_map_cell(&v.joint_map));
             row.push(v.description.to_string());
             row
         })
         .collect();
     Ok(format!(
-        "Robot presets (DH lengths in m; position limits +-2pi rad on every joint)\n\n{}",
+        "Robot presets (DH lengths in m; joint angles are the controller's, DH angle = sign * \
+         angle + offset)\n\n{}",
         table(
             &[
                 "preset",
@@ -64,7 +89,9 @@ pub fn run(args: &RobotsArgs) -> Result<String, CliError> {
                 "d4",
                 "d5",
                 "d6",
+                "position limits (deg)",
                 "max speed (deg/s)",
+                "joint map",
                 "description"
             ],
             &rows

@@ -10,12 +10,18 @@ use urkin_export::{
 
 use crate::common;
 
-fn written() -> (
+/// An MCAP file's bytes with the model and trajectory written into it.
+type Written = (
     Vec<u8>,
     urkin_kinematics::RobotModel,
     urkin_planner::trajectory::Trajectory,
-) {
-    let model = common::model();
+);
+
+fn written() -> Written {
+    written_for(common::model())
+}
+
+fn written_for(model: urkin_kinematics::RobotModel) -> Written {
     let trajectory = common::trajectory(&model);
     let report = common::report();
     let dir = tempfile::tempdir().unwrap();
@@ -113,9 +119,17 @@ fn mcap_channels_schemas_and_summary() {
     }
 }
 
+/// The joint states are the samples and the TF chain composes to their TCP poses, also for a
+/// Techman arm, whose DH frames turn by its mapped angles.
 #[test]
 fn mcap_messages_match_the_samples() {
-    let (bytes, model, trajectory) = written();
+    check_messages(written());
+    check_messages(written_for(
+        urkin_kinematics::RobotModel::preset("tm12").unwrap(),
+    ));
+}
+
+fn check_messages((bytes, model, trajectory): Written) {
     let mut joint_k = 0;
     let mut tf_k = 0;
     for message in mcap::MessageStream::new(&bytes).unwrap() {

@@ -162,3 +162,25 @@ fn urscript_approach_uses_smaller_planned_limits() {
     assert!(text.contains("  stopj(0.5)\n"));
     assert!(text.contains("#   (none)\n"));
 }
+
+/// A Techman arm's joint angles are not a UR controller's: URScript is refused and no file is
+/// written, while the table and MCAP formats take the same trajectory.
+#[test]
+fn urscript_is_refused_for_a_model_with_a_joint_map() {
+    let model = urkin_kinematics::RobotModel::preset("tm5-700").unwrap();
+    let trajectory = common::trajectory(&model);
+    let report = common::report();
+    let input = common::input(&model, &trajectory, &report);
+    let err = urscript_program(&input).unwrap_err();
+    assert!(
+        matches!(&err, ExportError::NotUniversalRobots { model } if model == "tm5-700"),
+        "{err}"
+    );
+    assert!(err.to_string().contains("joint map"), "{err}");
+    let dir = tempfile::tempdir().unwrap();
+    let script = dir.path().join("t.script");
+    assert!(write_trajectory(&script, Format::UrScript, &input).is_err());
+    assert!(!script.exists());
+    write_trajectory(&dir.path().join("t.csv"), Format::Csv, &input).unwrap();
+    write_trajectory(&dir.path().join("t.mcap"), Format::Mcap, &input).unwrap();
+}

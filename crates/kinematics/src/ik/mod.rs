@@ -276,7 +276,7 @@ fn solve_flange_generic(
 ) {
     let k = Consts::new(model, settings);
     let core = kernel::solve_one(&k, &Target::of(target));
-    kernel::assemble_into(&core, &settings.angles, model.limits(), out);
+    kernel::assemble_into(&core, &settings.angles, model, out);
 }
 
 fn same_angle(a: f64, b: f64) -> bool {

@@ -89,7 +89,8 @@ pub(crate) struct Consts {
     pub snap: Option<f64>,
     pub lower: [f64; 6],
     pub upper: [f64; 6],
-    /// Every joint's limits contain `[-pi, pi]`: every canonical angle is inside them.
+    /// Every joint's limits contain `[-pi, pi]`, so every canonical angle is inside them (or the
+    /// model maps its joints and its limits are tested later).
     pub limits_cover_a_turn: bool,
 }
 
@@ -119,7 +120,10 @@ impl Consts {
             },
             lower: limits.lower,
             upper: limits.upper,
-            limits_cover_a_turn: (0..6).all(|j| limits.lower[j] <= -PI && limits.upper[j] >= PI),
+            // A mapped model's limits are tested after its angles are mapped (`assemble_into`),
+            // so the kernel's test on DH angles is skipped.
+            limits_cover_a_turn: model.mapped_joints().is_some()
+                || (0..6).all(|j| limits.lower[j] <= -PI && limits.upper[j] >= PI),
         }
     }
 }

@@ -120,7 +120,12 @@ impl Machine<'_> {
         let distance = |angle: f64| {
             self.settings
                 .angles
-                .place(joint, angle, self.previous[joint], self.model.limits())
+                .place(
+                    joint,
+                    self.model.controller_angle(joint, angle),
+                    self.previous[joint],
+                    self.model.limits(),
+                )
                 .map_or(f64::INFINITY, |v| (v - self.previous[joint]).abs())
         };
         if distance(candidates[0]) <= distance(candidates[1]) {
@@ -259,7 +264,12 @@ impl Machine<'_> {
             self.q3.sign.factor(),
         );
         let policy = &self.settings.angles;
-        let q = raw.map(|a| canonical(&self.consts, a));
+        let mut q = raw.map(|a| canonical(&self.consts, a));
+        if self.model.mapped_joints().is_some() {
+            for (j, v) in q.iter_mut().enumerate() {
+                *v = self.model.controller_angle(j, *v);
+            }
+        }
         let placed = policy.place_all(&q, self.previous, self.model.limits());
         match placed {
             Some(joints) if shoulder_term.abs() > self.settings.thresholds.shoulder_m => {

@@ -16,6 +16,13 @@ pub fn random_joints(rng: &mut ChaCha8Rng, range: f64) -> Joints {
     std::array::from_fn(|_| rng.random_range(-range..range))
 }
 
+/// A configuration inside the model's joint limits and within +-pi of zero on every joint (all
+/// of a Universal Robots arm's canonical angles; a Techman arm's elbow stops short of +-pi).
+pub fn random_joints_within(rng: &mut ChaCha8Rng, model: &RobotModel) -> Joints {
+    let limits = model.limits();
+    std::array::from_fn(|j| rng.random_range(limits.lower[j].max(-PI)..limits.upper[j].min(PI)))
+}
+
 pub fn random_pose(rng: &mut ChaCha8Rng, reach: f64) -> Isometry3<f64> {
     let t = Vector3::new(
         rng.random_range(-reach..reach),
