@@ -60,6 +60,7 @@ fn robots_lists_every_preset_with_parameters_and_limits() {
     assert_eq!(numbers(&ur10["joint_map"]["signs"]), [1.0; 6]);
     let tm12 = robots.iter().find(|r| r["name"] == "tm12").unwrap();
     assert_eq!(tm12["joint_names"][0], "joint_1");
+    assert_eq!(tm12["zero_convention"], "joint-map");
     assert_eq!(
         numbers(&tm12["joint_map"]["signs"]),
         [1.0, -1.0, -1.0, -1.0, 1.0, 1.0]
@@ -700,4 +701,54 @@ fn an_interrupted_sweep_removes_its_unfinished_files_and_keeps_earlier_outputs()
     assert_eq!(left, ["notes.txt"]);
     assert_eq!(std::fs::read_to_string(&earlier).unwrap(), "kept");
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A Techman path plans and exports as a table in Techman's joint angles; URScript is refused
+/// before planning (here on a path whose second move is out of reach, which planning would
+/// report instead), in one line, and nothing is written.
+#[test]
+fn plan_on_a_techman_arm_exports_tables_and_refuses_urscript_first() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("tm.toml");
+    let start = "[0.3, 0.4, 1.6, -0.4, 1.55, 0.0]";
+    let text = format!(
+        "robot = \"tm5-900\"\nstart = {start}\n[[segments]]\ntype = \"lin\"\n\
+         pose = [0.55, 0.073444, 0.252894, -1.854113, -2.51434, 0.036713]\n\
+         max_linear_speed = 0.25\n[[segments]]\ntype = \"ptp\"\njoints = {start}\n"
+    );
+    std::fs::write(&path, &text).unwrap();
+    let csv = dir.path().join("tm.csv");
+    let out = urkin(&[
+        "plan",
+        path.to_str().unwrap(),
+        "--out",
+        csv.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let table = std::fs::read_to_string(&csv).unwrap();
+    let first: Vec<f64> = table
+        .lines()
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .map(|x| x.parse().unwrap())
+        .collect();
+    assert_eq!(&first[1..7], &[0.3, 0.4, 1.6, -0.4, 1.55, 0.0]);
+    let far = text.replace("pose = [0.55,", "pose = [5.55,");
+    std::fs::write(&path, far).unwrap();
+    let script = dir.path().join("tm.script");
+    assert_refused(
+        &[
+            "plan",
+            path.to_str().unwrap(),
+            "--out",
+            script.to_str().unwrap(),
+        ],
+        "URScript runs on Universal Robots controllers, but model \"tm5-900\"",
+    );
+    assert!(!script.exists());
 }

@@ -10,7 +10,7 @@
 use crate::fastmath::Lanes;
 use crate::fk::FlangeFrame;
 use crate::ik::IkSolutions;
-use crate::ik::kernel::{LaneView, assemble_into, solve_lanes};
+use crate::ik::kernel::{LaneView, assemble_into, map_to_controller_angles, solve_lanes};
 use crate::ik::steps::{Consts, Target};
 use crate::model::RobotModel;
 use crate::settings::SolverSettings;
@@ -268,7 +268,8 @@ fn batch_generic<const W: usize>(
         let results = &mut out[start..(start + W).min(n)];
         for (l, solutions) in results.iter_mut().enumerate() {
             let view = LaneView { core: &core, l };
-            assemble_into(&view, &settings.angles, model, solutions);
+            assemble_into(&view, &settings.angles, model.limits(), solutions);
+            map_to_controller_angles(&settings.angles, model, solutions);
         }
         start += W;
     }

@@ -125,7 +125,17 @@ impl RobotModel {
     /// the controller's angles ([`crate::JointMap`]).
     pub fn flange_pose(&self, q: &Joints) -> Result<FlangeFrame> {
         ensure_finite_joints(q)?;
-        Ok(flange_closed_form(self.dh(), &self.dh_angles(q)))
+        // Borrowed on the UR path rather than copied by `dh_angles`; one call site, so the
+        // closed form stays inlined.
+        let mapped;
+        let q = match self.mapped_joints() {
+            None => q,
+            Some(map) => {
+                mapped = map.to_dh(q);
+                &mapped
+            }
+        };
+        Ok(flange_closed_form(self.dh(), q))
     }
 
     /// TCP pose in the world frame: `base * flange(q) * tool`.

@@ -43,6 +43,10 @@ pub enum ZeroConvention {
     UniversalRobots,
     /// `a2` and `a3` of opposite signs (a custom model).
     Mixed,
+    /// The controller counts its joints from other zeros or the other way round, through a
+    /// [`JointMap`] (Techman's arms stand upright at all zeros); given by
+    /// [`RobotModel::zero_convention`], never by the DH table alone.
+    JointMap,
 }
 
 impl DhParameters {
@@ -182,10 +186,13 @@ impl JointLimits {
 ///
 /// Universal Robots' tables need no map (their DH angles are the pendant's). Other makers of arms
 /// with this geometry count some joints the other way round or from another zero: a Techman arm
-/// stands upright at all zeros, and its joints 2 to 4 turn against the DH axes. Everything urkin
-/// takes or returns (joint limits, IK solutions, selection, plans, exports) is in the
-/// controller's angles; the DH angles exist only inside the kinematics. Signs of +-1 and constant
-/// offsets keep every distance between configurations and every +-2 pi winding as it is.
+/// stands upright at all zeros, and its joints 2 to 4 turn against the DH axes. Everything a
+/// [`RobotModel`] takes or returns (joint limits, IK solutions, selection, the Jacobian and det J)
+/// and everything the planner and the exports handle is in the controller's angles. DH angles
+/// remain in the free functions that take [`DhParameters`], in the `s3`, `s5` of the singularity
+/// report, and in the branch signs and labels ([`crate::Branch`]: "elbow up" is `sin q3 >= 0` of
+/// the DH q3, which is `-sin` of a Techman arm's joint 3). Signs of +-1 and constant offsets keep
+/// every distance between configurations and every +-2 pi winding as it is.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct JointMap {
     /// `+1` where the joint turns with its DH axis, `-1` where it turns against it.
@@ -381,6 +388,15 @@ impl RobotModel {
     /// ([`crate::Branch::of_joints`] of its DH angles).
     pub fn branch_of(&self, q: &[f64; 6]) -> crate::Branch {
         crate::Branch::of_joints(&self.dh, &self.dh_angles(q))
+    }
+
+    /// Where the controller's `q = 0` points the arm: [`ZeroConvention::JointMap`] for a mapped
+    /// model, otherwise the DH table's convention ([`DhParameters::zero_convention`]).
+    pub fn zero_convention(&self) -> ZeroConvention {
+        match self.joint_map {
+            Some(_) => ZeroConvention::JointMap,
+            None => self.dh.zero_convention(),
+        }
     }
 
     /// The joint map unless it is the identity.

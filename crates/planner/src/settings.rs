@@ -87,7 +87,8 @@ pub fn same_arm_preset(model: &RobotModel) -> Option<&'static PresetSpec> {
         .map(|(p, _)| p)
 }
 
-/// Whether a model is a CB3 arm (125 Hz controller) rather than e-Series, UR20 or UR30 (500 Hz).
+/// Whether a model is a CB3 arm (125 Hz controller) rather than e-Series, UR20, UR30 or Techman
+/// (500 Hz).
 ///
 /// Decided by the model's geometry, not its name: a model file names its model freely (a file
 /// `ur5.toml` may hold an e-Series arm, and `preset = "ur5"` in a file called `cell-3.toml`

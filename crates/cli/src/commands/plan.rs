@@ -51,8 +51,21 @@ pub fn run(args: &PlanArgs) -> Result<String, CliError> {
         Some(out) => Some((out, export_format(out, args.format)?)),
         None => None,
     };
+    if let Some((out, Format::UrScript)) = export
+        && !definition.model.joint_map().is_identity()
+    {
+        // Refused before planning, with the exporter's own message.
+        return Err(CliError::Input(format!(
+            "{}: {}",
+            out.display(),
+            urkin_export::ExportError::NotUniversalRobots {
+                model: definition.model.name().to_owned(),
+            }
+        )));
+    }
     let plan = plan(&definition, &settings)
         .map_err(|e| CliError::Input(format!("{}: {e}", args.path.display())))?;
+    // Only a Universal Robots arm gets here with URScript (a mapped model was refused above).
     if let Some((_, Format::UrScript)) = export
         && let Some(arm) = same_arm_preset(&definition.model)
     {

@@ -48,7 +48,7 @@ pub fn run(args: &RobotsArgs) -> Result<String, CliError> {
         views.push(RobotView {
             name: spec.name,
             description: spec.description,
-            zero_convention: model.dh().zero_convention(),
+            zero_convention: model.zero_convention(),
             dh_m: *model.dh(),
             lower_limits_rad: limits.lower,
             upper_limits_rad: limits.upper,

@@ -17,7 +17,7 @@ use super::steps::{
 use super::{Branch, DUPLICATE_TOLERANCE, IkSolutions, SLOT_COUNT, SlotStatus, mark_duplicates};
 use crate::angles::AnglePolicy;
 use crate::fastmath::{Lane, LaneMask, Lanes, atan2_lanes};
-use crate::model::RobotModel;
+use crate::model::{JointLimits, RobotModel};
 
 /// What [`assemble_into`] reads about one pose. Groups are `g = 2 i1 + i5`, slots `2 g + i3`.
 pub(crate) trait SlotSource {
@@ -461,13 +461,11 @@ impl<const W: usize> SlotSource for LaneView<'_, W> {
 pub(crate) fn assemble_into<S: SlotSource>(
     src: &S,
     policy: &AnglePolicy,
-    model: &RobotModel,
+    limits: &JointLimits,
     out: &mut IkSolutions,
 ) {
-    let limits = model.limits();
     let reachable = src.reachable();
     let continuous = matches!(policy, AnglePolicy::Continuous);
-    let map = model.mapped_joints();
     // Every field of every slot is written on every path, and the status is picked from flags
     // rather than by nested branches: the statuses of neighbouring poses differ unpredictably
     // (out-of-reach groups are common), and mispredicted branches cost more than the stores.
@@ -485,18 +483,10 @@ pub(crate) fn assemble_into<S: SlotSource>(
         for (j, v) in q.iter_mut().enumerate() {
             *v = src.joint(i, j);
         }
-        let inside = if let Some(map) = map {
-            // The kernel's limit test saw DH angles; the limits are the controller's.
-            for (j, v) in q.iter_mut().enumerate() {
-                *v = policy.canonical(map.from_dh(j, *v));
-            }
-            determined && policy.place_all(q, q, limits).is_some()
-        } else {
-            // Only where the canonical angles leave the limits does another winding need a look
-            // (never for limits that cover a turn).
-            src.in_limits(i)
-                || (determined && continuous && policy.place_all(q, q, limits).is_some())
-        };
+        // Only where the canonical angles leave the limits does another winding need a look
+        // (never for limits that cover a turn).
+        let inside = src.in_limits(i)
+            || (determined && continuous && policy.place_all(q, q, limits).is_some());
         slot.shoulder_term = Some(src.shoulder_term(g));
         if !determined {
             slot.joints = None;
@@ -541,6 +531,31 @@ pub(crate) fn assemble_into<S: SlotSource>(
             ) {
                 slots[2 * g + 1].duplicate_of = Some(2 * g);
             }
+        }
+    }
+}
+
+/// For a model with a [`crate::JointMap`]: turns the DH angles [`assemble_into`] wrote into the
+/// controller's (canonical under `policy`) and decides within or outside the limits on those.
+/// The kernel's own limit test was skipped for such a model (`Consts::limits_cover_a_turn`), so
+/// every slot not singular came out `Valid`; the singular statuses rank above the limits and stay.
+pub(crate) fn map_to_controller_angles(
+    policy: &AnglePolicy,
+    model: &RobotModel,
+    out: &mut IkSolutions,
+) {
+    let Some(map) = model.mapped_joints() else {
+        return;
+    };
+    for slot in &mut out.slots {
+        let Some(q) = slot.joints.as_mut() else {
+            continue;
+        };
+        for (j, v) in q.iter_mut().enumerate() {
+            *v = policy.canonical(map.from_dh(j, *v));
+        }
+        if slot.status == SlotStatus::Valid && policy.place_all(q, q, model.limits()).is_none() {
+            slot.status = SlotStatus::OutsideLimits;
         }
     }
 }

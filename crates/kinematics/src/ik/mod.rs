@@ -32,7 +32,9 @@ pub const DUPLICATE_TOLERANCE: f64 = 1e-6;
 ///
 /// Names follow the usual UR vocabulary, defined here by the branch signs:
 /// shoulder *left* / *right* = the `+` / `-` root of q1 (eq 14); wrist *up* / *down* = `s5 > 0` /
-/// `s5 < 0` (eq 16); elbow *up* / *down* = `s3 > 0` / `s3 < 0` (eq 24).
+/// `s5 < 0` (eq 16); elbow *up* / *down* = `s3 > 0` / `s3 < 0` (eq 24). The signs are of the DH
+/// angles, so a slot keeps its branch whatever the controller calls its joints: on a Techman arm
+/// ([`crate::JointMap`]) elbow *up* is a negative joint 3.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize)]
 pub struct Branch {
     /// q1 root.
@@ -276,7 +278,8 @@ fn solve_flange_generic(
 ) {
     let k = Consts::new(model, settings);
     let core = kernel::solve_one(&k, &Target::of(target));
-    kernel::assemble_into(&core, &settings.angles, model, out);
+    kernel::assemble_into(&core, &settings.angles, model.limits(), out);
+    kernel::map_to_controller_angles(&settings.angles, model, out);
 }
 
 fn same_angle(a: f64, b: f64) -> bool {

@@ -1,6 +1,7 @@
 //! The example trajectory: the set's path file planned with its own settings, exported as CSV,
-//! MCAP and URScript into `trajectory/`, with joint position, velocity and acceleration against
-//! their limits over time and the TCP path.
+//! MCAP and (for a Universal Robots arm, whose joint map is the identity) URScript into
+//! `trajectory/`, with joint position, velocity and acceleration against their limits over time
+//! and the TCP path.
 
 use urkin_export::{ExportInput, Format, write_trajectory};
 use urkin_planner::{PlanSettings, plan};
@@ -38,11 +39,17 @@ pub(crate) fn section(ctx: &mut Ctx, t: &SetTrajectory) -> Result<()> {
     let dir = ctx.dir().join("trajectory");
     std::fs::create_dir_all(&dir).map_err(|e| ReportError::io(&dir, e))?;
     let mut exported = Vec::new();
+    // A UR controller would read a mapped model's (a Techman arm's) angles as another
+    // configuration, so URScript is written for Universal Robots arms only.
+    let ur_controller = model.joint_map().is_identity();
     for (format, what) in [
         (Format::Csv, "CSV (one row per controller sample)"),
         (Format::Mcap, "MCAP (Foxglove JSON schemas)"),
         (Format::UrScript, "URScript (servoj replay)"),
-    ] {
+    ]
+    .into_iter()
+    .filter(|(format, _)| ur_controller || *format != Format::UrScript)
+    {
         let name = format!("{}.{}", t.stem, format.extension());
         write_trajectory(
             &dir.join(&name),
@@ -64,8 +71,15 @@ pub(crate) fn section(ctx: &mut Ctx, t: &SetTrajectory) -> Result<()> {
         );
         exported.push((rel, what));
     }
-    ctx.timer
-        .stage(format!("export {} (CSV, MCAP, URScript)", t.stem));
+    ctx.timer.stage(format!(
+        "export {} ({})",
+        t.stem,
+        if ur_controller {
+            "CSV, MCAP, URScript"
+        } else {
+            "CSV, MCAP"
+        }
+    ));
 
     let r = &planned.report;
     ctx.doc.heading(2, "Example trajectory");
