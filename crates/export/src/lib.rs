@@ -142,6 +142,18 @@ pub struct ExportInput<'a> {
     pub report: &'a serde_json::Value,
 }
 
+/// Whether `model`'s trajectories can be exported in `format`, known before anything is planned:
+/// URScript only for a model whose joint map is the identity (a Universal Robots arm), since a UR
+/// controller would read a mapped model's angles as another configuration.
+pub fn check_format(model: &RobotModel, format: Format) -> Result<(), ExportError> {
+    if format == Format::UrScript && !model.joint_map().is_identity() {
+        return Err(ExportError::NotUniversalRobots {
+            model: model.name().to_owned(),
+        });
+    }
+    Ok(())
+}
+
 /// Validates `input` and writes it to `path` in `format`, atomically.
 ///
 /// Validation (non-empty trajectory, finite numbers, strictly increasing non-negative times,

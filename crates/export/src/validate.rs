@@ -19,11 +19,7 @@ pub(crate) fn validate(input: &ExportInput, format: Format) -> Result<(), Export
     if trajectory.samples.is_empty() {
         return Err(ExportError::EmptyTrajectory);
     }
-    if format == Format::UrScript && !input.model.joint_map().is_identity() {
-        return Err(ExportError::NotUniversalRobots {
-            model: input.model.name().to_owned(),
-        });
-    }
+    crate::check_format(input.model, format)?;
     for (joint, &value) in input.acceleration_limits.iter().enumerate() {
         if !(value.is_finite() && value > 0.0) {
             return Err(ExportError::InvalidAccelerationLimit {

@@ -3,7 +3,7 @@
 use std::fmt::Write;
 use std::path::Path;
 
-use urkin_export::{ExportInput, Format, write_trajectory};
+use urkin_export::{ExportInput, Format, check_format, write_trajectory};
 use urkin_planner::settings::{CB3_PRESETS, same_arm_preset};
 use urkin_planner::{PlanReport, PlanSettings, Strategy, parse_path_file, plan};
 
@@ -51,17 +51,10 @@ pub fn run(args: &PlanArgs) -> Result<String, CliError> {
         Some(out) => Some((out, export_format(out, args.format)?)),
         None => None,
     };
-    if let Some((out, Format::UrScript)) = export
-        && !definition.model.joint_map().is_identity()
-    {
-        // Refused before planning, with the exporter's own message.
-        return Err(CliError::Input(format!(
-            "{}: {}",
-            out.display(),
-            urkin_export::ExportError::NotUniversalRobots {
-                model: definition.model.name().to_owned(),
-            }
-        )));
+    if let Some((out, format)) = export {
+        // Refused before planning (URScript for a Techman arm).
+        check_format(&definition.model, format)
+            .map_err(|e| CliError::Input(format!("{}: {e}", out.display())))?;
     }
     let plan = plan(&definition, &settings)
         .map_err(|e| CliError::Input(format!("{}: {e}", args.path.display())))?;

@@ -3,7 +3,7 @@
 //! `trajectory/`, with joint position, velocity and acceleration against their limits over time
 //! and the TCP path.
 
-use urkin_export::{ExportInput, Format, write_trajectory};
+use urkin_export::{ExportInput, Format, check_format, write_trajectory};
 use urkin_planner::{PlanSettings, plan};
 
 use super::data::fmt_q;
@@ -39,16 +39,15 @@ pub(crate) fn section(ctx: &mut Ctx, t: &SetTrajectory) -> Result<()> {
     let dir = ctx.dir().join("trajectory");
     std::fs::create_dir_all(&dir).map_err(|e| ReportError::io(&dir, e))?;
     let mut exported = Vec::new();
-    // A UR controller would read a mapped model's (a Techman arm's) angles as another
-    // configuration, so URScript is written for Universal Robots arms only.
-    let ur_controller = model.joint_map().is_identity();
+    // URScript is written for Universal Robots arms only (`check_format`).
+    let ur_controller = check_format(model, Format::UrScript).is_ok();
     for (format, what) in [
         (Format::Csv, "CSV (one row per controller sample)"),
         (Format::Mcap, "MCAP (Foxglove JSON schemas)"),
         (Format::UrScript, "URScript (servoj replay)"),
     ]
     .into_iter()
-    .filter(|(format, _)| ur_controller || *format != Format::UrScript)
+    .filter(|(format, _)| check_format(model, *format).is_ok())
     {
         let name = format!("{}.{}", t.stem, format.extension());
         write_trajectory(
