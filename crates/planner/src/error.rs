@@ -59,11 +59,10 @@ pub enum PlanError {
     /// and halving the path steps there [`crate::plan::DEVIATION_ROUNDS`] times did not bring it
     /// back.
     #[error(
-        "the timed trajectory leaves the path of segment {segment} by {:.3} mm at sample {sample} \
-         (t = {t:.4} s), beyond the tolerance of {:.3} mm (midpoint_tolerance), after halving the \
-         path steps there {rounds} times; the plan is refused",
-        .deviation_m * 1e3,
-        .tolerance_m * 1e3
+        "the timed trajectory leaves the path of segment {segment} by {deviation_m:.3e} m at \
+         sample {sample} (t = {t:.4} s), beyond the tolerance of {tolerance_m:.3e} m \
+         (midpoint_tolerance), after halving the path steps there {rounds} times; the plan is \
+         refused"
     )]
     PathDeviation {
         /// Trajectory sample index.

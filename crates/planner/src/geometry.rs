@@ -36,18 +36,43 @@ pub enum CartesianPath {
 /// Points closer than this to one line cannot define a circle (m).
 const COLLINEAR_TOLERANCE: f64 = 1e-9;
 
+/// A turn within this of a half turn (rad) is refused. The slerp turns the short way round; at a
+/// half turn there is none, and near one the way is the sign of a quaternion dot product of
+/// about half the distance to it. A segment starts at the forward kinematics of where the
+/// previous one ended, a few 1e-16 off that target, so a half turn given exactly (quaternions
+/// [0, 1, 0, 0] then [0, 0, 1, 0], say) would turn whichever way rounding picked. The margin is
+/// far above that noise and far below any distance from a half turn a user would mean.
+pub const HALF_TURN_MARGIN: f64 = 1e-9;
+
+/// Refuses a move whose orientation turns by a half turn, whose direction nothing decides.
+fn check_turn(start: &Isometry3<f64>, end: &Isometry3<f64>) -> Result<(), PlanError> {
+    let turn = start.rotation.angle_to(&end.rotation);
+    if std::f64::consts::PI - turn < HALF_TURN_MARGIN {
+        return Err(PlanError::Definition(format!(
+            "the tool turns by {:.7} degrees from the segment's start to its end, within \
+             {HALF_TURN_MARGIN:e} rad of a half turn, which could go either way round; add a \
+             waypoint part-way through the turn to choose its direction",
+            turn.to_degrees()
+        )));
+    }
+    Ok(())
+}
+
 impl CartesianPath {
-    /// A straight line.
-    pub fn line(start: Isometry3<f64>, end: Isometry3<f64>) -> CartesianPath {
-        CartesianPath::Line { start, end }
+    /// A straight line; fails on a half turn of the orientation ([`HALF_TURN_MARGIN`]).
+    pub fn line(start: Isometry3<f64>, end: Isometry3<f64>) -> Result<CartesianPath, PlanError> {
+        check_turn(&start, &end)?;
+        Ok(CartesianPath::Line { start, end })
     }
 
-    /// The arc from `start` through `via` to `end` (positions); fails on collinear points.
+    /// The arc from `start` through `via` to `end` (positions); fails on collinear points and on
+    /// a half turn of the orientation ([`HALF_TURN_MARGIN`]).
     pub fn arc(
         start: Isometry3<f64>,
         via: &Isometry3<f64>,
         end: Isometry3<f64>,
     ) -> Result<CartesianPath, PlanError> {
+        check_turn(&start, &end)?;
         let a = start.translation.vector;
         let b = via.translation.vector;
         let c = end.translation.vector;

@@ -28,6 +28,16 @@ pub const DEVIATION_ROUNDS: usize = 8;
 /// (the optimal search keeps up to 512 candidates per sample in memory).
 pub const MAX_SEGMENT_SAMPLES: usize = 100_000;
 
+/// Names the segment (`index` from 0) in a definition error found in its geometry.
+fn in_segment(index: usize, error: PlanError) -> PlanError {
+    match error {
+        PlanError::Definition(reason) => {
+            PlanError::Definition(format!("segment {}: {reason}", index + 1))
+        }
+        other => other,
+    }
+}
+
 fn check_sample_count(segment: usize, n: f64) -> Result<usize, PlanError> {
     if n.is_nan() || n > MAX_SEGMENT_SAMPLES as f64 {
         return Err(PlanError::Definition(format!(
@@ -875,8 +885,12 @@ pub fn plan(def: &PathDefinition, settings: &PlanSettings) -> Result<Plan, PlanE
                 }
                 None
             }
-            SegmentKind::Lin(end) => Some(CartesianPath::line(from_pose, *end)),
-            SegmentKind::Circ { via, end } => Some(CartesianPath::arc(from_pose, via, *end)?),
+            SegmentKind::Lin(end) => {
+                Some(CartesianPath::line(from_pose, *end).map_err(|e| in_segment(index, e))?)
+            }
+            SegmentKind::Circ { via, end } => {
+                Some(CartesianPath::arc(from_pose, via, *end).map_err(|e| in_segment(index, e))?)
+            }
         };
         if let Some(path) = &geometry {
             let (length, angle) = path.extent();

@@ -107,7 +107,7 @@ fn cartesian_geometries(plan: &Plan, def: &PathDefinition) -> Vec<CartesianPath>
         };
         let start = plan.model.forward(&start_q).unwrap();
         geometries.push(match segment.kind {
-            SegmentKind::Lin(end) => CartesianPath::line(start, end),
+            SegmentKind::Lin(end) => CartesianPath::line(start, end).unwrap(),
             SegmentKind::Circ { via, end } => CartesianPath::arc(start, &via, end).unwrap(),
             SegmentKind::Ptp(_) => continue,
         });
@@ -898,7 +898,7 @@ fn start_branch_continues(def: &PathDefinition) -> bool {
     let SegmentKind::Lin(end) = def.segments[0].kind else {
         panic!("one LIN");
     };
-    let line = CartesianPath::line(model.forward(&def.start).unwrap(), end);
+    let line = CartesianPath::line(model.forward(&def.start).unwrap(), end).unwrap();
     let slot = urkin_kinematics::Branch::of_joints(model.dh(), &def.start).slot();
     let mut previous = def.start;
     let n = 20_000;
@@ -1051,7 +1051,7 @@ fn optimal_counts_a_crossing_and_a_resolvable_step_as_it_is_told() {
         ),
         singular.rotation * from_pose.rotation.inverse() * singular.rotation,
     );
-    let line = CartesianPath::line(from_pose, mirror);
+    let line = CartesianPath::line(from_pose, mirror).unwrap();
     let n = 41; // an even count of steps puts no sample on the singular pose itself
     let poses: Vec<_> = (1..=n).map(|i| line.pose(i as f64 / n as f64)).collect();
     let slot = urkin_kinematics::Branch::of_joints(model.dh(), &start).slot();
@@ -1299,7 +1299,7 @@ fn turning_line(start_axis: [f64; 3], turn: nalgebra::Vector3<f64>, travel: f64)
         nalgebra::Translation3::new(0.3 - travel, -0.1, 0.4),
         first.rotation * nalgebra::UnitQuaternion::from_scaled_axis(turn),
     );
-    CartesianPath::line(first, last)
+    CartesianPath::line(first, last).unwrap()
 }
 
 /// A 50 mm LIN whose end orientation is the start's rotation vector scaled by 1 + 1e-9 (a rounded
@@ -1317,6 +1317,75 @@ fn a_lin_that_turns_by_rounding_noise_plans() {
     assert!(
         largest_orientation_error(&plan, &def) <= plan.report.max_orientation_deviation_rad + 1e-12
     );
+}
+
+/// A half turn of the tool goes either way round, and which way the slerp took was decided by the
+/// sign of a quaternion dot product of rounding size. Within `HALF_TURN_MARGIN` of it a LIN or a
+/// CIRC is refused; just outside, the tool turns the short way the poses give, in both senses.
+#[test]
+fn a_half_turn_is_refused_and_a_near_half_turn_goes_the_way_the_poses_give() {
+    let model = RobotModel::preset("ur5e").unwrap();
+    let start = [0.0, -1.9, 1.9, -FRAC_PI_2, -FRAC_PI_2, 0.0];
+    let here = model.forward(&start).unwrap();
+    let turned = |angle: f64, dx: f64, dy: f64| {
+        Isometry3::from_parts(
+            nalgebra::Translation3::from(
+                here.translation.vector + nalgebra::Vector3::new(dx, dy, 0.0),
+            ),
+            here.rotation
+                * nalgebra::UnitQuaternion::from_axis_angle(&nalgebra::Vector3::z_axis(), angle),
+        )
+    };
+    let def = |kind| PathDefinition {
+        model: model.clone(),
+        start,
+        segments: vec![
+            Segment {
+                kind: SegmentKind::Lin(turned(0.0, 0.02, 0.0)),
+                max_linear_speed: None,
+                max_angular_speed: None,
+            },
+            Segment {
+                kind,
+                max_linear_speed: None,
+                max_angular_speed: None,
+            },
+        ],
+    };
+    let settings = PlanSettings::defaults_for(&model);
+    let margin = urkin_planner::geometry::HALF_TURN_MARGIN;
+    for angle in [PI, -PI, PI - 0.5 * margin] {
+        for kind in [
+            SegmentKind::Lin(turned(angle, 0.02, 0.0)),
+            SegmentKind::Circ {
+                via: turned(0.0, 0.05, 0.03),
+                end: turned(angle, 0.08, 0.0),
+            },
+        ] {
+            let e = plan(&def(kind), &settings).unwrap_err();
+            assert!(
+                matches!(e, PlanError::Definition(_))
+                    && e.to_string().starts_with("segment 2: ")
+                    && e.to_string().contains("half turn"),
+                "{angle}: {e}"
+            );
+        }
+    }
+    // The flange turns about its own z axis, which q6 alone does here.
+    for angle in [
+        PI - 2.0 * margin,
+        -(PI - 2.0 * margin),
+        PI - 1e-3,
+        -(PI - 1e-3),
+    ] {
+        let plan = plan(&def(SegmentKind::Lin(turned(angle, 0.02, 0.0))), &settings).unwrap();
+        let last = plan.trajectory.samples.last().unwrap().q;
+        assert!(
+            (last[5] - start[5] - angle).abs() < 1e-9,
+            "{angle}: q6 ends at {}",
+            last[5]
+        );
+    }
 }
 
 /// A LIN that only turns the tool. The orientation was measured at the parameter where a
@@ -1451,18 +1520,19 @@ fn an_orientation_tolerance_that_halving_cannot_reach_is_refused() {
     assert!(message.contains("orientation_tolerance"), "{message}");
 }
 
-/// Two LINs meeting at 60 degrees, sampled every 20 mm: the timing's spline used to bow 1.35 mm
-/// off the second line next to the corner, while every path sample lay on it.
+/// Two LINs meeting at 60 degrees, sampled every 20 mm.
+const SIXTY_DEGREE_CORNER: &str = "robot = \"ur5e\"\nstart = [0.0, -1.9, 1.9, -1.5708, -1.5708, \
+    0.0]\n[sampling]\nmax_linear_step = 0.02\n[tool]\ntranslation = [0.0, 0.0, 0.1]\n\
+    [[segments]]\ntype = \"lin\"\npose = [-0.45, -0.1333, 0.3650779, 2.2214, 2.2214, 0.0]\n\
+    max_linear_speed = 0.25\n[[segments]]\ntype = \"lin\"\n\
+    pose = [-0.525, -0.003396189432334218, 0.3650779, 2.2214, 2.2214, 0.0]\n\
+    max_linear_speed = 0.25\n";
+
+/// At the corner of [`SIXTY_DEGREE_CORNER`] the timing's spline used to bow 1.35 mm off the
+/// second line, while every path sample lay on it.
 #[test]
 fn a_corner_between_two_lines_stays_within_the_midpoint_tolerance() {
-    let (def, settings) = parse(
-        "robot = \"ur5e\"\nstart = [0.0, -1.9, 1.9, -1.5708, -1.5708, 0.0]\n[sampling]\n\
-         max_linear_step = 0.02\n[tool]\ntranslation = [0.0, 0.0, 0.1]\n[[segments]]\n\
-         type = \"lin\"\npose = [-0.45, -0.1333, 0.3650779, 2.2214, 2.2214, 0.0]\n\
-         max_linear_speed = 0.25\n[[segments]]\ntype = \"lin\"\n\
-         pose = [-0.525, -0.003396189432334218, 0.3650779, 2.2214, 2.2214, 0.0]\n\
-         max_linear_speed = 0.25\n",
-    );
+    let (def, settings) = parse(SIXTY_DEGREE_CORNER);
     assert_eq!(settings.midpoint_tolerance, 5e-4);
     let plan = plan(&def, &settings).unwrap();
     let largest = largest_distance_from_path(&plan, &def);
@@ -1473,6 +1543,55 @@ fn a_corner_between_two_lines_stays_within_the_midpoint_tolerance() {
         "the corner's steps were halved"
     );
     assert_limits_by_finite_differences(&plan);
+}
+
+/// The corner of [`SIXTY_DEGREE_CORNER`] with position tolerances of a few nanometres, where
+/// halving its steps eight times sometimes cannot bring the spline back (which ones depends on
+/// where the continuity pass put its samples): each is either planned within the tolerance,
+/// measured here, or refused naming the setting, never exported off the path, and at least one
+/// is refused.
+#[test]
+fn a_midpoint_tolerance_that_halving_cannot_reach_is_refused() {
+    let (def, settings) = parse(SIXTY_DEGREE_CORNER);
+    let mut refused = 0;
+    for tolerance in [2e-9, 1e-9, 7e-10] {
+        let tight = PlanSettings {
+            midpoint_tolerance: tolerance,
+            ..settings.clone()
+        };
+        let error = match plan(&def, &tight) {
+            Ok(planned) => {
+                let largest = largest_distance_from_path(&planned, &def);
+                assert!(
+                    largest <= tolerance,
+                    "{tolerance}: {largest} m off the path"
+                );
+                continue;
+            }
+            Err(error) => error,
+        };
+        let PlanError::PathDeviation {
+            deviation_m,
+            tolerance_m,
+            rounds,
+            segment,
+            ..
+        } = error
+        else {
+            panic!("{tolerance}: {error}")
+        };
+        assert_eq!((tolerance_m, rounds), (tolerance, 8));
+        assert!(deviation_m > tolerance, "{deviation_m}");
+        assert!(segment == 1 || segment == 2, "{segment}");
+        let message = error.to_string();
+        assert!(
+            message.contains("midpoint_tolerance")
+                && message.contains(&format!("{:.3e} m", tolerance)),
+            "{message}"
+        );
+        refused += 1;
+    }
+    assert!(refused > 0, "every tolerance was met");
 }
 
 /// A start, and chained LIN and CIRC moves to FK of random joint offsets from it: corners at
