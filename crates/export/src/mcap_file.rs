@@ -267,7 +267,11 @@ pub(crate) fn write_mcap(file: &mut File, input: &ExportInput) -> Result<(), Exp
             env!("CARGO_PKG_VERSION"),
             mcap::LIBRARY_IDENTIFIER
         ))
-        .compression(None);
+        // zstd chunks: the JSON messages repeat their keys and frame names every tick, and every
+        // MCAP reader (Foxglove, the mcap libraries) decompresses zstd. One thread, so a file's
+        // bytes do not depend on the machine's core count.
+        .compression(Some(mcap::Compression::Zstd))
+        .compression_threads(0);
     let mut writer = Writer::with_options(BufWriter::new(file), options)?;
 
     let joint_schema = writer.add_schema(

@@ -78,6 +78,17 @@ fn mcap_channels_schemas_and_summary() {
     assert_eq!(stats.channel_count, 2);
     assert_eq!(stats.schema_count, 2);
     assert_eq!(stats.metadata_count, 1);
+    // The chunks are zstd-compressed; the repetitive JSON messages shrink to about a sixth (136 of
+    // 824 kB here).
+    assert!(!summary.chunk_indexes.is_empty());
+    let (compressed, uncompressed) = summary.chunk_indexes.iter().fold((0, 0), |(c, u), index| {
+        assert_eq!(index.compression, "zstd");
+        (c + index.compressed_size, u + index.uncompressed_size)
+    });
+    assert!(
+        5 * compressed < uncompressed,
+        "{compressed} of {uncompressed}"
+    );
     assert_eq!(stats.message_start_time, 0);
     assert_eq!(
         stats.message_end_time,
