@@ -309,6 +309,49 @@ fn tiny_report_is_complete_and_rebuilds_from_its_data() {
     assert!(leftovers(out.parent().unwrap()).is_empty());
 }
 
+/// A set with only a trajectory, on a Techman arm: the report exports its CSV and MCAP and no
+/// URScript, which a UR controller would read as another configuration, and says nothing of one.
+#[test]
+fn a_techman_trajectory_is_reported_without_urscript() {
+    let tmp = tempfile::tempdir().unwrap();
+    let start = "[0.3, 0.4, 1.6, -0.4, 1.55, 0.0]";
+    fs::write(
+        tmp.path().join("tm.toml"),
+        format!(
+            "robot = \"tm5-900\"\nstart = {start}\n[[segments]]\ntype = \"lin\"\n\
+             pose = [0.55, 0.073444, 0.252894, -1.854113, -2.51434, 0.036713]\n\
+             max_linear_speed = 0.25\n[[segments]]\ntype = \"ptp\"\njoints = {start}\n"
+        ),
+    )
+    .unwrap();
+    let set = tmp.path().join("set.toml");
+    fs::write(
+        &set,
+        "name = \"tm\"\ntitle = \"Techman trajectory\"\nexperiments = []\n\
+         trajectory = \"tm.toml\"\n",
+    )
+    .unwrap();
+    let out = tmp.path().join("reports").join("tm");
+    build_report(&load(&set), &options(&out, None)).unwrap();
+    let files = tree(&out);
+    let exported: Vec<&String> = files
+        .keys()
+        .filter(|f| f.starts_with("trajectory/"))
+        .collect();
+    assert_eq!(exported, ["trajectory/tm.csv", "trajectory/tm.mcap"]);
+    let manifest = String::from_utf8(files["manifest.json"].clone()).unwrap();
+    for page in ["index.md", "index.html"] {
+        let text = String::from_utf8(files[page].clone()).unwrap();
+        assert!(text.contains("tm5-900"), "{page}");
+        assert!(text.contains("trajectory/tm.mcap"), "{page}");
+        assert!(
+            !text.contains("URScript") && !text.contains(".script"),
+            "{page}"
+        );
+    }
+    assert!(!manifest.contains(".script"), "{manifest}");
+}
+
 fn copy_tree(from: &Path, to: &Path) {
     fs::create_dir_all(to).unwrap();
     for entry in fs::read_dir(from).unwrap() {
