@@ -363,11 +363,18 @@ impl Step<'_> {
     fn adaptive_grid(&self, from: &Choice, base: &[f64]) -> Vec<f64> {
         let mut grid = Vec::with_capacity(base.len());
         let mut previous = (0.0, *from);
+        let mut branch = Vec::new();
+        // Where the start's branch has been followed to; `None` once it did not continue.
+        let mut branch_end = Some((0.0, *from));
         for &u in base {
-            let pose = self.geometry.pose(u);
-            let Ok((Some(choice), _)) =
-                strategy::greedy(self.model, Strategy::Alg1, &pose, &previous.1.q)
+            // One solve per base sample serves both the greedy path and the branch.
+            let Ok(solutions) = self
+                .model
+                .inverse(&self.geometry.pose(u), &strategy::SETTINGS)
             else {
+                return base.to_vec();
+            };
+            let Some(choice) = strategy::least_motion(self.model, &solutions, &previous.1.q) else {
                 // No solution here: the strategy will say so; keep the plain sampling.
                 return base.to_vec();
             };
@@ -377,16 +384,17 @@ impl Step<'_> {
             }
             grid.push(u);
             previous = (u, choice);
-        }
-        let mut branch = Vec::new();
-        let mut previous = (0.0, *from);
-        for &u in base {
-            let start = branch.len();
-            if !self.follow_branch(previous.0, &previous.1, u, 0, &mut branch) {
-                branch.truncate(start);
-                break;
+            if let Some((u0, a)) = branch_end {
+                let start = branch.len();
+                let followed = strategy::slot_solution(self.model, &solutions, &a.q, a.slot)
+                    .is_some_and(|b| self.follow_branch_to(u0, &a, u, &b, 0, &mut branch));
+                branch_end = if followed {
+                    branch.last().copied()
+                } else {
+                    branch.truncate(start);
+                    None
+                };
             }
-            previous = *branch.last().expect("a followed step ends at u");
         }
         grid.extend(branch.iter().map(|(v, _)| *v));
         grid.sort_by(f64::total_cmp);
@@ -411,8 +419,21 @@ impl Step<'_> {
         let Ok(Some(b)) = strategy::in_slot(self.model, &pose, &a.q, a.slot) else {
             return false;
         };
+        self.follow_branch_to(u0, a, u1, &b, depth, out)
+    }
+
+    /// [`Step::follow_branch`] with the branch's solution `b` at `u1` already found.
+    fn follow_branch_to(
+        &self,
+        u0: f64,
+        a: &Choice,
+        u1: f64,
+        b: &Choice,
+        depth: u32,
+        out: &mut Vec<(f64, Choice)>,
+    ) -> bool {
         if self.is_smooth(u0, &a.q, u1, &b.q) {
-            out.push((u1, b));
+            out.push((u1, *b));
             return true;
         }
         if depth >= MAX_SUBDIVISION_DEPTH {

@@ -43,23 +43,36 @@ pub fn greedy(
     let choice = match strategy {
         Strategy::Alg2 => {
             let target = model.flange_target(pose)?;
-            algorithm2(model, &target, previous, &SETTINGS).selected
+            algorithm2(model, &target, previous, &SETTINGS)
+                .selected
+                .map(|c| Choice {
+                    q: c.joints,
+                    slot: c.slot,
+                })
         }
-        Strategy::Alg1 | Strategy::Optimal => algorithm1(
-            model,
-            &solutions,
-            previous,
-            &SETTINGS,
-            &WeightedDistance::UNIT,
-        ),
+        Strategy::Alg1 | Strategy::Optimal => least_motion(model, &solutions, previous),
     };
-    Ok((
-        choice.map(|c| Choice {
-            q: c.joints,
-            slot: c.slot,
-        }),
+    Ok((choice, solutions))
+}
+
+/// Algorithm 1's choice among `solutions` of one pose, from `previous` (`None`: no valid
+/// solution).
+pub fn least_motion(
+    model: &RobotModel,
+    solutions: &IkSolutions,
+    previous: &Joints,
+) -> Option<Choice> {
+    algorithm1(
+        model,
         solutions,
-    ))
+        previous,
+        &SETTINGS,
+        &WeightedDistance::UNIT,
+    )
+    .map(|c| Choice {
+        q: c.joints,
+        slot: c.slot,
+    })
 }
 
 /// The solution in `slot` for `pose`, at the windings nearest `previous` (`None`: the slot has
@@ -71,11 +84,21 @@ pub fn in_slot(
     slot: usize,
 ) -> Result<Option<Choice>, KinematicsError> {
     let solutions = model.inverse(pose, &SETTINGS)?;
-    Ok(solutions
+    Ok(slot_solution(model, &solutions, previous, slot))
+}
+
+/// [`in_slot`] among `solutions` already solved for the pose.
+pub fn slot_solution(
+    model: &RobotModel,
+    solutions: &IkSolutions,
+    previous: &Joints,
+    slot: usize,
+) -> Option<Choice> {
+    solutions
         .valid()
         .find(|(s, _)| *s == slot)
         .and_then(|(_, q)| SETTINGS.angles.place_all(&q, previous, model.limits()))
-        .map(|q| Choice { q, slot }))
+        .map(|q| Choice { q, slot })
 }
 
 /// The signs (-1, 0, +1) of the singular factors `s5`, `s3` and the shoulder term at `q`.
