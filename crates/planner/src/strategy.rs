@@ -4,8 +4,8 @@
 use nalgebra::Isometry3;
 use urkin_kinematics::angles::windings;
 use urkin_kinematics::{
-    IkSolutions, Joints, KinematicsError, RobotModel, SLOT_COUNT, SolverSettings, WeightedDistance,
-    algorithm1, algorithm2,
+    IkSolutions, Joints, KinematicsError, RobotModel, SLOT_COUNT, Selected, SolverSettings,
+    WeightedDistance, algorithm1, algorithm2,
 };
 
 use crate::path::Strategy;
@@ -17,6 +17,15 @@ pub struct Choice {
     pub q: Joints,
     /// IK slot (branch).
     pub slot: usize,
+}
+
+impl From<Selected> for Choice {
+    fn from(selected: Selected) -> Choice {
+        Choice {
+            q: selected.joints,
+            slot: selected.slot,
+        }
+    }
 }
 
 /// The solver settings every strategy uses: default thresholds, continuous windings.
@@ -45,10 +54,7 @@ pub fn greedy(
             let target = model.flange_target(pose)?;
             algorithm2(model, &target, previous, &SETTINGS)
                 .selected
-                .map(|c| Choice {
-                    q: c.joints,
-                    slot: c.slot,
-                })
+                .map(Choice::from)
         }
         Strategy::Alg1 | Strategy::Optimal => least_motion(model, &solutions, previous),
     };
@@ -69,10 +75,7 @@ pub fn least_motion(
         &SETTINGS,
         &WeightedDistance::UNIT,
     )
-    .map(|c| Choice {
-        q: c.joints,
-        slot: c.slot,
-    })
+    .map(Choice::from)
 }
 
 /// The solution in `slot` for `pose`, at the windings nearest `previous` (`None`: the slot has
