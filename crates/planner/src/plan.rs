@@ -458,7 +458,7 @@ impl Step<'_> {
         let um = 0.5 * (u0 + u1);
         let pose = self.geometry.pose(um);
         let mid = match strategy::greedy(self.model, Strategy::Alg1, &pose, &a.q) {
-            Ok((Some(choice), _)) => choice,
+            Ok(Some(choice)) => choice,
             _ => return Refinement::Discontinuity(JumpCause::NoSolution),
         };
         let left = self.refine(u0, a, um, &mid, depth + 1);
@@ -575,9 +575,8 @@ fn choose_cartesian(
             let mut previous = *from;
             let mut out = Vec::with_capacity(poses.len());
             for (i, pose) in poses.iter().enumerate() {
-                let (choice, _) = strategy::greedy(model, greedy, pose, &previous.q)?;
-                let choice =
-                    choice.ok_or_else(|| no_solution(model, first_sample + i, segment, pose))?;
+                let choice = strategy::greedy(model, greedy, pose, &previous.q)?
+                    .ok_or_else(|| no_solution(model, first_sample + i, segment, pose))?;
                 out.push(choice);
                 previous = choice;
             }
@@ -884,7 +883,6 @@ pub fn plan(def: &PathDefinition, settings: &PlanSettings) -> Result<Plan, PlanE
                     }
                     PtpTarget::Pose(pose) => {
                         strategy::greedy(model, Strategy::Alg1, pose, &from.q)?
-                            .0
                             .ok_or_else(|| no_solution(model, points.len(), index, pose))?
                             .q
                     }

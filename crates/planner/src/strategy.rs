@@ -42,23 +42,24 @@ pub fn is_jump(limit: &Joints, a: &Joints, b: &Joints) -> bool {
 }
 
 /// The greedy choice for one pose from the previous configuration (`None`: no valid solution).
+/// Algorithm 2 computes its one solution without solving for the other seven.
 pub fn greedy(
     model: &RobotModel,
     strategy: Strategy,
     pose: &Isometry3<f64>,
     previous: &Joints,
-) -> Result<(Option<Choice>, IkSolutions), urkin_kinematics::KinematicsError> {
-    let solutions = model.inverse(pose, &SETTINGS)?;
-    let choice = match strategy {
+) -> Result<Option<Choice>, KinematicsError> {
+    Ok(match strategy {
         Strategy::Alg2 => {
             let target = model.flange_target(pose)?;
             algorithm2(model, &target, previous, &SETTINGS)
                 .selected
                 .map(Choice::from)
         }
-        Strategy::Alg1 | Strategy::Optimal => least_motion(model, &solutions, previous),
-    };
-    Ok((choice, solutions))
+        Strategy::Alg1 | Strategy::Optimal => {
+            least_motion(model, &model.inverse(pose, &SETTINGS)?, previous)
+        }
+    })
 }
 
 /// Algorithm 1's choice among `solutions` of one pose, from `previous` (`None`: no valid
