@@ -1321,7 +1321,8 @@ fn a_lin_that_turns_by_rounding_noise_plans() {
 
 /// A half turn of the tool goes either way round, and which way the slerp took was decided by the
 /// sign of a quaternion dot product of rounding size. Within `HALF_TURN_MARGIN` of it a LIN or a
-/// CIRC is refused; just outside, the tool turns the short way the poses give, in both senses.
+/// CIRC is refused; just outside, a LIN turns the tool the short way the poses give, in both
+/// senses.
 #[test]
 fn a_half_turn_is_refused_and_a_near_half_turn_goes_the_way_the_poses_give() {
     let model = RobotModel::preset("ur5e").unwrap();
