@@ -39,15 +39,15 @@ pub(crate) fn section(ctx: &mut Ctx, t: &SetTrajectory) -> Result<()> {
     let dir = ctx.dir().join("trajectory");
     std::fs::create_dir_all(&dir).map_err(|e| ReportError::io(&dir, e))?;
     let mut exported = Vec::new();
+    let mut kinds = Vec::new();
     // URScript is written for Universal Robots arms only (`check_format`).
-    let ur_controller = check_format(model, Format::UrScript).is_ok();
-    for (format, what) in [
-        (Format::Csv, "CSV (one row per controller sample)"),
-        (Format::Mcap, "MCAP (Foxglove JSON schemas)"),
-        (Format::UrScript, "URScript (servoj replay)"),
+    for (format, kind, what) in [
+        (Format::Csv, "CSV", "CSV (one row per controller sample)"),
+        (Format::Mcap, "MCAP", "MCAP (Foxglove JSON schemas)"),
+        (Format::UrScript, "URScript", "URScript (servoj replay)"),
     ]
     .into_iter()
-    .filter(|(format, _)| check_format(model, *format).is_ok())
+    .filter(|(format, _, _)| check_format(model, *format).is_ok())
     {
         let name = format!("{}.{}", t.stem, format.extension());
         write_trajectory(
@@ -69,16 +69,10 @@ pub(crate) fn section(ctx: &mut Ctx, t: &SetTrajectory) -> Result<()> {
             Some(provenance.clone()),
         );
         exported.push((rel, what));
+        kinds.push(kind);
     }
-    ctx.timer.stage(format!(
-        "export {} ({})",
-        t.stem,
-        if ur_controller {
-            "CSV, MCAP, URScript"
-        } else {
-            "CSV, MCAP"
-        }
-    ));
+    ctx.timer
+        .stage(format!("export {} ({})", t.stem, kinds.join(", ")));
 
     let r = &planned.report;
     ctx.doc.heading(2, "Example trajectory");
