@@ -212,6 +212,15 @@ pub fn solve_flange_batch(
     settings: &SolverSettings,
     out: &mut Vec<IkSolutions>,
 ) {
+    if model.calibration().is_some() {
+        // Each slot of a calibrated arm iterates on its own seed target; nothing is shared
+        // across poses for lanes to hold.
+        out.resize(targets.len(), IkSolutions::unreachable());
+        for (i, solutions) in out.iter_mut().enumerate() {
+            crate::ik::solve_flange_into(model, &targets.frame(i), settings, solutions);
+        }
+        return;
+    }
     #[cfg(target_arch = "x86_64")]
     {
         if crate::fastmath::has_avx512_fma() {

@@ -121,10 +121,14 @@ pub fn flange_dh_product(dh: &DhParameters, q: &Joints) -> Matrix4<f64> {
 }
 
 impl RobotModel {
-    /// Flange pose in the robot base frame (closed form), after checking `q` is finite; `q` is in
-    /// the controller's angles ([`crate::JointMap`]).
+    /// Flange pose in the robot base frame (closed form, or the chain's product for a calibrated
+    /// model), after checking `q` is finite; `q` is in the controller's angles
+    /// ([`crate::JointMap`]).
     pub fn flange_pose(&self, q: &Joints) -> Result<FlangeFrame> {
         ensure_finite_joints(q)?;
+        if let Some(calibration) = self.calibration() {
+            return Ok(calibration.chain().flange(q));
+        }
         // Borrowed on the UR path rather than copied by `dh_angles`; one call site, so the
         // closed form stays inlined.
         let mapped;

@@ -38,6 +38,7 @@
 
 pub mod angles;
 pub mod batch;
+pub mod calibrated;
 pub mod error;
 pub mod fastmath;
 pub mod fk;
@@ -53,6 +54,7 @@ pub mod singularity;
 
 pub use angles::AnglePolicy;
 pub use batch::{FlangeBatch, solve_flange_batch};
+pub use calibrated::{Calibration, CalibrationCheck, Geometry, JointChain};
 pub use error::{KinematicsError, Result};
 pub use fk::{FlangeFrame, Joints};
 pub use ik::{Branch, IkSolutions, SLOT_COUNT, Sign, Slot, SlotStatus};

@@ -289,6 +289,9 @@ pub struct RobotModel {
     tool: Isometry3<f64>,
     /// `None` for the identity, so the hot paths test one discriminant instead of twelve numbers.
     joint_map: Option<JointMap>,
+    /// The exact kinematics of a calibrated arm; `None` for an exact UR-type table. Shared, so a
+    /// model stays cheap to clone.
+    pub(crate) calibration: Option<std::sync::Arc<crate::calibrated::Calibration>>,
 }
 
 impl RobotModel {
@@ -304,6 +307,7 @@ impl RobotModel {
             base: Isometry3::identity(),
             tool: Isometry3::identity(),
             joint_map: None,
+            calibration: None,
         })
     }
 
@@ -347,7 +351,8 @@ impl RobotModel {
         &self.name
     }
 
-    /// DH lengths in metres.
+    /// DH lengths in metres: of the arm, or for a calibrated model
+    /// ([`RobotModel::with_calibration`]) of the nearby UR-type table that seeds its IK.
     pub fn dh(&self) -> &DhParameters {
         &self.dh
     }
@@ -380,14 +385,22 @@ impl RobotModel {
     /// The factors of eq 46 that vanish at the singularities, `(s3, s5, shoulder term)`, of a
     /// configuration in the controller's angles ([`crate::jacobian::singular_factors`] of its DH
     /// angles).
+    ///
+    /// On a calibrated model they are the chain's own factors (see
+    /// [`crate::calibrated`]), equal to the nearby table's to about the calibration's size.
     pub fn singular_factors(&self, q: &[f64; 6]) -> (f64, f64, f64) {
+        if let Some(calibration) = &self.calibration {
+            let chain = calibration.chain();
+            return chain.frames(q).singular_factors(chain.signs());
+        }
         crate::jacobian::singular_factors(&self.dh, &self.dh_angles(q))
     }
 
     /// The IK branch (and so the slot) a configuration in the controller's angles lies on
     /// ([`crate::Branch::of_joints`] of its DH angles).
     pub fn branch_of(&self, q: &[f64; 6]) -> crate::Branch {
-        crate::Branch::of_joints(&self.dh, &self.dh_angles(q))
+        let (s3, s5, shoulder) = self.singular_factors(q);
+        crate::Branch::of_factors(s3, s5, shoulder)
     }
 
     /// Where the controller's `q = 0` points the arm: [`ZeroConvention::JointMap`] for a mapped

@@ -25,7 +25,7 @@ use nalgebra::Matrix6;
 
 use crate::error::{KinematicsError, Result, ensure_finite_joints};
 use crate::fk::Joints;
-use crate::jacobian::{det_from_factors, geometric_jacobian, singular_factors};
+use crate::jacobian::{det_from_factors, geometric_jacobian};
 use crate::model::{DhParameters, RobotModel};
 
 /// A singularity family (spec section 4).
@@ -82,15 +82,20 @@ impl Margins {
     /// assert_eq!(margins, Margins::of(&robot, &q));
     /// assert_eq!(det, det_closed_form(robot.dh(), &q));
     /// ```
+    ///
+    /// On a calibrated model ([`RobotModel::with_calibration`]) the margins are those of the
+    /// nearby UR-type table at `q` (approximations, off by about the calibration's size) and
+    /// `det J` is the calibrated chain's, computed numerically.
     pub fn with_det(model: &RobotModel, q: &Joints) -> (Margins, f64) {
         let dh = model.dh();
         let (s3, s5, shoulder) = model.singular_factors(q);
-        (
-            Margins::from_factors(dh, s3, s5, shoulder),
-            model
+        let det = match model.calibration() {
+            Some(calibration) => calibration.chain().jacobian(q).determinant(),
+            None => model
                 .joint_map()
                 .controller_determinant(det_from_factors(dh, s3, s5, shoulder)),
-        )
+        };
+        (Margins::from_factors(dh, s3, s5, shoulder), det)
     }
 
     /// The margins from eq 46's factors (as [`singular_factors`] returns them).
@@ -167,7 +172,10 @@ impl RobotModel {
     /// ```
     pub fn jacobian(&self, q: &Joints) -> Result<Matrix6<f64>> {
         ensure_finite_joints(q)?;
-        Ok(self.jacobian_of_dh_angles(&self.dh_angles(q)))
+        Ok(match self.calibration() {
+            Some(calibration) => calibration.chain().jacobian(q),
+            None => self.jacobian_of_dh_angles(&self.dh_angles(q)),
+        })
     }
 
     fn jacobian_of_dh_angles(&self, dh_angles: &Joints) -> Matrix6<f64> {
@@ -195,11 +203,14 @@ impl RobotModel {
         let dh = self.dh();
         let length = dh.characteristic_length();
         let dh_angles = self.dh_angles(q);
-        let (s3, s5, shoulder) = singular_factors(dh, &dh_angles);
+        let (s3, s5, shoulder) = self.singular_factors(q);
         let margins = Margins::from_factors(dh, s3, s5, shoulder);
         let (nearest, nearest_margin) = margins.nearest();
         let map = self.joint_map();
-        let jacobian = self.jacobian_of_dh_angles(&dh_angles);
+        let jacobian = match self.calibration() {
+            Some(calibration) => calibration.chain().jacobian(q),
+            None => self.jacobian_of_dh_angles(&dh_angles),
+        };
         let scaled = Mat::<f64>::from_fn(6, 6, |i, j| {
             if i < 3 {
                 jacobian[(i, j)] / length

@@ -109,12 +109,13 @@ pub enum ModelFileError {
         /// What is wrong.
         message: String,
     },
-    /// A `default_kinematics.yaml` whose geometry is not the nominal UR layout (for example a
-    /// robot's factory calibration). Such a file is refused, never approximated.
+    /// A `default_kinematics.yaml` whose geometry is further from the UR-type layout than any
+    /// calibration of a UR-type arm ([`crate::ur_yaml::CALIBRATION_TRANSLATION_LIMIT`],
+    /// [`crate::ur_yaml::CALIBRATION_ROTATION_LIMIT`]).
     #[error(
         "link `{link}`: {component} = {value}, but the UR-type layout needs {expected} \
-         (off by {deviation:e}, tolerance {tolerance:e}); this geometry is not UR-type \
-         (e.g. a calibrated file) and is refused rather than approximated"
+         (off by {deviation:e}, more than the {tolerance:e} a calibration of a UR-type arm may \
+         be); this geometry is not UR-type and is refused"
     )]
     NotUrType {
         /// The link (`shoulder`, `upper_arm`, `forearm`, `wrist_1`, `wrist_2`, `wrist_3`).

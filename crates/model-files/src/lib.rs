@@ -2,10 +2,12 @@
 //!
 //! Two formats are read into a validated [`RobotModel`]:
 //! - urkin's own TOML format ([`parse_toml_model`], documented in [`toml_model`]): a preset or
-//!   six DH lengths, optional joint limits, joint names, tool and base frames; SI units only.
-//! - Universal Robots' ROS `default_kinematics.yaml` ([`parse_ur_kinematics_yaml`], documented in
-//!   [`ur_yaml`]): accepted only when it describes the nominal UR-type geometry; a calibrated file
-//!   is refused, never approximated.
+//!   six DH lengths, optional joint limits, joint names, tool and base frames, and optionally the
+//!   calibrated DH table a controller reports (`[calibration]`); SI units only.
+//! - Universal Robots' ROS kinematics YAML ([`parse_ur_kinematics_yaml`], documented in
+//!   [`ur_yaml`]): a nominal file loads as the exact UR-type table, a calibrated one (as
+//!   `ur_calibration` writes it) as a calibrated chain with that table as its seed
+//!   (docs/calibrated-arms.md); a file too far from UR-type for that is refused.
 //!
 //! The parsers work on text and do no I/O; [`load_model`] is the one convenience that reads a
 //! file and picks the parser by extension.
@@ -41,7 +43,8 @@ pub mod ur_yaml;
 pub use error::{ModelFileError, ModelFormat, TextLocation};
 pub use toml_model::parse_toml_model;
 pub use ur_yaml::{
-    LAYOUT_ROTATION_TOLERANCE, LAYOUT_TRANSLATION_TOLERANCE, parse_ur_kinematics_yaml,
+    CALIBRATION_ROTATION_LIMIT, CALIBRATION_TRANSLATION_LIMIT, LAYOUT_ROTATION_TOLERANCE,
+    LAYOUT_TRANSLATION_TOLERANCE, parse_ur_kinematics_yaml,
 };
 
 /// Joint speed limits (deg/s) used when a file gives no speeds and no preset: the most

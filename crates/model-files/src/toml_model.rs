@@ -31,16 +31,33 @@
 //!
 //! [base]                    # optional world -> base, same keys as [tool]
 //! translation = [0.0, 0.0, 0.0]
+//!
+//! [calibration]             # optional: the controller's calibrated DH table (one arm's
+//! hash = "calib_1234"       # factory calibration); the identifier is optional
+//! theta = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]                               # rad, zero offsets
+//! a = [0.0, -0.425, -0.3922, 0.0, 0.0, 0.0]                            # m
+//! d = [0.1625, 0.0, 0.0, 0.1333, 0.0997, 0.0996]                       # m
+//! alpha = [1.5707963267948966, 0.0, 0.0, 1.5707963267948966, -1.5707963267948966, 0.0]  # rad
+//! # ... or deltas added to the preset's (or [dh]'s) table, each optional (zeros):
+//! # delta_theta = [...]  delta_a = [...]  delta_d = [...]  delta_alpha = [...]
 //! ```
+//!
+//! With a `[calibration]` table the model is a calibrated arm
+//! ([`RobotModel::with_calibration`]): its kinematics is the calibrated DH product,
+//! `Rz(theta_i + q_i) Tz(d_i) Tx(a_i) Rx(alpha_i)` per joint as Universal Robots' controllers
+//! report it, and the preset or `[dh]` table is the nearby UR-type table that seeds its IK. A
+//! calibrated table within 1e-6 m and 1e-6 rad of that table loads as the exact UR-type model.
+//! `experiments/models/ur5e-calibrated.toml` is an example.
 //!
 //! Every table refuses unknown keys, so a misspelt key is an error, not a silently ignored line.
 
 use nalgebra::Isometry3;
 use serde::Deserialize;
 use toml::Spanned;
+use urkin_kinematics::fk::DH_ALPHA;
 use urkin_kinematics::model::UR_JOINT_NAMES;
 use urkin_kinematics::pose::{pose_from_quaternion, pose_from_rotation_vector};
-use urkin_kinematics::{DhParameters, JointLimits, JointMap, RobotModel};
+use urkin_kinematics::{DhParameters, JointChain, JointLimits, JointMap, RobotModel};
 
 use crate::CONSERVATIVE_MAX_VELOCITY_DEG;
 use crate::error::{ModelFileError, ModelFormat, TextLocation};
@@ -58,6 +75,21 @@ struct TomlModel {
     joint_map: Option<TomlJointMap>,
     tool: Option<TomlFrame>,
     base: Option<TomlFrame>,
+    calibration: Option<Spanned<TomlCalibration>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TomlCalibration {
+    hash: Option<String>,
+    theta: Option<Spanned<Vec<f64>>>,
+    a: Option<Spanned<Vec<f64>>>,
+    d: Option<Spanned<Vec<f64>>>,
+    alpha: Option<Spanned<Vec<f64>>>,
+    delta_theta: Option<Spanned<Vec<f64>>>,
+    delta_a: Option<Spanned<Vec<f64>>>,
+    delta_d: Option<Spanned<Vec<f64>>>,
+    delta_alpha: Option<Spanned<Vec<f64>>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -372,5 +404,107 @@ pub fn parse_toml_model(text: &str, fallback_name: &str) -> Result<RobotModel, M
             .with_base(frame(text, "base", base)?)
             .map_err(ModelFileError::invalid("[base]"))?;
     }
+    if let Some(calibration) = &file.calibration {
+        model = calibrate(text, model, calibration)?;
+    }
     Ok(model)
+}
+
+/// Largest difference (m, rad) between a calibrated table and its nearby UR-type table that
+/// still loads as the exact UR-type model, as for Universal Robots' YAML files.
+const SAME_TABLE_TOLERANCE: f64 = 1e-6;
+
+/// The model with its `[calibration]` table applied (see the [module documentation](self)).
+fn calibrate(
+    text: &str,
+    model: RobotModel,
+    table: &Spanned<TomlCalibration>,
+) -> Result<RobotModel, ModelFileError> {
+    let at = location_of(text, table.span().start);
+    let c = table.get_ref();
+    if !model.joint_map().is_identity() {
+        return Err(ModelFileError::schema(
+            FORMAT,
+            at,
+            "[calibration] is the calibrated DH table of a Universal Robots controller, whose \
+             joint angles are the DH angles; this model has a joint map",
+        ));
+    }
+    let nominal = full_table(model.dh());
+    let full = [&c.theta, &c.a, &c.d, &c.alpha];
+    let deltas = [&c.delta_theta, &c.delta_a, &c.delta_d, &c.delta_alpha];
+    let names = ["theta", "a", "d", "alpha"];
+    let units = ["rad", "m", "m", "rad"];
+    let any_full = full.iter().any(|v| v.is_some());
+    let any_delta = deltas.iter().any(|v| v.is_some());
+    let mut values = [[0.0; 6]; 4];
+    match (any_full, any_delta) {
+        (true, true) => {
+            return Err(ModelFileError::schema(
+                FORMAT,
+                at,
+                "[calibration] has both calibrated values (theta, a, d, alpha) and deltas \
+                 (delta_*); give one of the two",
+            ));
+        }
+        (false, false) => {
+            return Err(ModelFileError::schema(
+                FORMAT,
+                at,
+                "[calibration] needs the calibrated table (theta, a, d, alpha) or deltas to the \
+                 nominal one (delta_theta, delta_a, delta_d, delta_alpha)",
+            ));
+        }
+        (true, false) => {
+            for k in 0..4 {
+                let Some(v) = full[k] else {
+                    return Err(ModelFileError::schema(
+                        FORMAT,
+                        at,
+                        format!(
+                            "[calibration] gives calibrated values but no `{}`; give all of \
+                             theta, a, d and alpha",
+                            names[k]
+                        ),
+                    ));
+                };
+                values[k] = fixed(text, &format!("calibration.{}", names[k]), units[k], v)?;
+            }
+        }
+        (false, true) => {
+            for k in 0..4 {
+                let delta = match deltas[k] {
+                    Some(v) => fixed(
+                        text,
+                        &format!("calibration.delta_{}", names[k]),
+                        units[k],
+                        v,
+                    )?,
+                    None => [0.0; 6],
+                };
+                values[k] = std::array::from_fn(|j| nominal[k][j] + delta[j]);
+            }
+        }
+    }
+    let same = (0..4)
+        .all(|k| (0..6).all(|j| (values[k][j] - nominal[k][j]).abs() <= SAME_TABLE_TOLERANCE));
+    if same {
+        return Ok(model);
+    }
+    let [theta, a, d, alpha] = values;
+    let chain = JointChain::from_dh_table(theta, a, d, alpha)
+        .map_err(ModelFileError::invalid("[calibration]"))?;
+    model
+        .with_calibration(chain, c.hash.clone())
+        .map_err(ModelFileError::invalid("[calibration]"))
+}
+
+/// A UR-type table as a full DH table: theta, a, d, alpha per joint.
+fn full_table(dh: &DhParameters) -> [[f64; 6]; 4] {
+    [
+        [0.0; 6],
+        [0.0, dh.a2, dh.a3, 0.0, 0.0, 0.0],
+        [dh.d1, 0.0, 0.0, dh.d4, dh.d5, dh.d6],
+        DH_ALPHA,
+    ]
 }

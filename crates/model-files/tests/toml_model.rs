@@ -428,3 +428,131 @@ fn a_bad_joint_map_is_refused_naming_the_table() {
         assert!(message.contains(expected), "{table}: {message}");
     }
 }
+
+/// The calibrated DH table, written out here: `Rz(theta + q) Tz(d) Tx(a) Rx(alpha)` per joint.
+fn calibrated_dh_product(table: &[[f64; 6]; 4], q: &[f64; 6]) -> Isometry3<f64> {
+    let mut pose = Isometry3::identity();
+    for j in 0..6 {
+        let [theta, a, d, alpha] = [table[0][j], table[1][j], table[2][j], table[3][j]];
+        pose = pose
+            * UnitQuaternion::from_axis_angle(&Vector3::z_axis(), theta + q[j])
+            * Translation3::new(a, 0.0, d)
+            * UnitQuaternion::from_axis_angle(&Vector3::x_axis(), alpha);
+    }
+    pose
+}
+
+const CALIBRATED_DELTAS: &str = "\
+preset = \"ur5e\"
+[calibration]
+hash = \"calib_1\"
+delta_theta = [1e-5, 3e-4, -7e-4, 4e-4, -4e-5, 2e-5]
+delta_a = [3e-5, 4e-4, -2e-4, 1e-5, 4e-5, 0.0]
+delta_d = [2e-4, 0.0, 0.0, 4e-4, -2e-4, 7e-5]
+delta_alpha = [-1e-4, 5e-4, 1e-3, -6e-4, 2e-4, 0.0]
+";
+
+/// UR5e's nominal table plus [`CALIBRATED_DELTAS`].
+fn calibrated_table() -> [[f64; 6]; 4] {
+    let nominal = [
+        [0.0; 6],
+        [0.0, -0.425, -0.3922, 0.0, 0.0, 0.0],
+        [0.1625, 0.0, 0.0, 0.1333, 0.0997, 0.0996],
+        [FRAC_PI_2, 0.0, 0.0, FRAC_PI_2, -FRAC_PI_2, 0.0],
+    ];
+    let deltas = [
+        [1e-5, 3e-4, -7e-4, 4e-4, -4e-5, 2e-5],
+        [3e-5, 4e-4, -2e-4, 1e-5, 4e-5, 0.0],
+        [2e-4, 0.0, 0.0, 4e-4, -2e-4, 7e-5],
+        [-1e-4, 5e-4, 1e-3, -6e-4, 2e-4, 0.0],
+    ];
+    std::array::from_fn(|k| std::array::from_fn(|j| nominal[k][j] + deltas[k][j]))
+}
+
+#[test]
+fn calibration_deltas_give_the_calibrated_dh_product() {
+    let model = parse_toml_model(CALIBRATED_DELTAS, "arm").unwrap();
+    assert_eq!(model.geometry().name(), "calibrated-chain");
+    assert_eq!(model.calibration().unwrap().hash(), Some("calib_1"));
+    let table = calibrated_table();
+    assert_same_fk(&model, |q| calibrated_dh_product(&table, q));
+}
+
+#[test]
+fn full_calibrated_values_equal_the_deltas() {
+    let table = calibrated_table();
+    let row = |r: &[f64; 6]| format!("[{}]", r.map(|v| format!("{v:e}")).join(", "));
+    let text = format!(
+        "preset = \"ur5e\"\n[calibration]\ntheta = {}\na = {}\nd = {}\nalpha = {}\n",
+        row(&table[0]),
+        row(&table[1]),
+        row(&table[2]),
+        row(&table[3])
+    );
+    let full = parse_toml_model(&text, "arm").unwrap();
+    let deltas = parse_toml_model(CALIBRATED_DELTAS, "arm").unwrap();
+    assert_same_fk(&full, |q| deltas.forward(q).unwrap());
+}
+
+#[test]
+fn the_calibrated_example_file_loads_as_a_calibrated_chain() {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../experiments/models/ur5e-calibrated.toml"
+    );
+    let model = urkin_model_files::load_model(std::path::Path::new(path)).unwrap();
+    assert_eq!(model.geometry().name(), "calibrated-chain");
+    assert_eq!(
+        model.calibration().unwrap().hash(),
+        Some("calib_5093416402618331042")
+    );
+}
+
+#[test]
+fn zero_deltas_keep_the_analytic_model() {
+    let text = "preset = \"ur5e\"\n[calibration]\ndelta_d = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]\n";
+    let model = parse_toml_model(text, "arm").unwrap();
+    assert_eq!(model.geometry().name(), "ur-type-dh");
+}
+
+#[test]
+fn malformed_calibrations_are_refused_with_what_is_wrong() {
+    let both = format!("{CALIBRATED_DELTAS}theta = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]\n");
+    assert!(refused(&both).to_string().contains("give one of the two"));
+    let neither = "preset = \"ur5e\"\n[calibration]\nhash = \"calib_1\"\n";
+    assert!(
+        refused(neither)
+            .to_string()
+            .contains("needs the calibrated table")
+    );
+    let partial = "preset = \"ur5e\"\n[calibration]\ntheta = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]\n";
+    assert!(
+        refused(partial).to_string().contains("no `a`"),
+        "{}",
+        refused(partial)
+    );
+    let mapped = CALIBRATED_DELTAS.replace("ur5e", "tm5-700");
+    assert!(
+        refused(&mapped)
+            .to_string()
+            .contains("Universal Robots controller"),
+        "{}",
+        refused(&mapped)
+    );
+    let nan = CALIBRATED_DELTAS.replace("delta_a = [3e-5", "delta_a = [nan");
+    let message = refused(&nan).to_string();
+    assert!(
+        message.contains("[calibration]") && message.contains("a of joint 1 is not finite"),
+        "{message}"
+    );
+    let short = CALIBRATED_DELTAS.replace("delta_d = [2e-4, 0.0, ", "delta_d = [");
+    refused(&short);
+    let far = CALIBRATED_DELTAS.replace("delta_alpha = [-1e-4, 5e-4", "delta_alpha = [-1e-4, 0.6");
+    assert!(
+        refused(&far)
+            .to_string()
+            .contains("too far from the UR-type table"),
+        "{}",
+        refused(&far)
+    );
+}

@@ -7,7 +7,7 @@ use nalgebra::{Isometry3, Matrix4, Rotation3, Translation3, UnitQuaternion, Vect
 use urkin_kinematics::fk::flange_dh_product;
 use urkin_kinematics::model::UR_JOINT_NAMES;
 use urkin_kinematics::pose::pose_distance;
-use urkin_kinematics::{KinematicsError, RobotModel};
+use urkin_kinematics::{Geometry, KinematicsError, RobotModel};
 use urkin_model_files::{
     CONSERVATIVE_MAX_VELOCITY_DEG, ModelFileError, ModelFormat, parse_ur_kinematics_yaml,
 };
@@ -191,26 +191,35 @@ fn mapping_agrees_with_the_urdf_chain_of_the_file() {
     }
 }
 
+fn calibrated(text: &str) -> RobotModel {
+    let model = parse_ur_kinematics_yaml(text, "test").unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(model.geometry(), Geometry::CalibratedChain);
+    model
+}
+
 #[test]
-fn calibrated_rotation_is_refused_naming_link() {
-    let error = refused(&with_value("forearm", "roll", "0.0003"));
+fn calibrated_rotation_loads_as_a_calibrated_chain_and_a_far_one_is_refused() {
+    let model = calibrated(&with_value("forearm", "roll", "0.0003"));
+    assert_eq!(model.dh(), RobotModel::preset("ur5e").unwrap().dh());
+    let error = refused(&with_value("forearm", "roll", "0.3"));
     let message = error.to_string();
     assert!(message.contains("not UR-type"), "{message}");
     assert!(message.contains("`forearm`"), "{message}");
     assert!(message.contains("roll, pitch, yaw"), "{message}");
     assert!(
         matches!(error, ModelFileError::NotUrType { link: "forearm", deviation, .. }
-            if (deviation - 3e-4).abs() < 1e-9),
+            if (deviation - 0.3).abs() < 1e-9),
         "{error:?}"
     );
 }
 
 #[test]
-fn calibrated_translation_is_refused_naming_link_and_component() {
-    let error = refused(&with_value("shoulder", "x", "0.0001"));
+fn calibrated_translation_loads_and_a_far_one_is_refused_naming_link_and_component() {
+    calibrated(&with_value("shoulder", "x", "0.0001"));
+    let error = refused(&with_value("shoulder", "x", "0.2"));
     let message = error.to_string();
     assert!(message.contains("not UR-type"), "{message}");
-    assert!(message.contains("`shoulder`: x = 0.0001 m"), "{message}");
+    assert!(message.contains("`shoulder`: x = 0.2 m"), "{message}");
     assert!(
         matches!(
             error,
@@ -236,7 +245,9 @@ fn every_fixed_component_is_checked() {
     ];
     for (link, components) in fixed {
         for component in components {
-            let error = refused(&with_value(link, component, "-2e-6"));
+            // A calibration's size loads as a calibrated chain; beyond the limit, refused.
+            calibrated(&with_value(link, component, "-2e-6"));
+            let error = refused(&with_value(link, component, "-0.2"));
             assert!(
                 matches!(&error, ModelFileError::NotUrType { link: l, component: c, .. }
                     if l == &link && c == component),
@@ -250,13 +261,60 @@ fn every_fixed_component_is_checked() {
                 .unwrap()
                 .parse::<f64>()
                 .unwrap();
-            let error = refused(&with_value(link, component, &(original + 2e-6).to_string()));
+            calibrated(&with_value(link, component, &(original + 2e-6).to_string()));
+            let error = refused(&with_value(link, component, &(original + 0.3).to_string()));
             assert!(
                 matches!(&error, ModelFileError::NotUrType { link: l, .. } if l == &link),
                 "{link}.{component}: {error}"
             );
         }
     }
+}
+
+/// The calibrated example file: its FK is the URDF chain the file describes (an independent
+/// product written here), its IK recovers joints exactly, and its hash is kept.
+#[test]
+fn the_calibrated_example_file_is_its_urdf_chain() {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../experiments/models/ur5e-calibrated_kinematics.yaml"
+    ))
+    .unwrap();
+    let model = calibrated(&text);
+    assert_eq!(
+        model.calibration().unwrap().hash(),
+        Some("calib_5093416402618331042")
+    );
+    let file: serde_norway::Value = serde_norway::from_str(&text).unwrap();
+    let links = [
+        "shoulder",
+        "upper_arm",
+        "forearm",
+        "wrist_1",
+        "wrist_2",
+        "wrist_3",
+    ];
+    let components = ["x", "y", "z", "roll", "pitch", "yaw"];
+    let origins: [[f64; 6]; 6] =
+        links.map(|link| components.map(|c| file["kinematics"][link][c].as_f64().unwrap()));
+    let nominal = RobotModel::preset("ur5e").unwrap();
+    let settings = urkin_kinematics::SolverSettings::DEFAULT;
+    let mut largest_offset: f64 = 0.0;
+    for q in JOINT_VECTORS {
+        let (dt, dr) = pose_distance(&urdf_chain(&origins, &q), &model.forward(&q).unwrap());
+        assert!(dt < 1e-12 && dr < 1e-12, "q = {q:?}: {dt:e} m, {dr:e} rad");
+        largest_offset = largest_offset
+            .max(pose_distance(&model.forward(&q).unwrap(), &nominal.forward(&q).unwrap()).0);
+        let pose = model.forward(&q).unwrap();
+        let solutions = model.inverse(&pose, &settings).unwrap();
+        assert!(solutions.slots.iter().filter_map(|s| s.joints).any(|s| {
+            s.iter()
+                .zip(q)
+                .all(|(a, b)| urkin_kinematics::angles::wrap_to_pi(a - b).abs() < 1e-9)
+        }));
+    }
+    // The calibration moves the TCP by millimetres, as a real one does.
+    assert!((2e-4..2e-2).contains(&largest_offset), "{largest_offset}");
 }
 
 #[test]

@@ -61,6 +61,12 @@ impl Branch {
     /// the sign of `s5` and the sign of `s3`. Exactly singular factors count as `+`.
     pub fn of_joints(dh: &crate::DhParameters, q: &Joints) -> Branch {
         let (s3, s5, shoulder) = crate::jacobian::singular_factors(dh, q);
+        Branch::of_factors(s3, s5, shoulder)
+    }
+
+    /// The branch of a configuration whose singular factors are `(s3, s5, shoulder term)`, as
+    /// [`Branch::of_joints`] reads them.
+    pub fn of_factors(s3: f64, s5: f64, shoulder: f64) -> Branch {
         let sign = |negative: bool| if negative { Sign::Minus } else { Sign::Plus };
         Branch {
             shoulder: sign(shoulder > 0.0),
@@ -117,6 +123,9 @@ pub enum SlotStatus {
     Unreachable,
     /// A regular solution, but some joint has no admissible angle inside its position limits.
     OutsideLimits,
+    /// Calibrated arms only: Newton's method did not take the analytic seed to the target on the
+    /// calibrated chain, or took it to a configuration of another branch.
+    NotConverged,
 }
 
 impl SlotStatus {
@@ -130,6 +139,7 @@ impl SlotStatus {
             SlotStatus::OutOfReach => "out-of-reach",
             SlotStatus::Unreachable => "unreachable",
             SlotStatus::OutsideLimits => "outside-limits",
+            SlotStatus::NotConverged => "not-converged",
         }
     }
 }
@@ -276,6 +286,15 @@ fn solve_flange_generic(
     settings: &SolverSettings,
     out: &mut IkSolutions,
 ) {
+    if let Some(calibration) = model.calibration() {
+        return crate::calibrated::refine::solve_calibrated(
+            model,
+            calibration.chain(),
+            target,
+            settings,
+            out,
+        );
+    }
     let k = Consts::new(model, settings);
     let core = kernel::solve_one(&k, &Target::of(target));
     kernel::assemble_into(&core, &settings.angles, model.limits(), out);
@@ -289,7 +308,10 @@ fn same_angle(a: f64, b: f64) -> bool {
 /// Marks each slot that repeats a lower one: the lowest slot that is not itself a duplicate and
 /// whose determined angles (`partial`, `None` past the step that rejected the candidate) all
 /// agree with it within [`DUPLICATE_TOLERANCE`].
-fn mark_duplicates(slots: &mut [Slot; SLOT_COUNT], partial: &[[Option<f64>; 6]; SLOT_COUNT]) {
+pub(crate) fn mark_duplicates(
+    slots: &mut [Slot; SLOT_COUNT],
+    partial: &[[Option<f64>; 6]; SLOT_COUNT],
+) {
     for i in 1..SLOT_COUNT {
         if slots[i].status == SlotStatus::Unreachable {
             continue;

@@ -121,8 +121,10 @@ impl Consts {
             lower: limits.lower,
             upper: limits.upper,
             // A mapped model's limits are tested after its angles are mapped
-            // (`kernel::map_to_controller_angles`), so the kernel's test on DH angles is skipped.
+            // (`kernel::map_to_controller_angles`), a calibrated one's after refinement, so the
+            // kernel's test on the seeds' DH angles is skipped.
             limits_cover_a_turn: model.mapped_joints().is_some()
+                || model.calibration().is_some()
                 || (0..6).all(|j| limits.lower[j] <= -PI && limits.upper[j] >= PI),
         }
     }

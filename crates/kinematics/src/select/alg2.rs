@@ -288,7 +288,30 @@ impl Machine<'_> {
     }
 }
 
+/// A calibrated model's pick: the machine's answer on the nearby UR-type table refined on the
+/// chain, placed again against `previous`; `None` when the refinement does not converge on the
+/// pick's branch or its result has no admissible angle within the limits.
+fn refine_pick(
+    model: &RobotModel,
+    chain: &crate::JointChain,
+    target: &FlangeFrame,
+    previous: &Joints,
+    settings: &SolverSettings,
+    pick: Selected,
+) -> Option<Selected> {
+    let q = crate::calibrated::refine::polish(chain, target, pick.joints)?;
+    let joints = settings.angles.place_all(&q, previous, model.limits())?;
+    Some(Selected {
+        slot: model.branch_of(&q).slot(),
+        joints,
+    })
+}
+
 /// Runs Algorithm 2 on a flange pose in the robot base frame.
+///
+/// On a calibrated model the machine runs on the nearby UR-type table, for a target corrected
+/// by the chain's error, and its pick is refined on the calibrated chain
+/// (docs/calibrated-arms.md); the trace and the counts are the last machine run's.
 pub fn algorithm2(
     model: &RobotModel,
     target: &FlangeFrame,
@@ -317,7 +340,7 @@ fn algorithm2_fma(
 }
 
 #[inline(always)]
-fn run(
+fn run_machine(
     model: &RobotModel,
     target: &FlangeFrame,
     previous: &Joints,
@@ -364,6 +387,76 @@ fn run(
         trace: machine.trace,
         angles_computed: machine.angles_computed,
     }
+}
+
+#[inline(always)]
+fn run(
+    model: &RobotModel,
+    target: &FlangeFrame,
+    previous: &Joints,
+    settings: &SolverSettings,
+) -> Alg2Outcome {
+    match model.calibration() {
+        None => run_machine(model, target, previous, settings),
+        Some(calibration) => run_calibrated(model, calibration.chain(), target, previous, settings),
+    }
+}
+
+/// Seed-target corrections of a calibrated model's machine run (see [`run_calibrated`]).
+const CALIBRATED_ROUNDS: usize = 4;
+
+/// Algorithm 2 on a calibrated model: the machine runs on the nearby UR-type table for a seed
+/// target corrected by the chain's error at its last pick (as the IK's seeds are,
+/// docs/calibrated-arms.md), so that its choices are those the calibrated arm's solutions call
+/// for; Newton's method on the chain then polishes the pick. The trace and the counts are the
+/// last run's.
+fn run_calibrated(
+    model: &RobotModel,
+    chain: &crate::JointChain,
+    target: &FlangeFrame,
+    previous: &Joints,
+    settings: &SolverSettings,
+) -> Alg2Outcome {
+    let target_pose = target.to_isometry();
+    let mut outcome = run_machine(model, target, previous, settings);
+    if outcome.selected.is_none() {
+        // The nearby table cannot reach the target itself (the calibrated arm may): start the
+        // corrections from the calibrated solution nearest the previous configuration.
+        let mut solutions = crate::ik::IkSolutions::unreachable();
+        crate::calibrated::refine::solve_calibrated(model, chain, target, settings, &mut solutions);
+        let distance = |q: &Joints| -> f64 {
+            q.iter()
+                .zip(previous)
+                .map(|(a, b)| crate::angles::wrap_to_pi(a - b).abs())
+                .sum()
+        };
+        if let Some((slot, joints)) = solutions
+            .valid()
+            .min_by(|a, b| distance(&a.1).total_cmp(&distance(&b.1)))
+        {
+            outcome.selected = Some(Selected { slot, joints });
+        }
+    }
+    for _ in 0..CALIBRATED_ROUNDS {
+        let Some(pick) = outcome.selected else { break };
+        let exact = chain.flange(&pick.joints);
+        let (dp, dr) = crate::pose::pose_distance(&exact.to_isometry(), &target_pose);
+        if dp.max(dr) <= 1e-7 {
+            break;
+        }
+        let nominal = crate::fk::flange_closed_form(model.dh(), &model.dh_angles(&pick.joints));
+        let corrected = target_pose * exact.to_isometry().inverse() * nominal.to_isometry();
+        outcome = run_machine(
+            model,
+            &FlangeFrame::from_isometry(&corrected),
+            previous,
+            settings,
+        );
+    }
+    outcome.selected = outcome
+        .selected
+        .and_then(|pick| refine_pick(model, chain, target, previous, settings, pick));
+    outcome
 }
 
 impl RobotModel {
