@@ -31,6 +31,27 @@ pub enum Command {
     /// Build the report (plots, tables, index.md/html, manifest.json) of a report set; with no
     /// set, the built-in default set, written to reports/default/.
     Report(ReportArgs),
+    /// How far a calibrated arm's model file is from its nominal preset: per joint, and at the
+    /// TCP over a seeded sample of the joint space.
+    Calibration(CalibrationArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct CalibrationArgs {
+    /// The calibrated model file (ur_calibration's kinematics YAML, or a TOML model with a
+    /// `[calibration]` table).
+    pub file: String,
+    /// The nominal preset to compare with; by default the preset nearest the file's DH table.
+    #[arg(long)]
+    pub against: Option<String>,
+    /// Joint configurations sampled.
+    #[arg(long, default_value_t = 2000)]
+    pub samples: usize,
+    /// Seed of the sample.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    #[command(flatten)]
+    pub output: OutputArgs,
 }
 
 /// Options every command has.
@@ -65,6 +86,8 @@ pub enum Profile {
 
 #[derive(Debug, Args)]
 pub struct RobotsArgs {
+    /// Model files to list after the presets (with their geometry and calibration identifier).
+    pub files: Vec<String>,
     #[command(flatten)]
     pub output: OutputArgs,
 }

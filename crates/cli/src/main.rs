@@ -59,6 +59,7 @@ fn main() -> ExitCode {
         Command::Sweep(a) => commands::sweep::run(a),
         Command::Merge(a) => commands::sweep::merge(a),
         Command::Report(a) => commands::report::run(a),
+        Command::Calibration(a) => commands::calibration::run(a),
     };
     match result {
         Ok(text) => print_stdout(&text),

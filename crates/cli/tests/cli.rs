@@ -752,3 +752,171 @@ fn plan_on_a_techman_arm_exports_tables_and_refuses_urscript_first() {
     );
     assert!(!script.exists());
 }
+
+fn calibrated_yaml() -> String {
+    experiment("models/ur5e-calibrated_kinematics.yaml")
+}
+
+#[test]
+fn calibration_compares_a_calibrated_file_with_its_nominal_preset() {
+    let v = json(&[
+        "calibration",
+        &calibrated_yaml(),
+        "--samples",
+        "300",
+        "--json",
+    ]);
+    assert_eq!(v["against"], "ur5e");
+    assert_eq!(v["calibration_hash"], "calib_5093416402618331042");
+    assert_eq!(v["samples"], 300);
+    let same = v["same_joints_position_m"]["median"].as_f64().unwrap();
+    // A factory calibration's size: the nominal TCP about a millimetre off.
+    assert!((2e-4..5e-3).contains(&same), "{same}");
+    let miss = v["nominal_ik_miss_position_m"]["max"].as_f64().unwrap();
+    assert!(miss > 2e-4, "{miss}");
+    let exact = v["calibrated_ik_miss_position_m"]["max"].as_f64().unwrap();
+    assert!(exact < 1e-12, "{exact}");
+    let out = urkin(&[
+        "calibration",
+        &experiment("models/ur5e-calibrated.toml"),
+        "--against",
+        "ur5e",
+        "--samples",
+        "50",
+    ]);
+    assert!(out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains("| joint | tilt (mrad) | shift (mm) |"),
+        "{text}"
+    );
+    assert!(
+        text.contains("nominal IK's joints sent to the calibrated arm"),
+        "{text}"
+    );
+    assert_refused(&["calibration", "ur5e"], "is not a calibrated model");
+    assert_refused(
+        &["calibration", &calibrated_yaml(), "--against", "ur7"],
+        "--against \"ur7\" is not a preset",
+    );
+    assert_refused(
+        &["calibration", &calibrated_yaml(), "--samples", "0"],
+        "at least one configuration",
+    );
+}
+
+#[test]
+fn robots_and_fk_name_the_geometry_and_the_calibration() {
+    let v = json(&["robots", &calibrated_yaml(), "--json"]);
+    let robots = v["robots"].as_array().unwrap();
+    assert_eq!(robots.len(), 15);
+    assert!(robots[..14].iter().all(|r| r["geometry"] == "ur-type-dh"));
+    assert_eq!(robots[14]["geometry"], "calibrated-chain");
+    assert_eq!(robots[14]["calibration_hash"], "calib_5093416402618331042");
+    let q = "0.3,-1.2,1.4,-0.9,1.1,0.2";
+    let calibrated = json(&["fk", "--robot", &calibrated_yaml(), "--joints", q, "--json"]);
+    assert_eq!(calibrated["geometry"], "calibrated-chain");
+    assert_eq!(calibrated["calibration_hash"], "calib_5093416402618331042");
+    let nominal = json(&["fk", "--robot", "ur5e", "--joints", q, "--json"]);
+    assert_eq!(nominal["geometry"], "ur-type-dh");
+    assert!(nominal["calibration_hash"].is_null());
+    let offset: f64 = numbers(&calibrated["position_m"])
+        .iter()
+        .zip(numbers(&nominal["position_m"]))
+        .map(|(a, b)| (a - b).powi(2))
+        .sum::<f64>()
+        .sqrt();
+    assert!((2e-4..5e-3).contains(&offset), "{offset}");
+    // IK of the calibrated FK gives back q among its slots, exactly.
+    let pose: Vec<String> = numbers(
+        &calibrated["matrix"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .flat_map(|r| r.as_array().unwrap().clone())
+            .collect(),
+    )
+    .iter()
+    .map(|x| format!("{x:e}"))
+    .collect();
+    let ik = json(&[
+        "ik",
+        "--robot",
+        &calibrated_yaml(),
+        "--matrix",
+        &pose.join(","),
+        "--prev",
+        q,
+        "--json",
+    ]);
+    assert_eq!(ik["geometry"], "calibrated-chain");
+    let alg1 = numbers(&ik["alg1"]["q"]);
+    let wanted: Vec<f64> = q.split(',').map(|x| x.parse().unwrap()).collect();
+    assert!(
+        alg1.iter().zip(&wanted).all(|(a, b)| (a - b).abs() < 1e-9),
+        "{alg1:?}"
+    );
+    let alg2 = numbers(&ik["alg2"]["q"]);
+    assert!(
+        alg2.iter().zip(&wanted).all(|(a, b)| (a - b).abs() < 1e-9),
+        "{alg2:?}"
+    );
+    let broken = tempfile::tempdir().unwrap();
+    let path = broken.path().join("far_kinematics.yaml");
+    let text = std::fs::read_to_string(calibrated_yaml())
+        .unwrap()
+        .replacen("roll: 0.000912", "roll: 0.3", 1);
+    std::fs::write(&path, text).unwrap();
+    assert_refused(
+        &["fk", "--robot", path.to_str().unwrap(), "--joints", q],
+        "forearm",
+    );
+}
+
+/// A path planned on a calibrated arm: the exported joints put that arm's TCP on the path (and
+/// the nominal arm's a millimetre off it).
+#[test]
+fn a_path_planned_on_a_calibrated_arm_is_exact_for_that_arm() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(experiment("plan-clean.toml"))
+        .unwrap()
+        .replacen(
+            "robot = \"ur5e\"",
+            &format!("robot = {:?}", calibrated_yaml()),
+            1,
+        );
+    let path = dir.path().join("p.toml");
+    std::fs::write(&path, text).unwrap();
+    let csv = dir.path().join("t.csv");
+    let report = json(&[
+        "plan",
+        path.to_str().unwrap(),
+        "--out",
+        csv.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(report["max_path_deviation_m"].as_f64().unwrap() < 2e-4);
+    let tool = nalgebra::Isometry3::translation(0.0, 0.0, 0.1);
+    let calibrated = urkin_model_files::load_model(std::path::Path::new(&calibrated_yaml()))
+        .unwrap()
+        .with_tool(tool)
+        .unwrap();
+    let nominal = urkin_kinematics::RobotModel::preset("ur5e")
+        .unwrap()
+        .with_tool(tool)
+        .unwrap();
+    let corner = nalgebra::Vector3::new(-0.45, -0.133, 0.30);
+    let (mut nearest_calibrated, mut nearest_nominal) = (f64::INFINITY, f64::INFINITY);
+    for line in std::fs::read_to_string(&csv).unwrap().lines().skip(1) {
+        let v: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
+        let q: [f64; 6] = std::array::from_fn(|j| v[1 + j]);
+        let exported = nalgebra::Vector3::new(v[19], v[20], v[21]);
+        let tcp = calibrated.forward(&q).unwrap().translation.vector;
+        assert!((tcp - exported).norm() < 1e-9, "{tcp} vs {exported}");
+        nearest_calibrated = nearest_calibrated.min((tcp - corner).norm());
+        let off = nominal.forward(&q).unwrap().translation.vector;
+        nearest_nominal = nearest_nominal.min((off - corner).norm());
+    }
+    assert!(nearest_calibrated < 1e-6, "{nearest_calibrated}");
+    assert!(nearest_nominal > 2e-4, "{nearest_nominal}");
+}

@@ -328,10 +328,15 @@ pub(crate) fn write_mcap(file: &mut File, input: &ExportInput) -> Result<(), Exp
             TF_FRAMES[1],
             model.base(),
         ));
-        // The TF frames are the DH frames, so they turn by the DH angles.
+        // The TF frames are the DH frames, so they turn by the DH angles; a calibrated arm's are
+        // its chain's joint frames.
         let dh_angles = model.dh_angles(&s.q);
+        let chain_links = model.calibration().map(|c| c.chain().relative_links(&s.q));
         for i in 0..6 {
-            let link = isometry_of_matrix(&dh_transform(dh, i, dh_angles[i]));
+            let link = match &chain_links {
+                Some(links) => links[i],
+                None => isometry_of_matrix(&dh_transform(dh, i, dh_angles[i])),
+            };
             transforms.push(frame_transform(
                 timestamp,
                 TF_FRAMES[i + 1],

@@ -62,7 +62,7 @@ pub const SAME_ARM_TOLERANCE: f64 = 5e-3;
 
 /// The largest difference of one DH length between two tables. `a2` and `a3` are compared by
 /// magnitude: the paper's table and Universal Robots' describe the same arm with opposite signs.
-fn dh_distance(a: &DhParameters, b: &DhParameters) -> f64 {
+pub fn dh_distance(a: &DhParameters, b: &DhParameters) -> f64 {
     [
         (a.d1, b.d1),
         (a.a2.abs(), b.a2.abs()),

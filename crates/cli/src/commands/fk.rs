@@ -7,6 +7,7 @@ use urkin_kinematics::SingularityReport;
 use urkin_kinematics::pose::rotation_vector_pose;
 
 use crate::args::FkArgs;
+use crate::commands::geometry_label;
 use crate::commands::to_json;
 use crate::inputs::{CliError, load_robot, parse_numbers};
 use crate::markdown::{sci, vector};
@@ -14,6 +15,10 @@ use crate::markdown::{sci, vector};
 #[derive(Serialize)]
 struct FkView {
     robot: String,
+    /// `ur-type-dh` or `calibrated-chain`.
+    geometry: &'static str,
+    /// The calibration's identifier, for a calibrated model whose file gives one.
+    calibration_hash: Option<String>,
     joints: [f64; 6],
     /// TCP in the world frame, 4x4 row by row.
     matrix: [[f64; 4]; 4],
@@ -32,6 +37,11 @@ pub fn run(args: &FkArgs) -> Result<String, CliError> {
     let p = rotation_vector_pose(&pose);
     let view = FkView {
         robot: model.name().to_string(),
+        geometry: model.geometry().name(),
+        calibration_hash: model
+            .calibration()
+            .and_then(|c| c.hash())
+            .map(str::to_owned),
         joints: q,
         matrix: std::array::from_fn(|i| std::array::from_fn(|j| m[(i, j)])),
         position_m: [p[0], p[1], p[2]],
@@ -43,7 +53,13 @@ pub fn run(args: &FkArgs) -> Result<String, CliError> {
         return to_json(&view);
     }
     let mut out = String::new();
-    let _ = writeln!(out, "Robot {} at q = {} rad\n", view.robot, vector(&q, 6));
+    let _ = writeln!(
+        out,
+        "Robot {} ({}) at q = {} rad\n",
+        view.robot,
+        geometry_label(view.geometry, view.calibration_hash.as_deref()),
+        vector(&q, 6)
+    );
     let _ = writeln!(out, "TCP pose (world frame):\n");
     for row in &view.matrix {
         let _ = writeln!(out, "    {}", vector(row, 9));
@@ -52,8 +68,13 @@ pub fn run(args: &FkArgs) -> Result<String, CliError> {
     let r = &view.singularity;
     let _ = writeln!(
         out,
-        "\ndet J = {} m^3 (eq 46; numeric {})",
+        "\ndet J = {} m^3 (eq 46{}; numeric {})",
         sci(r.det_closed_form_m3),
+        if view.geometry == "calibrated-chain" {
+            " of the nearby UR-type table"
+        } else {
+            ""
+        },
         sci(r.det_numeric_m3)
     );
     let _ = writeln!(

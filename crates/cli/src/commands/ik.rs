@@ -33,6 +33,8 @@ struct Alg2View {
 #[derive(Serialize)]
 struct IkView {
     robot: String,
+    /// `ur-type-dh` or `calibrated-chain`.
+    geometry: &'static str,
     profile: &'static str,
     target: [f64; 6],
     prev: Joints,
@@ -100,6 +102,7 @@ pub fn run(args: &IkArgs) -> Result<String, CliError> {
     });
     let view = IkView {
         robot: model.name().to_string(),
+        geometry: model.geometry().name(),
         profile: profile_name(args.robot.profile),
         target: rotation_vector_pose(&pose),
         prev: previous,
@@ -141,8 +144,9 @@ fn markdown(view: &IkView) -> String {
     let mut out = String::new();
     let _ = writeln!(
         out,
-        "Robot {}, profile {}, target p{}, prev {}\n",
+        "Robot {} ({}), profile {}, target p{}, prev {}\n",
         view.robot,
+        view.geometry,
         view.profile,
         vector(&view.target, 6),
         vector(&view.prev, 4)

@@ -1,5 +1,6 @@
 //! One module per subcommand; each returns the text to print.
 
+pub mod calibration;
 pub mod fk;
 pub mod ik;
 pub mod paper;
@@ -12,6 +13,15 @@ use serde::Serialize;
 use urkin_kinematics::{Branch, Joints, Margins, RobotModel, joint_distance};
 
 use crate::inputs::CliError;
+
+/// How a model's geometry is named in Markdown: `ur-type-dh`, or `calibrated-chain` with its
+/// calibration's identifier.
+pub fn geometry_label(geometry: &str, hash: Option<&str>) -> String {
+    match hash {
+        Some(hash) => format!("{geometry}, {hash}"),
+        None => geometry.to_owned(),
+    }
+}
 
 pub fn to_json<T: Serialize>(value: &T) -> Result<String, CliError> {
     Ok(serde_json::to_string_pretty(value)? + "\n")

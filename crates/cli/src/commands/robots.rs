@@ -5,14 +5,18 @@ use urkin_kinematics::presets::PRESETS;
 use urkin_kinematics::{DhParameters, JointMap, RobotModel, ZeroConvention};
 
 use crate::args::RobotsArgs;
-use crate::commands::to_json;
+use crate::commands::{geometry_label, to_json};
 use crate::inputs::CliError;
 use crate::markdown::{table, vector};
 
 #[derive(Serialize)]
 struct RobotView {
-    name: &'static str,
-    description: &'static str,
+    name: String,
+    description: String,
+    /// `ur-type-dh` or `calibrated-chain`.
+    geometry: &'static str,
+    /// The calibration's identifier, for a calibrated model whose file gives one.
+    calibration_hash: Option<String>,
     zero_convention: ZeroConvention,
     dh_m: DhParameters,
     lower_limits_rad: [f64; 6],
@@ -41,22 +45,36 @@ fn joint_map_cell(map: &JointMap) -> String {
 }
 
 pub fn run(args: &RobotsArgs) -> Result<String, CliError> {
-    let mut views = Vec::new();
-    for spec in &PRESETS {
-        let model = RobotModel::preset(spec.name)?;
+    let view = |model: &RobotModel, description: String| {
         let limits = model.limits();
-        views.push(RobotView {
-            name: spec.name,
-            description: spec.description,
+        RobotView {
+            name: model.name().to_owned(),
+            description,
+            geometry: model.geometry().name(),
+            calibration_hash: model
+                .calibration()
+                .and_then(|c| c.hash())
+                .map(str::to_owned),
             zero_convention: model.zero_convention(),
             dh_m: *model.dh(),
             lower_limits_rad: limits.lower,
             upper_limits_rad: limits.upper,
             max_velocity_rad_s: limits.max_velocity,
-            max_velocity_deg_s: spec.max_velocity_deg,
+            max_velocity_deg_s: limits.max_velocity.map(f64::to_degrees),
             joint_names: model.joint_names().clone(),
             joint_map: *model.joint_map(),
-        });
+        }
+    };
+    let mut views = Vec::new();
+    for spec in &PRESETS {
+        views.push(view(
+            &RobotModel::preset(spec.name)?,
+            spec.description.to_owned(),
+        ));
+    }
+    for file in &args.files {
+        let model = urkin_model_files::load_model(std::path::Path::new(file))?;
+        views.push(view(&model, format!("model file {file}")));
     }
     if args.output.json {
         return to_json(&serde_json::json!({ "robots": views }));
@@ -65,7 +83,10 @@ pub fn run(args: &RobotsArgs) -> Result<String, CliError> {
         .iter()
         .map(|v| {
             let dh = v.dh_m;
-            let mut row = vec![v.name.to_string()];
+            let mut row = vec![
+                v.name.clone(),
+                geometry_label(v.geometry, v.calibration_hash.as_deref()),
+            ];
             row.extend([dh.d1, dh.a2, dh.a3, dh.d4, dh.d5, dh.d6].map(|x| format!("{x}")));
             row.push(format!(
                 "+-{}",
@@ -73,16 +94,18 @@ pub fn run(args: &RobotsArgs) -> Result<String, CliError> {
             ));
             row.push(vector(&v.max_velocity_deg_s, 0));
             row.push(joint_map_cell(&v.joint_map));
-            row.push(v.description.to_string());
+            row.push(v.description.clone());
             row
         })
         .collect();
     Ok(format!(
-        "Robot presets (DH lengths in m; joint angles are the controller's, DH angle = sign * \
+        "Robot presets and model files (DH lengths in m, of the nearby UR-type table for a \
+         calibrated chain; joint angles are the controller's, DH angle = sign * \
          angle + offset)\n\n{}",
         table(
             &[
                 "preset",
+                "geometry",
                 "d1",
                 "a2",
                 "a3",

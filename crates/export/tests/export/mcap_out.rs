@@ -138,6 +138,26 @@ fn mcap_messages_match_the_samples() {
     check_messages(written_for(
         urkin_kinematics::RobotModel::preset("tm12").unwrap(),
     ));
+    check_messages(written_for(calibrated_ur10e()));
+}
+
+/// A UR10e whose joint origins are off by up to a millimetre and a milliradian, as a factory
+/// calibration leaves them: its frames are the chain's, not the DH table's.
+fn calibrated_ur10e() -> urkin_kinematics::RobotModel {
+    use nalgebra::Vector3;
+    let nominal = urkin_kinematics::RobotModel::preset("ur10e").unwrap();
+    let exact = urkin_kinematics::JointChain::of_dh(nominal.dh(), nominal.joint_map());
+    let origins = std::array::from_fn(|i| {
+        let k = i as f64 + 1.0;
+        exact.origins()[i]
+            * Isometry3::new(
+                Vector3::new(3e-4 * k.sin(), -2e-4 * k.cos(), 1e-4 * k),
+                Vector3::new(4e-4 * k.cos(), 3e-4 * k.sin(), -2e-4),
+            )
+    });
+    let chain =
+        urkin_kinematics::JointChain::new(origins, *exact.flange_offset(), *exact.signs()).unwrap();
+    nominal.with_calibration(chain, None).unwrap()
 }
 
 fn check_messages((bytes, model, trajectory): Written) {

@@ -282,17 +282,14 @@ impl JointChain {
         }
     }
 
-    /// Every link frame in the base frame: the base (identity), joints 1 to 6 turned by `q`, and
-    /// the flange; the frames a viewer draws.
-    pub fn link_frames(&self, q: &Joints) -> [Isometry3<f64>; 8] {
-        let mut frames = [Isometry3::identity(); 8];
-        let mut pose = Isometry3::identity();
-        for i in 0..6 {
-            pose *= self.origins[i] * Isometry3::rotation(Vector3::z() * (self.signs[i] * q[i]));
-            frames[i + 1] = pose;
-        }
-        frames[7] = pose * self.flange;
-        frames
+    /// Each joint's frame in the previous one's (the first in the base frame), turned by `q`,
+    /// the flange folded into the last: the six transforms whose product is the flange pose,
+    /// as a viewer's frame tree draws them.
+    pub fn relative_links(&self, q: &Joints) -> [Isometry3<f64>; 6] {
+        std::array::from_fn(|i| {
+            let link = self.origins[i] * Isometry3::rotation(Vector3::z() * (self.signs[i] * q[i]));
+            if i == 5 { link * self.flange } else { link }
+        })
     }
 
     /// The geometric Jacobian of the flange origin in the base frame, rows `[v; omega]`, with

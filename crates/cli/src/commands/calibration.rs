@@ -1,0 +1,150 @@
+//! `urkin calibration`: a calibrated arm against its nominal preset.
+
+use std::fmt::Write;
+use std::path::Path;
+
+use serde::Serialize;
+use urkin_kinematics::RobotModel;
+use urkin_kinematics::calibrated::compare::{CalibrationComparison, compare_with_nominal};
+use urkin_kinematics::presets::PRESETS;
+use urkin_planner::settings::dh_distance;
+
+use crate::args::CalibrationArgs;
+use crate::commands::{geometry_label, to_json};
+use crate::inputs::{CliError, resolve_robot};
+use crate::markdown::table;
+
+#[derive(Serialize)]
+struct CalibrationView<'a> {
+    file: &'a str,
+    robot: String,
+    calibration_hash: Option<&'a str>,
+    against: String,
+    #[serde(flatten)]
+    comparison: CalibrationComparison,
+}
+
+/// The preset nearest the model's DH table (its nearby UR-type table), among the presets with
+/// the same joint map.
+fn nearest_preset(model: &RobotModel) -> Result<RobotModel, CliError> {
+    let spec = PRESETS
+        .iter()
+        .filter(|p| p.joint_map == *model.joint_map())
+        .min_by(|a, b| dh_distance(&a.dh, model.dh()).total_cmp(&dh_distance(&b.dh, model.dh())))
+        .ok_or_else(|| CliError::Input("no preset has this model's joint map".into()))?;
+    Ok(RobotModel::preset(spec.name)?)
+}
+
+fn mm(m: f64) -> String {
+    format!("{:.3}", m * 1e3)
+}
+
+fn mrad(rad: f64) -> String {
+    format!("{:.3}", rad * 1e3)
+}
+
+pub fn run(args: &CalibrationArgs) -> Result<String, CliError> {
+    let model = resolve_robot(&args.file, Path::new(""))?;
+    let Some(calibration) = model.calibration() else {
+        return Err(CliError::Input(format!(
+            "{} is not a calibrated model: its geometry is an exact UR-type table (a nominal \
+             file, or a calibration within 1e-6 of the table)",
+            args.file
+        )));
+    };
+    let nominal = match &args.against {
+        Some(name) => {
+            if !urkin_kinematics::presets::preset_names().any(|p| p == name) {
+                return Err(CliError::Input(format!(
+                    "--against {name:?} is not a preset ({})",
+                    urkin_kinematics::presets::preset_names()
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                )));
+            }
+            RobotModel::preset(name)?
+        }
+        None => nearest_preset(&model)?,
+    };
+    let comparison = compare_with_nominal(&model, &nominal, args.samples, args.seed)?;
+    let view = CalibrationView {
+        file: &args.file,
+        robot: model.name().to_owned(),
+        calibration_hash: calibration.hash(),
+        against: nominal.name().to_owned(),
+        comparison,
+    };
+    if args.output.json {
+        return to_json(&view);
+    }
+    Ok(markdown(&view, model.geometry().name()))
+}
+
+fn markdown(view: &CalibrationView, geometry: &str) -> String {
+    let c = &view.comparison;
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "Calibration of {} ({}) against the nominal {}\n",
+        view.robot,
+        geometry_label(geometry, view.calibration_hash),
+        view.against
+    );
+    let rows: Vec<Vec<String>> = c
+        .axes
+        .iter()
+        .enumerate()
+        .map(|(j, a)| vec![format!("{}", j + 1), mrad(a.tilt_rad), mm(a.shift_m)])
+        .collect();
+    let _ = writeln!(
+        out,
+        "Joint axes at zero angles, against the nominal ones:\n\n{}",
+        table(&["joint", "tilt (mrad)", "shift (mm)"], &rows)
+    );
+    let _ = writeln!(
+        out,
+        "Flange at zero angles: {} mm and {} mrad from the nominal.\n",
+        mm(c.zero_pose_offset_m),
+        mrad(c.zero_pose_rotation_rad)
+    );
+    let spread_row = |what: &str,
+                      p: &urkin_kinematics::calibrated::compare::Spread,
+                      r: &urkin_kinematics::calibrated::compare::Spread| {
+        vec![
+            what.to_owned(),
+            mm(p.median),
+            mm(p.max),
+            mrad(r.median),
+            mrad(r.max),
+        ]
+    };
+    let rows = vec![
+        spread_row(
+            "nominal TCP vs calibrated TCP, same joints",
+            &c.same_joints_position_m,
+            &c.same_joints_rotation_rad,
+        ),
+        spread_row(
+            "nominal IK's joints sent to the calibrated arm: miss",
+            &c.nominal_ik_miss_position_m,
+            &c.nominal_ik_miss_rotation_rad,
+        ),
+        spread_row(
+            "calibrated IK's joints: miss",
+            &c.calibrated_ik_miss_position_m,
+            &c.calibrated_ik_miss_rotation_rad,
+        ),
+    ];
+    let _ = writeln!(
+        out,
+        "Over {} configurations (seed {}; the nominal IK solved {} of their targets):\n\n{}",
+        c.samples,
+        c.seed,
+        c.nominal_ik_solved,
+        table(
+            &["", "median (mm)", "max (mm)", "median (mrad)", "max (mrad)"],
+            &rows
+        )
+    );
+    out
+}
