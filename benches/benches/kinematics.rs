@@ -65,6 +65,32 @@ fn benches(c: &mut Criterion) {
             out.len()
         })
     });
+    // The calibrated example arm (experiments/models), on its own poses of the same joints.
+    let calibrated = urkin_model_files::load_model(std::path::Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../experiments/models/ur5e-calibrated_kinematics.yaml"
+    )))
+    .expect("the calibrated example file loads");
+    let calibrated_poses: Vec<_> = joints
+        .iter()
+        .map(|q| calibrated.forward(q).expect("finite joints"))
+        .collect();
+    let mut next = cycling(&calibrated_poses);
+    group.bench_function("ik_all_slots_calibrated", |b| {
+        b.iter(|| calibrated.inverse(black_box(next()), &settings))
+    });
+    let calibrated_pairs: Vec<_> = calibrated_poses
+        .iter()
+        .map(|p| calibrated.flange_target(p).expect("valid pose"))
+        .zip(&previous)
+        .collect();
+    let mut next = cycling(&calibrated_pairs);
+    group.bench_function("algorithm2_calibrated", |b| {
+        b.iter(|| {
+            let (target, prev) = next();
+            algorithm2(&calibrated, black_box(target), prev, &settings)
+        })
+    });
     let pairs: Vec<_> = poses.iter().zip(&previous).collect();
     let mut next = cycling(&pairs);
     group.bench_function("algorithm1", |b| {

@@ -920,3 +920,31 @@ fn a_path_planned_on_a_calibrated_arm_is_exact_for_that_arm() {
     assert!(nearest_calibrated < 1e-6, "{nearest_calibrated}");
     assert!(nearest_nominal > 2e-4, "{nearest_nominal}");
 }
+
+#[test]
+fn an_experiment_may_name_a_calibrated_file_as_its_robot() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = format!(
+        "name = \"cal\"\nrobot = {:?}\nprevious = \"ur-home\"\n[[sweep]]\nname = \"floor\"\n\
+         region = {{ type = \"slice\", origin = [0.0, 0.0, 0.05], u_axis = [1.0, 0.0, 0.0], \
+         v_axis = [0.0, 1.0, 0.0], u_range = [-1.0, 1.0], v_range = [-1.0, 1.0], resolution = 0.1 }}\n\
+         orientations = {{ type = \"fixed\", rotation_vector = [0.0, 3.141592653589793, 0.0] }}\n",
+        calibrated_yaml()
+    );
+    let path = dir.path().join("cal.toml");
+    std::fs::write(&path, text).unwrap();
+    let out_dir = dir.path().join("out");
+    let out = urkin(&[
+        "sweep",
+        path.to_str().unwrap(),
+        "--out",
+        out_dir.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let summary = std::fs::read_to_string(out_dir.join("summary.md")).unwrap();
+    assert!(summary.contains("ur5e-calibrated_kinematics"), "{summary}");
+}

@@ -45,7 +45,7 @@ fn joint_map_cell(map: &JointMap) -> String {
 }
 
 pub fn run(args: &RobotsArgs) -> Result<String, CliError> {
-    let view = |model: &RobotModel, description: String| {
+    let view = |model: &RobotModel, description: String, speeds_deg: [f64; 6]| {
         let limits = model.limits();
         RobotView {
             name: model.name().to_owned(),
@@ -60,7 +60,7 @@ pub fn run(args: &RobotsArgs) -> Result<String, CliError> {
             lower_limits_rad: limits.lower,
             upper_limits_rad: limits.upper,
             max_velocity_rad_s: limits.max_velocity,
-            max_velocity_deg_s: limits.max_velocity.map(f64::to_degrees),
+            max_velocity_deg_s: speeds_deg,
             joint_names: model.joint_names().clone(),
             joint_map: *model.joint_map(),
         }
@@ -70,11 +70,13 @@ pub fn run(args: &RobotsArgs) -> Result<String, CliError> {
         views.push(view(
             &RobotModel::preset(spec.name)?,
             spec.description.to_owned(),
+            spec.max_velocity_deg,
         ));
     }
     for file in &args.files {
         let model = urkin_model_files::load_model(std::path::Path::new(file))?;
-        views.push(view(&model, format!("model file {file}")));
+        let speeds = model.limits().max_velocity.map(f64::to_degrees);
+        views.push(view(&model, format!("model file {file}"), speeds));
     }
     if args.output.json {
         return to_json(&serde_json::json!({ "robots": views }));
