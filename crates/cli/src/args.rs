@@ -178,7 +178,7 @@ pub struct PlanArgs {
     #[arg(long)]
     pub allow_jumps: bool,
     /// Controller rate of the output (Hz), overriding the path file and the robot's default
-    /// (500 Hz e-Series, UR20, UR30 and Techman; 125 Hz CB3).
+    /// (500 Hz e-Series, UR20, UR30, Techman and AUBO; 125 Hz CB3).
     #[arg(long)]
     pub rate: Option<f64>,
     #[command(flatten)]

@@ -4,6 +4,9 @@ use std::process::{Command, Output};
 
 use serde_json::Value;
 
+/// Presets `urkin robots` lists.
+const PRESET_COUNT: usize = 18;
+
 fn urkin(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_urkin"))
         .args(args)
@@ -47,7 +50,7 @@ fn assert_refused(args: &[&str], needle: &str) {
 fn robots_lists_every_preset_with_parameters_and_limits() {
     let v = json(&["robots", "--json"]);
     let robots = v["robots"].as_array().unwrap();
-    assert_eq!(robots.len(), 14);
+    assert_eq!(robots.len(), PRESET_COUNT);
     let ur10 = robots.iter().find(|r| r["name"] == "ur10").unwrap();
     assert_eq!(ur10["dh_m"]["d4"], 0.163941);
     assert_eq!(
@@ -69,10 +72,22 @@ fn robots_lists_every_preset_with_parameters_and_limits() {
         numbers(&tm12["upper_limits_rad"])[2],
         166.0_f64.to_radians()
     );
+    let aubo = robots.iter().find(|r| r["name"] == "aubo-i5").unwrap();
+    assert_eq!(aubo["joint_names"][1], "upperArm_joint");
+    assert_eq!(aubo["zero_convention"], "joint-map");
+    assert_eq!(
+        numbers(&aubo["joint_map"]["signs"]),
+        [1.0, 1.0, -1.0, 1.0, 1.0, 1.0]
+    );
+    assert_eq!(aubo["dh_m"]["d4"], 0.1215);
     let md = String::from_utf8(urkin(&["robots"]).stdout).unwrap();
     assert!(md.contains("| ur30 |"));
     assert!(
         md.contains("signs +---++, offsets [0, 90, 0, 90, 0, 180] deg"),
+        "{md}"
+    );
+    assert!(
+        md.contains("| aubo-i10 |") && md.contains("signs ++-+++, offsets [0, 90, 0, 90, 0, 180] deg"),
         "{md}"
     );
 }
@@ -278,8 +293,8 @@ fn bad_input_exits_2_with_one_line() {
     let bad = dir.join("calibrated.yaml");
     let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../../experiments/models/");
     let text = std::fs::read_to_string(format!("{root}ur5e-default_kinematics.yaml")).unwrap();
-    // A calibrated forearm: 0.2 mm off the nominal layout.
-    let calibrated = "  forearm:\n    x: -0.425\n    y: 0.0002\n";
+    // A forearm 0.2 m off the nominal layout: no calibration, another arm.
+    let calibrated = "  forearm:\n    x: -0.425\n    y: 0.2\n";
     let edited = text.replacen("  forearm:\n    x: -0.425\n    y: 0\n", calibrated, 1);
     assert_ne!(edited, text);
     std::fs::write(&bad, edited).unwrap();
@@ -809,10 +824,10 @@ fn calibration_compares_a_calibrated_file_with_its_nominal_preset() {
 fn robots_and_fk_name_the_geometry_and_the_calibration() {
     let v = json(&["robots", &calibrated_yaml(), "--json"]);
     let robots = v["robots"].as_array().unwrap();
-    assert_eq!(robots.len(), 15);
-    assert!(robots[..14].iter().all(|r| r["geometry"] == "ur-type-dh"));
-    assert_eq!(robots[14]["geometry"], "calibrated-chain");
-    assert_eq!(robots[14]["calibration_hash"], "calib_5093416402618331042");
+    assert_eq!(robots.len(), PRESET_COUNT + 1);
+    assert!(robots[..PRESET_COUNT].iter().all(|r| r["geometry"] == "ur-type-dh"));
+    assert_eq!(robots[PRESET_COUNT]["geometry"], "calibrated-chain");
+    assert_eq!(robots[PRESET_COUNT]["calibration_hash"], "calib_5093416402618331042");
     let q = "0.3,-1.2,1.4,-0.9,1.1,0.2";
     let calibrated = json(&["fk", "--robot", &calibrated_yaml(), "--joints", q, "--json"]);
     assert_eq!(calibrated["geometry"], "calibrated-chain");

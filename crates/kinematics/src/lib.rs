@@ -4,7 +4,8 @@
 //! Sanchez and Martell, *Robotics* 2022):
 //! - [`RobotModel`]: DH lengths in metres, joint limits and names, base and tool frames, and a
 //!   [`JointMap`] from the controller's joint angles to the DH angles; the [`presets`]
-//!   `ur5-paper`, `ur3` .. `ur30` and Techman's `tm5-700` .. `tm14`.
+//!   `ur5-paper`, `ur3` .. `ur30`, Techman's `tm5-700` .. `tm14` and AUBO's `aubo-i3` ..
+//!   `aubo-i10`.
 //!
 //! Joint angles in and out of [`RobotModel`]'s methods are the controller's; the free functions
 //! that take [`DhParameters`] ([`fk::flange_closed_form`], [`jacobian::geometric_jacobian`],

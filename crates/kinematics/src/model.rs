@@ -44,7 +44,7 @@ pub enum ZeroConvention {
     /// `a2` and `a3` of opposite signs (a custom model).
     Mixed,
     /// The controller counts its joints from other zeros or the other way round, through a
-    /// [`JointMap`] (Techman's arms stand upright at all zeros); given by
+    /// [`JointMap`] (Techman's and AUBO's arms stand upright at all zeros); given by
     /// [`RobotModel::zero_convention`], never by the DH table alone.
     JointMap,
 }
@@ -186,13 +186,14 @@ impl JointLimits {
 ///
 /// Universal Robots' tables need no map (their DH angles are the pendant's). Other makers of arms
 /// with this geometry count some joints the other way round or from another zero: a Techman arm
-/// stands upright at all zeros, and its joints 2 to 4 turn against the DH axes. Everything a
-/// [`RobotModel`] takes or returns (joint limits, IK solutions, selection, the Jacobian and det J)
-/// and everything the planner and the exports handle is in the controller's angles. DH angles
-/// remain in the free functions that take [`DhParameters`], in the `s3`, `s5` of the singularity
-/// report, and in the branch signs and labels ([`crate::Branch`]: "elbow up" is `sin q3 >= 0` of
-/// the DH q3, which is `-sin` of a Techman arm's joint 3). Signs of +-1 and constant offsets keep
-/// every distance between configurations and every +-2 pi winding as it is.
+/// stands upright at all zeros, and its joints 2 to 4 turn against the DH axes (an AUBO arm
+/// stands upright too, and only its joint 3 turns against them). Everything a [`RobotModel`]
+/// takes or returns (joint limits, IK solutions, selection, the Jacobian and det J) and everything
+/// the planner and the exports handle is in the controller's angles. DH angles remain in the free
+/// functions that take [`DhParameters`], in the `s3`, `s5` of the singularity report, and in the
+/// branch signs and labels ([`crate::Branch`]: "elbow up" is `sin q3 >= 0` of the DH q3, which is
+/// `-sin` of a Techman or AUBO arm's joint 3). Signs of +-1 and constant offsets keep every
+/// distance between configurations and every +-2 pi winding as it is.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct JointMap {
     /// `+1` where the joint turns with its DH axis, `-1` where it turns against it.

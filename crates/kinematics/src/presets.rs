@@ -10,6 +10,13 @@
 //! Techman's default joint limits and speeds from the same files. The DH lengths are positive and
 //! a [`JointMap`] turns them into Techman's joint angles: at all zeros the arm stands upright,
 //! and joints 2 to 4 count against the DH axes.
+//!
+//! The `aubo` presets are AUBO's i3, i5, i7 and i10 as AUBO's own robot description gives them
+//! (the joint origins, limits and speeds of the URDFs in `AuboRobot/aubo_description`, commits
+//! 04caffc1, 649a11db and e094857c; see the table): two full turns on every joint and AUBO's
+//! joint names. Their DH lengths are positive too; at all zeros an AUBO arm stands upright as a
+//! Techman arm does, and their joint map differs from Techman's only in that joints 2 and 4 turn
+//! with the DH axes and joint 3 alone against it.
 
 use std::f64::consts::{FRAC_PI_2, PI};
 
@@ -55,6 +62,24 @@ const SPEEDS_TM5: [f64; 6] = [180.0, 180.0, 180.0, 225.0, 225.0, 225.0];
 const SPEEDS_TM12: [f64; 6] = [120.0, 120.0, 180.0, 180.0, 180.0, 180.0];
 const SPEEDS_TM14: [f64; 6] = [120.0, 120.0, 180.0, 150.0, 150.0, 180.0];
 
+/// Speeds given in rad/s, as AUBO's URDFs give them, in deg/s.
+const fn deg_per_s(rad_per_s: [f64; 6]) -> [f64; 6] {
+    let mut deg = [0.0; 6];
+    let mut j = 0;
+    while j < 6 {
+        deg[j] = rad_per_s[j].to_degrees();
+        j += 1;
+    }
+    deg
+}
+
+// AUBO's URDFs give the speeds as rad/s: 3000 rpm through the 101:1 or 121:1 gears (100 pi / 101,
+// written out on the i3 and rounded to 3.1105 on the others; 100 pi / 121 rounded to 2.5964), and
+// 3.1416 and 2.5656 (180 and 147 deg/s) on the i10.
+const SPEEDS_AUBO_I3: [f64; 6] = deg_per_s([3.1104877758314784539234092903757; 6]);
+const SPEEDS_AUBO_I5: [f64; 6] = deg_per_s([2.5964, 2.5964, 2.5964, 3.1105, 3.1105, 3.1105]);
+const SPEEDS_AUBO_I10: [f64; 6] = deg_per_s([3.1416, 3.1416, 2.5656, 3.1416, 3.1416, 3.1416]);
+
 /// Universal Robots' range: two full turns on every joint.
 const FULL_TURNS: [f64; 6] = [360.0; 6];
 
@@ -73,6 +98,23 @@ const TM_JOINT_MAP: JointMap = JointMap {
 
 const TM_JOINT_NAMES: [&str; 6] = [
     "joint_1", "joint_2", "joint_3", "joint_4", "joint_5", "joint_6",
+];
+
+/// AUBO's joint zeros and directions against the DH table (verified against the URDF chain in the
+/// crate's tests): as on a Techman arm, the upper arm and wrist 1 start a quarter turn up and the
+/// flange a half turn round, but only the elbow turns the other way.
+const AUBO_JOINT_MAP: JointMap = JointMap {
+    signs: [1.0, 1.0, -1.0, 1.0, 1.0, 1.0],
+    offsets: [0.0, FRAC_PI_2, 0.0, FRAC_PI_2, 0.0, PI],
+};
+
+const AUBO_JOINT_NAMES: [&str; 6] = [
+    "shoulder_joint",
+    "upperArm_joint",
+    "foreArm_joint",
+    "wrist1_joint",
+    "wrist2_joint",
+    "wrist3_joint",
 ];
 
 /// A Universal Robots preset: full turns, no joint map, UR's joint names.
@@ -112,11 +154,30 @@ const fn tm(
     }
 }
 
+/// An AUBO preset: two full turns on every joint (AUBO's URDFs give +-2 pi), AUBO's joint map
+/// and joint names.
+const fn aubo(
+    name: &'static str,
+    description: &'static str,
+    dh: DhParameters,
+    max_velocity_deg: [f64; 6],
+) -> PresetSpec {
+    PresetSpec {
+        name,
+        description,
+        dh,
+        max_velocity_deg,
+        position_limit_deg: FULL_TURNS,
+        joint_map: AUBO_JOINT_MAP,
+        joint_names: AUBO_JOINT_NAMES,
+    }
+}
+
 /// Millimetres per metre, for the paper's table.
 const MM: f64 = 1e-3;
 
 /// Every preset, in the order `urkin robots` lists them.
-pub const PRESETS: [PresetSpec; 14] = [
+pub const PRESETS: [PresetSpec; 18] = [
     ur(
         "ur5-paper",
         "UR5 as in Villalobos et al. 2022, Table 1 (positive a2, a3)",
@@ -211,6 +272,35 @@ pub const PRESETS: [PresetSpec; 14] = [
         dh(0.1652, 0.5361, 0.4579, 0.1563, 0.106, 0.11315),
         SPEEDS_TM14,
         163.0,
+    ),
+    // AUBO's robot description, `AuboRobot/aubo_description`, `urdf/aubo_<model>.urdf`: the i3
+    // and i5 at commit 04caffc1 (the i5 unchanged at e094857c), the i7 at 649a11db, the i10 at
+    // e094857c; the flange is the frame of `wrist3_Link`. d1 is the shoulder joint's height, a2
+    // and a3 the x offsets of the forearm and wrist 1 joints, d4 the upper arm joint's y offset,
+    // d5 and d6 the y offsets of the wrist 2 and wrist 3 joints.
+    aubo(
+        "aubo-i3",
+        "AUBO i3",
+        dh(0.157, 0.266, 0.2565, 0.119, 0.1025, 0.094),
+        SPEEDS_AUBO_I3,
+    ),
+    aubo(
+        "aubo-i5",
+        "AUBO i5",
+        dh(0.122, 0.408, 0.376, 0.1215, 0.1025, 0.094),
+        SPEEDS_AUBO_I5,
+    ),
+    aubo(
+        "aubo-i7",
+        "AUBO i7",
+        dh(0.122, 0.368, 0.316, 0.1215, 0.1025, 0.094),
+        SPEEDS_AUBO_I5,
+    ),
+    aubo(
+        "aubo-i10",
+        "AUBO i10",
+        dh(0.1632, 0.647, 0.6005, 0.2013, 0.1025, 0.094),
+        SPEEDS_AUBO_I10,
     ),
 ];
 

@@ -50,7 +50,7 @@ pub struct PlanSettings {
 }
 
 /// The presets that are CB3 arms (125 Hz controller); every other preset is e-Series, UR20, UR30
-/// (500 Hz) or Techman (given 500 Hz too). `ur5-paper` is the paper's UR5, a CB3 arm.
+/// (500 Hz), Techman or AUBO (given 500 Hz too). `ur5-paper` is the paper's UR5, a CB3 arm.
 pub const CB3_PRESETS: [&str; 4] = ["ur3", "ur5", "ur10", "ur5-paper"];
 
 /// How far (m) each DH length of a model may lie from a preset's for the model to count as that
@@ -87,8 +87,8 @@ pub fn same_arm_preset(model: &RobotModel) -> Option<&'static PresetSpec> {
         .map(|(p, _)| p)
 }
 
-/// Whether a model is a CB3 arm (125 Hz controller) rather than e-Series, UR20, UR30 or Techman
-/// (500 Hz).
+/// Whether a model is a CB3 arm (125 Hz controller) rather than e-Series, UR20, UR30, Techman or
+/// AUBO (500 Hz).
 ///
 /// Decided by the model's geometry, not its name: a model file names its model freely (a file
 /// `ur5.toml` may hold an e-Series arm, and `preset = "ur5"` in a file called `cell-3.toml`
