@@ -87,7 +87,8 @@ fn robots_lists_every_preset_with_parameters_and_limits() {
         "{md}"
     );
     assert!(
-        md.contains("| aubo-i10 |") && md.contains("signs ++-+++, offsets [0, 90, 0, 90, 0, 180] deg"),
+        md.contains("| aubo-i10 |")
+            && md.contains("signs ++-+++, offsets [0, 90, 0, 90, 0, 180] deg"),
         "{md}"
     );
 }
@@ -825,9 +826,16 @@ fn robots_and_fk_name_the_geometry_and_the_calibration() {
     let v = json(&["robots", &calibrated_yaml(), "--json"]);
     let robots = v["robots"].as_array().unwrap();
     assert_eq!(robots.len(), PRESET_COUNT + 1);
-    assert!(robots[..PRESET_COUNT].iter().all(|r| r["geometry"] == "ur-type-dh"));
+    assert!(
+        robots[..PRESET_COUNT]
+            .iter()
+            .all(|r| r["geometry"] == "ur-type-dh")
+    );
     assert_eq!(robots[PRESET_COUNT]["geometry"], "calibrated-chain");
-    assert_eq!(robots[PRESET_COUNT]["calibration_hash"], "calib_5093416402618331042");
+    assert_eq!(
+        robots[PRESET_COUNT]["calibration_hash"],
+        "calib_5093416402618331042"
+    );
     let q = "0.3,-1.2,1.4,-0.9,1.1,0.2";
     let calibrated = json(&["fk", "--robot", &calibrated_yaml(), "--joints", q, "--json"]);
     assert_eq!(calibrated["geometry"], "calibrated-chain");

@@ -76,8 +76,11 @@ const fn deg_per_s(rad_per_s: [f64; 6]) -> [f64; 6] {
 // AUBO's URDFs give the speeds as rad/s: 3000 rpm through the 101:1 or 121:1 gears (100 pi / 101,
 // written out on the i3 and rounded to 3.1105 on the others; 100 pi / 121 rounded to 2.5964), and
 // 3.1416 and 2.5656 (180 and 147 deg/s) on the i10.
+// The values exactly as the URDFs write them (3.1416 is their rounding of 180 deg/s, not pi).
+#[allow(clippy::excessive_precision)]
 const SPEEDS_AUBO_I3: [f64; 6] = deg_per_s([3.1104877758314784539234092903757; 6]);
 const SPEEDS_AUBO_I5: [f64; 6] = deg_per_s([2.5964, 2.5964, 2.5964, 3.1105, 3.1105, 3.1105]);
+#[allow(clippy::approx_constant)]
 const SPEEDS_AUBO_I10: [f64; 6] = deg_per_s([3.1416, 3.1416, 2.5656, 3.1416, 3.1416, 3.1416]);
 
 /// Universal Robots' range: two full turns on every joint.

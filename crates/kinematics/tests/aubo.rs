@@ -42,6 +42,8 @@ fn aubo_origins(
 }
 
 /// (preset, URDF joint origins, joint speed limits in rad/s as the URDF gives them).
+// The URDFs' own digits: 3.1416 there is 180 deg/s rounded, not pi.
+#[allow(clippy::excessive_precision, clippy::approx_constant)]
 fn aubo_arms() -> Vec<(&'static str, [Origin; 6], [f64; 6])> {
     vec![
         (
@@ -119,7 +121,10 @@ fn aubo_presets_match_aubos_urdf_chain() {
         let expected = Vector3::new(0.0, -(d.d4 + d.d6), d.d1 + d.a2 + d.a3 + d.d5);
         assert!((at - expected).norm() < 1e-12, "{name}: {at:?}");
         let z = zero.rotation * Vector3::z();
-        assert!((z - Vector3::new(0.0, -1.0, 0.0)).norm() < 1e-12, "{name}: {z:?}");
+        assert!(
+            (z - Vector3::new(0.0, -1.0, 0.0)).norm() < 1e-12,
+            "{name}: {z:?}"
+        );
     }
 }
 

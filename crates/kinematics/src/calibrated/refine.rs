@@ -333,16 +333,11 @@ pub(crate) fn solve_calibrated(
         }
     }
     for i in 0..SLOT_COUNT {
-        if retry[i] && found[i].is_none() {
-            if let Some(q) = newton_steps(chain, target, seeds[i].0, FALLBACK_NEWTON_STEPS) {
-                if !found
-                    .iter()
-                    .flatten()
-                    .any(|(f, _)| same_configuration(f, &q))
-                {
-                    place(q, i, &mut found);
-                }
-            }
+        if retry[i]
+            && found[i].is_none()
+            && let Some(q) = newton_steps(chain, target, seeds[i].0, FALLBACK_NEWTON_STEPS)
+        {
+            place(q, i, &mut found);
         }
     }
     // Twins across the chain's own singular surfaces, for slots still empty: the elbow's, the
