@@ -13,11 +13,8 @@ mod common;
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
 use common::*;
-use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::Vector3;
 use urkin_kinematics::{RobotModel, SlotStatus, SolverSettings};
-
-/// One joint's origin in its parent link: translation (m) and roll, pitch, yaw (rad).
-type Origin = ([f64; 3], [f64; 3]);
 
 /// The six joint origins of an AUBO i-series URDF, from the numbers that vary between models, as
 /// the files write them: the shoulder joint's z, the upper arm joint's y, the forearm and wrist 1
@@ -77,22 +74,6 @@ const AUBO_JOINT_NAMES: [&str; 6] = [
     "wrist2_joint",
     "wrist3_joint",
 ];
-
-fn urdf_forward(origins: &[Origin; 6], q: &[f64; 6]) -> Isometry3<f64> {
-    let mut pose = Isometry3::identity();
-    for ((xyz, [roll, pitch, yaw]), angle) in origins.iter().zip(q) {
-        let origin = Isometry3::from_parts(
-            Translation3::from(Vector3::from(*xyz)),
-            UnitQuaternion::from_euler_angles(*roll, *pitch, *yaw),
-        );
-        let turn = Isometry3::from_parts(
-            Translation3::identity(),
-            UnitQuaternion::from_axis_angle(&Vector3::z_axis(), *angle),
-        );
-        pose = pose * origin * turn;
-    }
-    pose
-}
 
 #[test]
 fn aubo_presets_match_aubos_urdf_chain() {

@@ -12,11 +12,7 @@ mod common;
 use std::f64::consts::FRAC_PI_2;
 
 use common::*;
-use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use urkin_kinematics::{JointMap, RobotModel, SlotStatus, SolverSettings};
-
-/// One joint's origin in its parent link: translation (m) and roll, pitch, yaw (rad).
-type Origin = ([f64; 3], [f64; 3]);
 
 /// The six joint origins of a Techman URDF, from the four numbers that vary between models.
 fn techman_origins(d1: f64, a2: f64, a3: f64, d4: f64, d6: f64) -> [Origin; 6] {
@@ -54,22 +50,6 @@ fn techman_arms() -> Vec<(&'static str, [Origin; 6], [f64; 6])> {
             [270.0, 180.0, 163.0, 180.0, 180.0, 270.0],
         ),
     ]
-}
-
-fn urdf_forward(origins: &[Origin; 6], q: &[f64; 6]) -> Isometry3<f64> {
-    let mut pose = Isometry3::identity();
-    for ((xyz, [roll, pitch, yaw]), angle) in origins.iter().zip(q) {
-        let origin = Isometry3::from_parts(
-            Translation3::from(Vector3::from(*xyz)),
-            UnitQuaternion::from_euler_angles(*roll, *pitch, *yaw),
-        );
-        let turn = Isometry3::from_parts(
-            Translation3::identity(),
-            UnitQuaternion::from_axis_angle(&Vector3::z_axis(), *angle),
-        );
-        pose = pose * origin * turn;
-    }
-    pose
 }
 
 #[test]

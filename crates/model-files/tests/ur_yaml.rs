@@ -161,12 +161,9 @@ fn isometry_of(m: &Matrix4<f64>) -> Isometry3<f64> {
     )
 }
 
-/// An independent check of the mapping: the URDF chain the file describes and the DH chain of
-/// the parsed lengths start at the same frame and differ only by a constant flange rotation.
-#[test]
-fn mapping_agrees_with_the_urdf_chain_of_the_file() {
-    // The joint origins exactly as written in the file, read with a generic YAML parser.
-    let file: serde_norway::Value = serde_norway::from_str(UR5E_YAML).unwrap();
+/// The joint origins exactly as written in a file, read with a generic YAML parser.
+fn file_origins(text: &str) -> [[f64; 6]; 6] {
+    let file: serde_norway::Value = serde_norway::from_str(text).unwrap();
     let links = [
         "shoulder",
         "upper_arm",
@@ -176,8 +173,14 @@ fn mapping_agrees_with_the_urdf_chain_of_the_file() {
         "wrist_3",
     ];
     let components = ["x", "y", "z", "roll", "pitch", "yaw"];
-    let origins: [[f64; 6]; 6] =
-        links.map(|link| components.map(|c| file["kinematics"][link][c].as_f64().unwrap()));
+    links.map(|link| components.map(|c| file["kinematics"][link][c].as_f64().unwrap()))
+}
+
+/// An independent check of the mapping: the URDF chain the file describes and the DH chain of
+/// the parsed lengths start at the same frame and differ only by a constant flange rotation.
+#[test]
+fn mapping_agrees_with_the_urdf_chain_of_the_file() {
+    let origins = file_origins(UR5E_YAML);
     assert_eq!((origins[0][2], origins[5][4]), (0.1625, PI));
     let parsed = parse_ur_kinematics_yaml(UR5E_YAML, "x").unwrap();
     let offset_at = |q: &[f64; 6]| {
@@ -285,18 +288,7 @@ fn the_calibrated_example_file_is_its_urdf_chain() {
         model.calibration().unwrap().hash(),
         Some("calib_5093416402618331042")
     );
-    let file: serde_norway::Value = serde_norway::from_str(&text).unwrap();
-    let links = [
-        "shoulder",
-        "upper_arm",
-        "forearm",
-        "wrist_1",
-        "wrist_2",
-        "wrist_3",
-    ];
-    let components = ["x", "y", "z", "roll", "pitch", "yaw"];
-    let origins: [[f64; 6]; 6] =
-        links.map(|link| components.map(|c| file["kinematics"][link][c].as_f64().unwrap()));
+    let origins = file_origins(&text);
     let nominal = RobotModel::preset("ur5e").unwrap();
     let settings = urkin_kinematics::SolverSettings::DEFAULT;
     let mut largest_offset: f64 = 0.0;

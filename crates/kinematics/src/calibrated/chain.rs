@@ -64,16 +64,7 @@ impl ChainFrames {
     /// The pose error `[p_target - p; omega]` that takes the flange to `target`, `omega` the
     /// rotation vector of `R_target R^T` to first order (exact direction, `sin` of the angle).
     pub fn error_to(&self, target: &FlangeFrame) -> Vector6<f64> {
-        let dp = target.position - self.flange.position;
-        let e = target.rotation * self.flange.rotation.transpose();
-        Vector6::new(
-            dp.x,
-            dp.y,
-            dp.z,
-            0.5 * (e[(2, 1)] - e[(1, 2)]),
-            0.5 * (e[(0, 2)] - e[(2, 0)]),
-            0.5 * (e[(1, 0)] - e[(0, 1)]),
-        )
+        pose_error(&self.flange, target)
     }
 }
 
@@ -96,6 +87,21 @@ impl ChainFrames {
         let shoulder = (wrist_point - p[0]).dot(&sideways);
         (s3, s5, shoulder)
     }
+}
+
+/// The error `[p_target - p; omega]` that takes `from` to `target`, `omega` the rotation vector
+/// of `R_target R^T` to first order (exact direction, `sin` of the angle).
+pub(crate) fn pose_error(from: &FlangeFrame, target: &FlangeFrame) -> Vector6<f64> {
+    let dp = target.position - from.position;
+    let e = target.rotation * from.rotation.transpose();
+    Vector6::new(
+        dp.x,
+        dp.y,
+        dp.z,
+        0.5 * (e[(2, 1)] - e[(1, 2)]),
+        0.5 * (e[(0, 2)] - e[(2, 0)]),
+        0.5 * (e[(1, 0)] - e[(0, 1)]),
+    )
 }
 
 /// The point of the line `(a, u)` nearest the line `(b, v)` (`u`, `v` unit vectors); `a` when

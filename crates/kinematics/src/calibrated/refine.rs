@@ -9,7 +9,7 @@
 
 use nalgebra::Vector6;
 
-use crate::calibrated::chain::JointChain;
+use crate::calibrated::chain::{JointChain, pose_error};
 use crate::fk::{FlangeFrame, Joints, flange_closed_form};
 use crate::ik::kernel::{self, SlotSource};
 use crate::ik::steps::{Consts, Target};
@@ -147,7 +147,7 @@ fn candidate_from(
             });
         }
         let exact = chain.flange(&q);
-        if residual(&chain_error(&exact, target)) <= SEED_HANDOVER || round + 1 == SEED_ROUNDS {
+        if residual(&pose_error(&exact, target)) <= SEED_HANDOVER || round + 1 == SEED_ROUNDS {
             break;
         }
         // The seed target that the chain's error at q would carry onto the real target:
@@ -160,19 +160,6 @@ fn candidate_from(
         return Err(status);
     }
     newton(chain, target, q).ok_or(SlotStatus::NotConverged)
-}
-
-fn chain_error(exact: &FlangeFrame, target: &FlangeFrame) -> Vector6<f64> {
-    let dp = target.position - exact.position;
-    let e = target.rotation * exact.rotation.transpose();
-    Vector6::new(
-        dp.x,
-        dp.y,
-        dp.z,
-        0.5 * (e[(2, 1)] - e[(1, 2)]),
-        0.5 * (e[(0, 2)] - e[(2, 0)]),
-        0.5 * (e[(1, 0)] - e[(0, 1)]),
-    )
 }
 
 /// `|s3|` or `|s5|` within which a configuration counts as near its elbow or wrist singularity.

@@ -75,3 +75,24 @@ pub fn all_presets() -> Vec<RobotModel> {
         .map(|n| RobotModel::preset(n).expect("presets are valid"))
         .collect()
 }
+
+/// One URDF joint's origin in its parent link: translation (m) and roll, pitch, yaw (rad).
+pub type Origin = ([f64; 3], [f64; 3]);
+
+/// A URDF chain as ROS builds it: each joint's origin (translation, then roll-pitch-yaw), then
+/// the joint's turn about its z axis; shares no code with urkin's kinematics.
+pub fn urdf_forward(origins: &[Origin; 6], q: &[f64; 6]) -> Isometry3<f64> {
+    let mut pose = Isometry3::identity();
+    for ((xyz, [roll, pitch, yaw]), angle) in origins.iter().zip(q) {
+        let origin = Isometry3::from_parts(
+            Translation3::from(Vector3::from(*xyz)),
+            UnitQuaternion::from_euler_angles(*roll, *pitch, *yaw),
+        );
+        let turn = Isometry3::from_parts(
+            Translation3::identity(),
+            UnitQuaternion::from_axis_angle(&Vector3::z_axis(), *angle),
+        );
+        pose = pose * origin * turn;
+    }
+    pose
+}
