@@ -165,6 +165,10 @@ fn candidate_from(
 /// `|s3|` or `|s5|` within which a configuration counts as near its elbow or wrist singularity.
 const NEAR_SINGULAR: f64 = 0.2;
 
+/// How far a seed's chain pose may be from the target, relative to the arm's size in position
+/// and in rad, for the fall-backs to start from it: several times a large calibration.
+const FALLBACK_REACH: f64 = 0.15;
+
 /// How far (in `s3`) to each side of the chain's elbow singularity [`elbow_moved`] seeds a pair
 /// of slots that got neither solution.
 const ELBOW_SIDE: f64 = 0.02;
@@ -309,13 +313,22 @@ pub(crate) fn solve_calibrated(
             }
         }
     };
+    // The fall-backs start only from seeds whose chain pose is within a calibration's size of
+    // the target: a clamped seed far from it belongs to a branch that cannot reach the target.
+    let near_target = |q: &Joints| {
+        q.iter().all(|v| v.is_finite()) && {
+            let error = pose_error(&chain.flange(q), target);
+            error.fixed_rows::<3>(0).norm() <= FALLBACK_REACH * length
+                && error.fixed_rows::<3>(3).norm() <= FALLBACK_REACH
+        }
+    };
     let mut retry = [false; SLOT_COUNT];
     for (i, seed) in seeds.iter().enumerate() {
         match candidate_from(model, chain, &k, target, i, *seed) {
             Ok(q) => place(q, i, &mut found),
             Err(status) => {
                 failed[i] = status;
-                retry[i] = seed.0.iter().all(|v| v.is_finite());
+                retry[i] = near_target(&seed.0);
             }
         }
     }
@@ -354,7 +367,7 @@ pub(crate) fn solve_calibrated(
     for g in 0..SLOT_COUNT / 2 {
         let (plus, minus) = (2 * g, 2 * g + 1);
         let (seed, _) = seeds[plus];
-        if found[plus].is_some() || found[minus].is_some() || !seed.iter().all(|v| v.is_finite()) {
+        if found[plus].is_some() || found[minus].is_some() || !near_target(&seed) {
             continue;
         }
         for (slot, side) in [(plus, ELBOW_SIDE), (minus, -ELBOW_SIDE)] {
