@@ -25,6 +25,13 @@ pub const REFINE_TOLERANCE: f64 = 1e-13;
 /// Newton steps before a slot is given up.
 pub const MAX_NEWTON_STEPS: usize = 8;
 
+/// A step that leaves the residual above this fraction of the best so far has stalled; after
+/// [`STALL_STEPS`] of them in a row the iteration is given up.
+const STALL_RATIO: f64 = 0.95;
+
+/// See [`STALL_RATIO`].
+const STALL_STEPS: usize = 8;
+
 /// Newton steps of the fall-backs near a singular surface.
 const FALLBACK_NEWTON_STEPS: usize = 40;
 
@@ -93,6 +100,7 @@ fn newton_steps(
     mut q: Joints,
     steps: usize,
 ) -> Option<Joints> {
+    let (mut best, mut stalled) = (f64::INFINITY, 0);
     for _ in 0..=steps {
         let frames = chain.frames(&q);
         let error = frames.error_to(target);
@@ -103,6 +111,17 @@ fn newton_steps(
         if !r.is_finite() {
             return None;
         }
+        // Near a singular surface the residual falls linearly (about halving per step); one
+        // that stops falling is at the nearest point of a branch that does not reach the target.
+        if r > STALL_RATIO * best {
+            stalled += 1;
+            if stalled == STALL_STEPS {
+                return None;
+            }
+        } else {
+            stalled = 0;
+        }
+        best = best.min(r);
         let jacobian = frames.jacobian();
         let mut step: Vector6<f64> = if steps > MAX_NEWTON_STEPS {
             // Damped (Levenberg-Marquardt) steps for the fall-backs, which start near a
