@@ -56,6 +56,7 @@ fn residual(error: &Vector6<f64>) -> f64 {
 /// Slot `slot` of the nearby table's analytic solution for `seed_target`, in the controller's
 /// angles, with the kernel's flags for it; the angles are computed with clamped square roots, so
 /// they exist (nearest the target) even where the slot is out of reach.
+#[inline(always)]
 fn analytic_slot(
     model: &RobotModel,
     k: &Consts,
@@ -148,6 +149,7 @@ fn newton_steps(
 
 /// Takes `first` (the analytic slot at the target, with its flags) towards the target: seed
 /// corrections, then Newton's method. `Err` holds the status of a slot that got no angles.
+#[inline(always)]
 fn candidate_from(
     model: &RobotModel,
     chain: &JointChain,
@@ -285,6 +287,9 @@ fn same_configuration(a: &Joints, b: &Joints) -> bool {
 /// factors against the settings' thresholds, then the limits); a slot left without angles takes
 /// the status its seed had (unreachable, wrist-singular, out of reach) or
 /// [`SlotStatus::NotConverged`].
+// Inlined into the IK's dispatch so that, on a CPU with FMA, the analytic kernel's atan2 runs
+// with hardware fused multiply-adds here too (a libm call per operation otherwise).
+#[inline(always)]
 pub(crate) fn solve_calibrated(
     model: &RobotModel,
     chain: &JointChain,

@@ -410,6 +410,7 @@ const CALIBRATED_ROUNDS: usize = 4;
 /// docs/calibrated-arms.md), so that its choices are those the calibrated arm's solutions call
 /// for; Newton's method on the chain then polishes the pick. The trace and the counts are the
 /// last run's.
+#[inline(always)]
 fn run_calibrated(
     model: &RobotModel,
     chain: &crate::JointChain,
