@@ -147,6 +147,14 @@ pub fn nearest_winding(angle: f64, previous: f64, lower: f64, upper: f64) -> Opt
     best.map(|(value, _)| value)
 }
 
+/// Whether two configurations are the same modulo full turns, every joint within `tolerance`
+/// (rad).
+pub(crate) fn same_configuration(a: &[f64; 6], b: &[f64; 6], tolerance: f64) -> bool {
+    a.iter()
+        .zip(b)
+        .all(|(x, y)| wrap_to_pi(x - y).abs() <= tolerance)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

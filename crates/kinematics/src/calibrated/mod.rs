@@ -114,12 +114,6 @@ fn check_configurations() -> impl Iterator<Item = Joints> {
         .map(|u| u.map(|x| (x * 2.0 - 1.0) * std::f64::consts::PI))
 }
 
-fn same_configuration(a: &Joints, b: &Joints) -> bool {
-    a.iter()
-        .zip(b)
-        .all(|(x, y)| crate::angles::wrap_to_pi(x - y).abs() <= 1e-9)
-}
-
 impl RobotModel {
     /// The same arm with `chain` as its exact kinematics, the model's own DH table and joint map
     /// becoming the nearby UR-type table that seeds the IK ([`crate::calibrated`]). Limits, names,
@@ -181,7 +175,7 @@ impl RobotModel {
                 .slots
                 .iter()
                 .filter_map(|s| s.joints)
-                .any(|s| same_configuration(&s, &q));
+                .any(|s| crate::angles::same_configuration(&s, &q, 1e-9));
             if found {
                 check.recovered += 1;
             }

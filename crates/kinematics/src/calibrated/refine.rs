@@ -9,11 +9,14 @@
 
 use nalgebra::Vector6;
 
+use crate::angles::same_configuration;
 use crate::calibrated::chain::{JointChain, pose_error};
 use crate::fk::{FlangeFrame, Joints, flange_closed_form};
 use crate::ik::kernel::{self, SlotSource};
 use crate::ik::steps::{Consts, Target};
-use crate::ik::{Branch, IkSolutions, SLOT_COUNT, SlotStatus, mark_duplicates};
+use crate::ik::{
+    Branch, DUPLICATE_TOLERANCE, IkSolutions, SLOT_COUNT, SlotStatus, mark_duplicates,
+};
 use crate::model::RobotModel;
 use crate::settings::SolverSettings;
 
@@ -84,13 +87,8 @@ fn seed_of<S: SlotSource>(model: &RobotModel, core: &S, slot: usize) -> (Joints,
 
 /// Newton's method from `q` on the chain's pose error; `None` when it does not reach
 /// [`REFINE_TOLERANCE`] in [`MAX_NEWTON_STEPS`] (a singular Jacobian on the way).
-fn newton(chain: &JointChain, target: &FlangeFrame, q: Joints) -> Option<Joints> {
+pub(crate) fn newton(chain: &JointChain, target: &FlangeFrame, q: Joints) -> Option<Joints> {
     newton_steps(chain, target, q, MAX_NEWTON_STEPS)
-}
-
-/// Newton's method from a configuration already near the target (Algorithm 2's corrected pick).
-pub(crate) fn polish(chain: &JointChain, target: &FlangeFrame, q: Joints) -> Option<Joints> {
-    newton(chain, target, q)
 }
 
 /// Newton's method with a step budget: the fall-backs near a singularity, where it converges
@@ -270,12 +268,6 @@ fn shoulder_flipped(
     })
 }
 
-fn same_configuration(a: &Joints, b: &Joints) -> bool {
-    a.iter()
-        .zip(b)
-        .all(|(x, y)| crate::angles::wrap_to_pi(x - y).abs() <= crate::ik::DUPLICATE_TOLERANCE)
-}
-
 /// All eight slots of a calibrated model's IK at a flange target, written into `out`.
 ///
 /// Every slot's seed is taken to the target (seed corrections, then Newton's method); a slot
@@ -308,7 +300,7 @@ pub(crate) fn solve_calibrated(
         if found
             .iter()
             .flatten()
-            .any(|(f, _)| same_configuration(f, &q))
+            .any(|(f, _)| same_configuration(f, &q, DUPLICATE_TOLERANCE))
         {
             return;
         }

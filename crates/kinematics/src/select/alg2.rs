@@ -17,7 +17,7 @@ use crate::ik::steps::{
     q234_direction, shoulder_terms, signed, slot_angles, wrist_angles, wrist_terms,
 };
 use crate::model::RobotModel;
-use crate::select::{Selected, validate_previous};
+use crate::select::{Selected, WeightedDistance, validate_previous};
 use crate::settings::SolverSettings;
 
 /// The states of the machine, named by the joints they compute.
@@ -288,9 +288,10 @@ impl Machine<'_> {
     }
 }
 
-/// A calibrated model's pick: the machine's answer on the nearby UR-type table refined on the
-/// chain, placed again against `previous`; `None` when the refinement does not converge on the
-/// pick's branch or its result has no admissible angle within the limits.
+/// A calibrated model's pick: the machine's answer (for the corrected target) polished by
+/// Newton's method on the chain, placed again against `previous`, in the slot of its branch on
+/// the chain's factors; `None` when Newton's method does not converge or the result has no
+/// admissible angle within the limits.
 fn refine_pick(
     model: &RobotModel,
     chain: &crate::JointChain,
@@ -299,7 +300,7 @@ fn refine_pick(
     settings: &SolverSettings,
     pick: Selected,
 ) -> Option<Selected> {
-    let q = crate::calibrated::refine::polish(chain, target, pick.joints)?;
+    let q = crate::calibrated::refine::newton(chain, target, pick.joints)?;
     let joints = settings.angles.place_all(&q, previous, model.limits())?;
     Some(Selected {
         slot: model.branch_of(&q).slot(),
@@ -422,21 +423,16 @@ fn run_calibrated(
     let mut outcome = run_machine(model, target, previous, settings);
     if outcome.selected.is_none() {
         // The nearby table cannot reach the target itself (the calibrated arm may): start the
-        // corrections from the calibrated solution nearest the previous configuration.
+        // corrections from Algorithm 1's pick among the calibrated solutions.
         let mut solutions = crate::ik::IkSolutions::unreachable();
         crate::calibrated::refine::solve_calibrated(model, chain, target, settings, &mut solutions);
-        let distance = |q: &Joints| -> f64 {
-            q.iter()
-                .zip(previous)
-                .map(|(a, b)| crate::angles::wrap_to_pi(a - b).abs())
-                .sum()
-        };
-        if let Some((slot, joints)) = solutions
-            .valid()
-            .min_by(|a, b| distance(&a.1).total_cmp(&distance(&b.1)))
-        {
-            outcome.selected = Some(Selected { slot, joints });
-        }
+        outcome.selected = super::algorithm1(
+            model,
+            &solutions,
+            previous,
+            settings,
+            &WeightedDistance::UNIT,
+        );
     }
     for _ in 0..CALIBRATED_ROUNDS {
         let Some(pick) = outcome.selected else { break };
