@@ -181,104 +181,195 @@ fn candidate_from(
     newton(chain, target, q).ok_or(SlotStatus::NotConverged)
 }
 
-/// `|s3|` or `|s5|` within which a configuration counts as near its elbow or wrist singularity.
+/// A singular factor (`|s3|`, `|s5|`, or the shoulder's relative to the arm's size) within which
+/// a solution counts as near that singular surface, where the chain's roots may meet or split
+/// differently from the nearby table's and a twin is searched for.
 const NEAR_SINGULAR: f64 = 0.2;
 
 /// How far a seed's chain pose may be from the target, relative to the arm's size in position
 /// and in rad, for the fall-backs to start from it: several times a large calibration.
 const FALLBACK_REACH: f64 = 0.15;
 
-/// How far (in `s3`) to each side of the chain's elbow singularity [`elbow_moved`] seeds a pair
-/// of slots that got neither solution.
-const ELBOW_SIDE: f64 = 0.02;
+/// Real roots a general 6R arm can have (the bound of its degree-16 polynomial).
+const MAX_ROOTS: usize = 16;
 
-/// The DH angle change that takes `sin(angle)` from `s` to `wanted` on the same side of the
-/// quarter turn.
-fn sine_turn(angle: f64, s: f64, wanted: f64) -> f64 {
-    let turn = wanted.clamp(-1.0, 1.0).asin() - s.clamp(-1.0, 1.0).asin();
-    if angle.cos() >= 0.0 { turn } else { -turn }
+/// Length of the first step along the Jacobian's null direction from a root near a fold.
+const FOLD_STEP: f64 = 1e-3;
+
+/// `q`'s wrist flipped: q4 and q6 half a turn, q5 mirrored across the chain's own wrist
+/// singularity (`s5` its factor there), where the wrist twin of a near-singular root lies.
+fn wrist_flipped(model: &RobotModel, q: &Joints, s5: f64) -> Joints {
+    let dh_q5 = model.dh_angles(q)[4];
+    let turn = -2.0 * s5.clamp(-1.0, 1.0).asin();
+    let mut flipped = *q;
+    flipped[4] += model.joint_map().signs[4] * if dh_q5.cos() >= 0.0 { turn } else { -turn };
+    flipped[3] += std::f64::consts::PI;
+    flipped[5] += std::f64::consts::PI;
+    flipped
 }
 
-/// Near a stretched or folded elbow the chain's two elbow solutions lie on either side of its
-/// own elbow singularity, which is a little away from the nearby table's, and the analytic seeds
-/// may give one of them or neither. Newton's method from `q` with its elbow turned until the
-/// chain's `s3` is about `s3_wanted` (shoulder and wrist pitch moved to keep the wrist where it
-/// is, to first order) finds the one on that side.
-fn elbow_moved(
-    model: &RobotModel,
+/// The singular surfaces (bits 1 elbow, 2 wrist, 4 shoulder, as in slot numbers) that `q` is
+/// near, and its factors (`|s3|`, `|s5|`, shoulder over the arm's size).
+fn near_surfaces(model: &RobotModel, q: &Joints) -> (usize, [f64; 3]) {
+    let (s3, s5, shoulder) = model.singular_factors(q);
+    let factors = [
+        s3.abs(),
+        s5.abs(),
+        shoulder.abs() / model.dh().characteristic_length(),
+    ];
+    let bits = factors
+        .iter()
+        .zip([1, 2, 4])
+        .filter(|(f, _)| **f <= NEAR_SINGULAR)
+        .fold(0, |bits, (_, bit)| bits | bit);
+    (bits, factors)
+}
+
+/// Puts solution `q` into `found`, in the slot of its branch on the chain's own factors. Where
+/// that slot holds another solution, the two are on one side of a singular surface whose factor,
+/// an approximation, puts it a little off where they meet: the one nearer the surface goes
+/// across it, the surfaces tried nearest first. A duplicate, or a solution with no free slot
+/// across, is dropped.
+fn place(model: &RobotModel, q: Joints, found: &mut [Option<Joints>; SLOT_COUNT]) {
+    if found
+        .iter()
+        .flatten()
+        .any(|f| same_configuration(f, &q, DUPLICATE_TOLERANCE))
+    {
+        return;
+    }
+    let home = model.branch_of(&q).slot();
+    let Some(held) = found[home] else {
+        found[home] = Some(q);
+        return;
+    };
+    let (_, mine) = near_surfaces(model, &q);
+    let (_, theirs) = near_surfaces(model, &held);
+    let mut order = [0, 1, 2];
+    order.sort_by(|&a, &b| mine[a].total_cmp(&mine[b]));
+    for family in order {
+        let across = home ^ [1, 2, 4][family];
+        if found[across].is_none() {
+            if mine[family] <= theirs[family] {
+                found[across] = Some(q);
+            } else {
+                found[across] = Some(held);
+                found[home] = Some(q);
+            }
+            return;
+        }
+    }
+}
+
+/// Newton's method deflated at the configurations `known` (the deflation of Farrell, Birkisson
+/// and Funke, shift 1, power 2): each step is Newton's on `F(q) prod (1 / |q - k|^2 + 1)`, which
+/// pushes it away from the roots already found towards another one.
+fn deflated_newton(
     chain: &JointChain,
     target: &FlangeFrame,
-    q: &Joints,
-    s3_wanted: f64,
+    mut q: Joints,
+    known: &[Joints],
 ) -> Option<Joints> {
-    let (s3, _, _) = model.singular_factors(q);
-    if s3.abs() > NEAR_SINGULAR {
-        return None;
+    for _ in 0..=FALLBACK_NEWTON_STEPS {
+        let frames = chain.frames(&q);
+        let error = frames.error_to(target);
+        let r = residual(&error);
+        if !r.is_finite() {
+            return None;
+        }
+        if r <= REFINE_TOLERANCE {
+            let new = !known
+                .iter()
+                .any(|k| same_configuration(k, &q, DUPLICATE_TOLERANCE));
+            return new.then_some(q);
+        }
+        let newton: Vector6<f64> = frames.jacobian().lu().solve(&error)?;
+        // The gradient of log m, m = prod (1 / |q - k|^2 + 1); by Sherman-Morrison the deflated
+        // step is the plain one divided by 1 - (grad log m) . step.
+        let mut log_gradient = Vector6::zeros();
+        for k in known {
+            let d = Vector6::from_fn(|j, _| crate::angles::wrap_to_pi(q[j] - k[j]));
+            let n2 = d.norm_squared();
+            if n2 == 0.0 {
+                return None;
+            }
+            log_gradient -= d * (2.0 / (n2 * (1.0 + n2)));
+        }
+        let mut step = newton / (1.0 - log_gradient.dot(&newton));
+        let longest = step.amax();
+        if !longest.is_finite() {
+            return None;
+        }
+        if longest > MAX_STEP {
+            step *= MAX_STEP / longest;
+        }
+        for (v, d) in q.iter_mut().zip(step.iter()) {
+            *v += d;
+        }
     }
-    let dh = model.dh();
-    let signs = model.joint_map().signs;
-    let turn = sine_turn(model.dh_angles(q)[2], s3, s3_wanted);
-    let shoulder_share = dh.a3 / (dh.a2 + dh.a3);
-    let mut seed = *q;
-    seed[2] += signs[2] * turn;
-    seed[1] -= signs[1] * shoulder_share * turn;
-    seed[3] -= signs[3] * (1.0 - shoulder_share) * turn;
-    newton_steps(chain, target, seed, FALLBACK_NEWTON_STEPS)
+    None
 }
 
-/// The wrist's counterpart of [`elbow_moved`]: `q`'s wrist flipped (q4 and q6 half a turn, q5
-/// mirrored across the chain's own wrist singularity).
-fn wrist_flipped(
+/// Searches for the twins of the solutions found that lie near a singular surface with a slot
+/// across it still empty. Near a fold (two roots about to meet, the elbow's or the shoulder's)
+/// the twin lies along the Jacobian's smallest singular direction: deflated Newton from a short
+/// step that way, to both sides. Near the wrist singularity it lies across the wrist: deflated
+/// Newton from the flipped wrist first.
+fn search_twins(
     model: &RobotModel,
     chain: &JointChain,
     target: &FlangeFrame,
-    q: &Joints,
-) -> Option<Joints> {
-    let (_, s5, _) = model.singular_factors(q);
-    if s5.abs() > NEAR_SINGULAR {
-        return None;
+    found: &mut [Option<Joints>; SLOT_COUNT],
+) {
+    let mut searched: [Option<Joints>; SLOT_COUNT] = [None; SLOT_COUNT];
+    for _ in 0..2 {
+        for i in 0..SLOT_COUNT {
+            let Some(x) = found[i] else { continue };
+            let (near, _) = near_surfaces(model, &x);
+            let empty_across = (1..SLOT_COUNT).any(|m| m & !near == 0 && found[i ^ m].is_none());
+            if !empty_across || searched[i] == Some(x) {
+                continue;
+            }
+            searched[i] = Some(x);
+            let svd = chain.jacobian(&x).svd(false, true);
+            let Some(v_t) = svd.v_t else { continue };
+            let null = v_t.row(svd.singular_values.imin()).transpose();
+            let along = |side: f64| -> Joints { std::array::from_fn(|j| x[j] + side * null[j]) };
+            let (_, s5, _) = model.singular_factors(&x);
+            let starts = [
+                wrist_flipped(model, &x, s5),
+                along(FOLD_STEP),
+                along(-FOLD_STEP),
+            ];
+            let first = if near & 2 != 0 { 0 } else { 1 };
+            let mut known = [[0.0; 6]; MAX_ROOTS];
+            let mut n = 0;
+            for q in found.iter().flatten() {
+                known[n] = *q;
+                n += 1;
+            }
+            for start in &starts[first..] {
+                if let Some(q) = deflated_newton(chain, target, *start, &known[..n]) {
+                    known[n] = q;
+                    n += 1;
+                    place(model, q, found);
+                }
+            }
+        }
     }
-    let signs = model.joint_map().signs;
-    let mut seed = *q;
-    seed[4] += signs[4] * sine_turn(model.dh_angles(q)[4], s5, -s5);
-    seed[3] += std::f64::consts::PI;
-    seed[5] += std::f64::consts::PI;
-    newton_steps(chain, target, seed, FALLBACK_NEWTON_STEPS)
-}
-
-/// The shoulder's counterpart of [`elbow_moved`]: near the shoulder singularity the two q1
-/// roots are about `2 shoulder / d4` apart, the other joints nearly the same; both directions
-/// are tried.
-fn shoulder_flipped(
-    model: &RobotModel,
-    chain: &JointChain,
-    target: &FlangeFrame,
-    q: &Joints,
-) -> [Option<Joints>; 2] {
-    let (_, _, shoulder) = model.singular_factors(q);
-    let offset = model.dh().d4.abs();
-    let turn = 2.0 * shoulder.abs() / offset;
-    if turn > NEAR_SINGULAR {
-        return [None, None];
-    }
-    [1.0, -1.0].map(|side| {
-        let mut seed = *q;
-        seed[0] += side * turn;
-        newton_steps(chain, target, seed, FALLBACK_NEWTON_STEPS)
-    })
 }
 
 /// All eight slots of a calibrated model's IK at a flange target, written into `out`.
 ///
 /// Every slot's seed is taken to the target (seed corrections, then Newton's method); a slot
-/// whose seed does not get there is tried again by Newton's method from its uncorrected seed.
+/// whose seed does not get there is tried again by damped Newton from its uncorrected seed.
 /// Each configuration found goes into the slot of its branch on the chain's own singular
-/// factors ([`RobotModel::branch_of`]): near a singular surface, where the calibrated arm's
-/// branches are split a little away from the nearby table's, a seed may land on its neighbour's
-/// branch. Statuses are decided on the refined angles as the analytic solver decides them (the
-/// factors against the settings' thresholds, then the limits); a slot left without angles takes
-/// the status its seed had (unreachable, wrist-singular, out of reach) or
-/// [`SlotStatus::NotConverged`].
+/// factors ([`place`]): near a singular surface, where the calibrated arm's branches are split a
+/// little away from the nearby table's, a seed may land on its neighbour's branch, and the twin
+/// of a solution may be missing ([`search_twins`]). Statuses are decided on the refined angles
+/// as the analytic solver decides them (the factors against the settings' thresholds, then the
+/// limits); a slot left without angles takes the status its seed had (unreachable,
+/// wrist-singular, out of reach) or [`SlotStatus::NotConverged`].
 // Inlined into the IK's dispatch so that, on a CPU with FMA, the analytic kernel's atan2 runs
 // with hardware fused multiply-adds here too (a libm call per operation otherwise).
 #[inline(always)]
@@ -293,42 +384,9 @@ pub(crate) fn solve_calibrated(
     let core = kernel::solve_one(&k, &Target::of(target));
     let seeds: [(Joints, SlotStatus); SLOT_COUNT] =
         std::array::from_fn(|i| seed_of(model, &core, i));
-    let mut found: [Option<(Joints, usize)>; SLOT_COUNT] = [None; SLOT_COUNT];
+    let mut found: [Option<Joints>; SLOT_COUNT] = [None; SLOT_COUNT];
     let mut failed = [SlotStatus::NotConverged; SLOT_COUNT];
     let length = model.dh().characteristic_length();
-    let place = |q: Joints, from: usize, found: &mut [Option<(Joints, usize)>; SLOT_COUNT]| {
-        if found
-            .iter()
-            .flatten()
-            .any(|(f, _)| same_configuration(f, &q, DUPLICATE_TOLERANCE))
-        {
-            return;
-        }
-        let home = model.branch_of(&q).slot();
-        let Some((_, holder)) = found[home] else {
-            found[home] = Some((q, from));
-            return;
-        };
-        // Two solutions on one side of a singular surface: the chain's factor, an approximation,
-        // puts the surface a little off where they meet. The one nearer the surface belongs
-        // across it.
-        let (s3, s5, shoulder) = model.singular_factors(&q);
-        let nearest = [s3.abs(), s5.abs(), shoulder.abs() / length]
-            .into_iter()
-            .enumerate()
-            .min_by(|a, b| a.1.total_cmp(&b.1))
-            .map(|(family, _)| [1, 2, 4][family])
-            .expect("three factors");
-        let across = home ^ nearest;
-        if found[across].is_none() {
-            if holder == home || from != home {
-                found[across] = Some((q, from));
-            } else {
-                found[across] = found[home];
-                found[home] = Some((q, from));
-            }
-        }
-    };
     // The fall-backs start only from seeds whose chain pose is within a calibration's size of
     // the target: a clamped seed far from it belongs to a branch that cannot reach the target.
     let near_target = |q: &Joints| {
@@ -341,7 +399,7 @@ pub(crate) fn solve_calibrated(
     let mut retry = [false; SLOT_COUNT];
     for (i, seed) in seeds.iter().enumerate() {
         match candidate_from(model, chain, &k, target, i, *seed) {
-            Ok(q) => place(q, i, &mut found),
+            Ok(q) => place(model, q, &mut found),
             Err(status) => {
                 failed[i] = status;
                 retry[i] = near_target(&seed.0);
@@ -353,51 +411,16 @@ pub(crate) fn solve_calibrated(
             && found[i].is_none()
             && let Some(q) = newton_steps(chain, target, seeds[i].0, FALLBACK_NEWTON_STEPS)
         {
-            place(q, i, &mut found);
+            place(model, q, &mut found);
         }
     }
-    // Twins across the chain's own singular surfaces, for slots still empty: the elbow's, the
-    // wrist's, then the shoulder's, each from every configuration found so far.
-    for _ in 0..2 {
-        for i in 0..SLOT_COUNT {
-            let Some((q, _)) = found[i] else { continue };
-            let mut tries = [None; 4];
-            if found[i ^ 1].is_none() {
-                let (s3, _, _) = model.singular_factors(&q);
-                tries[0] = elbow_moved(model, chain, target, &q, -s3);
-            }
-            if found[i ^ 2].is_none() {
-                tries[1] = wrist_flipped(model, chain, target, &q);
-            }
-            if found[i ^ 4].is_none() {
-                [tries[2], tries[3]] = shoulder_flipped(model, chain, target, &q);
-            }
-            for twin in tries.into_iter().flatten() {
-                let home = model.branch_of(&twin).slot();
-                if found[home].is_none() {
-                    place(twin, home, &mut found);
-                }
-            }
-        }
-    }
-    for g in 0..SLOT_COUNT / 2 {
-        let (plus, minus) = (2 * g, 2 * g + 1);
-        let (seed, _) = seeds[plus];
-        if found[plus].is_some() || found[minus].is_some() || !near_target(&seed) {
-            continue;
-        }
-        for (slot, side) in [(plus, ELBOW_SIDE), (minus, -ELBOW_SIDE)] {
-            if let Some(q) = elbow_moved(model, chain, target, &seed, side) {
-                place(q, slot, &mut found);
-            }
-        }
-    }
+    search_twins(model, chain, target, &mut found);
     let thresholds = &settings.thresholds;
     let policy = &settings.angles;
     for (i, slot) in out.slots.iter_mut().enumerate() {
         slot.branch = Branch::of_slot(i);
         slot.duplicate_of = None;
-        let Some((q, _)) = found[i] else {
+        let Some(q) = found[i] else {
             slot.joints = None;
             slot.shoulder_term = None;
             slot.status = failed[i];
