@@ -9,6 +9,18 @@
 //! experiments = ["paper-poses.toml", "report-ur5e.toml"]   # experiment files, relative to this file
 //! trajectory = "plan-clean.toml"      # optional: a path file, planned and exported
 //!
+//! [calibration]                       # optional: a calibrated arm against its nominal preset
+//! robot = "models/ur5e-calibrated_kinematics.yaml"   # a calibrated model file
+//! against = "ur5e"                    # the nominal preset
+//! samples = 2000                      # optional: the sampled comparison's size (default 2000)
+//! seed = 1                            # optional: its seed (default 1)
+//! [calibration.slice]                 # the map's slice of the joint space
+//! joints = [2, 3]                     # the two joints that vary (1 to 6)
+//! x_range = [-3.1416, 3.1416]         # rad
+//! y_range = [-3.1416, 3.1416]         # rad
+//! cells = [48, 48]                    # cells along x and y (2 to 400 each)
+//! at = [0.0, -1.5708, 1.5708, -1.5708, -1.5708, 0.0]   # every other joint's value (rad)
+//!
 //! [maps]                              # optional
 //! margin_log10_range = [-3.0, 0.0]    # colour scale of the singularity maps (log10 margin,
 //!                                     # ends within +-400)
@@ -86,6 +98,70 @@ pub struct MapSettings {
     pub near_singular: Option<f64>,
 }
 
+/// Default size of the calibration section's sampled comparison.
+pub const CALIBRATION_SAMPLES: usize = 2000;
+
+/// Largest size of the calibration section's sampled comparison.
+pub const MAX_CALIBRATION_SAMPLES: usize = 1_000_000;
+
+/// Most cells along one axis of the calibration map.
+pub const MAX_CALIBRATION_CELLS: usize = 400;
+
+/// A slice of the joint space: two joints vary over a grid, the others are fixed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct JointSlice {
+    /// The joints along x and y (0-based).
+    pub joints: [usize; 2],
+    /// Range of the x joint (rad).
+    pub x_range: (f64, f64),
+    /// Range of the y joint (rad).
+    pub y_range: (f64, f64),
+    /// Cells along x and y.
+    pub cells: [usize; 2],
+    /// The fixed joints' values (the two varying entries are ignored), rad.
+    pub at: [f64; 6],
+}
+
+impl JointSlice {
+    /// Cell centres along axis `axis` (0 = x, 1 = y).
+    pub fn centres(&self, axis: usize) -> Vec<f64> {
+        let (lo, hi) = if axis == 0 {
+            self.x_range
+        } else {
+            self.y_range
+        };
+        let n = self.cells[axis];
+        (0..n)
+            .map(|i| lo + (hi - lo) * (i as f64 + 0.5) / n as f64)
+            .collect()
+    }
+
+    /// The configuration at `(x, y)`.
+    pub fn joints_at(&self, x: f64, y: f64) -> [f64; 6] {
+        let mut q = self.at;
+        q[self.joints[0]] = x;
+        q[self.joints[1]] = y;
+        q
+    }
+}
+
+/// The calibration section of a set: a calibrated arm against its nominal preset.
+#[derive(Debug, Clone)]
+pub struct SetCalibration {
+    /// The model file as named in the set.
+    pub file: String,
+    /// The calibrated model.
+    pub model: RobotModel,
+    /// The nominal preset it is compared with.
+    pub against: RobotModel,
+    /// Configurations of the sampled comparison.
+    pub samples: usize,
+    /// Seed of the sample.
+    pub seed: u64,
+    /// The map's slice.
+    pub slice: JointSlice,
+}
+
 /// One experiment of a set, parsed and validated.
 #[derive(Debug, Clone)]
 pub struct SetExperiment {
@@ -129,6 +205,8 @@ pub struct ReportSet {
     pub trajectory: Option<SetTrajectory>,
     /// Map options.
     pub maps: MapSettings,
+    /// The calibration section, if any.
+    pub calibration: Option<SetCalibration>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -141,6 +219,110 @@ struct SetFile {
     trajectory: Option<String>,
     #[serde(default)]
     maps: MapsFile,
+    calibration: Option<CalibrationFile>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct CalibrationFile {
+    robot: String,
+    against: String,
+    samples: Option<usize>,
+    seed: Option<u64>,
+    slice: SliceFile,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SliceFile {
+    joints: [usize; 2],
+    x_range: [f64; 2],
+    y_range: [f64; 2],
+    cells: [usize; 2],
+    at: [f64; 6],
+}
+
+/// Checks a `[calibration]` table; the error is the reason, naming the field.
+fn calibration_of(
+    file: CalibrationFile,
+    base: &Path,
+    resolve_robot: RobotResolver,
+) -> std::result::Result<SetCalibration, String> {
+    let model = resolve_robot(&file.robot, base).map_err(|e| format!("calibration.robot: {e}"))?;
+    if model.calibration().is_none() {
+        return Err(format!(
+            "calibration.robot = {:?} is not a calibrated model (its geometry is an exact \
+             UR-type table)",
+            file.robot
+        ));
+    }
+    if !urkin_kinematics::presets::preset_names().any(|p| p == file.against) {
+        return Err(format!(
+            "calibration.against = {:?} is not a preset ({})",
+            file.against,
+            urkin_kinematics::presets::preset_names()
+                .collect::<Vec<_>>()
+                .join(", ")
+        ));
+    }
+    let against = RobotModel::preset(&file.against).map_err(|e| e.to_string())?;
+    let samples = file.samples.unwrap_or(CALIBRATION_SAMPLES);
+    if !(1..=MAX_CALIBRATION_SAMPLES).contains(&samples) {
+        return Err(format!(
+            "calibration.samples = {samples}: give 1 to {MAX_CALIBRATION_SAMPLES}"
+        ));
+    }
+    let s = file.slice;
+    let [jx, jy] = s.joints;
+    if !(1..=6).contains(&jx) || !(1..=6).contains(&jy) || jx == jy {
+        return Err(format!(
+            "calibration.slice.joints = {:?}: give two different joints, 1 to 6",
+            s.joints
+        ));
+    }
+    let range = |name: &str, [lo, hi]: [f64; 2]| {
+        let limit = urkin_kinematics::MAX_JOINT_ANGLE;
+        if lo.is_finite() && hi.is_finite() && lo < hi && lo >= -limit && hi <= limit {
+            Ok((lo, hi))
+        } else {
+            Err(format!(
+                "calibration.slice.{name} = {:?}: give two finite angles (rad), low < high, \
+                 within +-{limit}",
+                [lo, hi]
+            ))
+        }
+    };
+    let x_range = range("x_range", s.x_range)?;
+    let y_range = range("y_range", s.y_range)?;
+    if s.cells
+        .iter()
+        .any(|n| !(2..=MAX_CALIBRATION_CELLS).contains(n))
+    {
+        return Err(format!(
+            "calibration.slice.cells = {:?}: give 2 to {MAX_CALIBRATION_CELLS} cells per axis",
+            s.cells
+        ));
+    }
+    if s.at.iter().any(|v| !v.is_finite()) {
+        return Err(format!(
+            "calibration.slice.at = {:?}: give six finite angles (rad)",
+            s.at
+        ));
+    }
+    Ok(SetCalibration {
+        file: file.robot,
+        model,
+        against,
+        samples,
+        seed: file.seed.unwrap_or(1),
+        slice: JointSlice {
+            joints: [jx - 1, jy - 1],
+            x_range,
+            y_range,
+            cells: s.cells,
+            at: s.at,
+        },
+    })
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -240,9 +422,10 @@ pub fn load_set(source: &SetSource, resolve_robot: RobotResolver) -> Result<Repo
     if file.title.trim().is_empty() {
         return Err(bad("title is empty".into()));
     }
-    if file.experiments.is_empty() && file.trajectory.is_none() {
+    if file.experiments.is_empty() && file.trajectory.is_none() && file.calibration.is_none() {
         return Err(bad(
-            "experiments is empty and there is no trajectory: nothing to report".into(),
+            "experiments is empty and there is no trajectory or calibration: nothing to report"
+                .into(),
         ));
     }
     let maps = MapSettings {
@@ -275,6 +458,10 @@ pub fn load_set(source: &SetSource, resolve_robot: RobotResolver) -> Result<Repo
             }
             None => None,
         },
+    };
+    let calibration = match file.calibration {
+        Some(c) => Some(calibration_of(c, &base, resolve_robot).map_err(&bad)?),
+        None => None,
     };
     let reader = Reader {
         source,
@@ -363,6 +550,7 @@ pub fn load_set(source: &SetSource, resolve_robot: RobotResolver) -> Result<Repo
         experiments,
         trajectory,
         maps,
+        calibration,
     })
 }
 

@@ -12,9 +12,11 @@
 //! Sections, one module each: [`paper`] (pose-by-pose tables of `joints` sweeps), [`maps`]
 //! (singularity, solution-count and agreement maps of slice sweeps), [`agreement`] (agreement
 //! rate against distance to singularity, summary tables), [`paths`] (random-path statistics per
-//! strategy) and [`trajectory`] (the example plan).
+//! strategy), [`trajectory`] (the example plan) and [`calibration`] (a calibrated arm against
+//! its nominal preset, with maps of the nominal model's error over a joint slice).
 
 pub mod agreement;
+pub mod calibration;
 pub mod data;
 pub mod maps;
 pub mod paper;
@@ -169,6 +171,13 @@ pub fn build_report(set: &ReportSet, opts: &BuildOptions) -> Result<BuildOutcome
             robots.push(r);
         }
     }
+    if let Some(c) = &set.calibration {
+        for r in [c.model.name(), c.against.name()] {
+            if !robots.iter().any(|known| known == r) {
+                robots.push(r.to_string());
+            }
+        }
+    }
     let provenance = Provenance {
         experiment: set.name.clone(),
         robots,
@@ -202,6 +211,9 @@ pub fn build_report(set: &ReportSet, opts: &BuildOptions) -> Result<BuildOutcome
     paths::section(&mut ctx, &experiments)?;
     if let Some(t) = &set.trajectory {
         trajectory::section(&mut ctx, t)?;
+    }
+    if let Some(c) = &set.calibration {
+        calibration::section(&mut ctx, c)?;
     }
     data_section(&mut ctx, &experiments);
     let stages_so_far = timer.stages.clone();
