@@ -85,6 +85,22 @@ fn seed_of<S: SlotSource>(model: &RobotModel, core: &S, slot: usize) -> (Joints,
     (q, status)
 }
 
+/// Adds `step` to `q`, shortened so that no joint moves more than [`MAX_STEP`] (a step near a
+/// singularity cannot throw the configuration far); `None` for a step that is not finite.
+fn take_step(q: &mut Joints, mut step: Vector6<f64>) -> Option<()> {
+    let longest = step.amax();
+    if !longest.is_finite() {
+        return None;
+    }
+    if longest > MAX_STEP {
+        step *= MAX_STEP / longest;
+    }
+    for (v, d) in q.iter_mut().zip(step.iter()) {
+        *v += d;
+    }
+    Some(())
+}
+
 /// Newton's method from `q` on the chain's pose error; `None` when it does not reach
 /// [`REFINE_TOLERANCE`] in [`MAX_NEWTON_STEPS`] (a singular Jacobian on the way).
 pub(crate) fn newton(chain: &JointChain, target: &FlangeFrame, q: Joints) -> Option<Joints> {
@@ -122,7 +138,7 @@ fn newton_steps(
         }
         best = best.min(r);
         let jacobian = frames.jacobian();
-        let mut step: Vector6<f64> = if steps > MAX_NEWTON_STEPS {
+        let step: Vector6<f64> = if steps > MAX_NEWTON_STEPS {
             // Damped (Levenberg-Marquardt) steps for the fall-backs, which start near a
             // singular surface where plain Newton steps overshoot.
             let damping = (r * r).min(1e-6);
@@ -131,16 +147,7 @@ fn newton_steps(
         } else {
             jacobian.lu().solve(&error)?
         };
-        let longest = step.amax();
-        if !longest.is_finite() {
-            return None;
-        }
-        if longest > MAX_STEP {
-            step *= MAX_STEP / longest;
-        }
-        for (v, d) in q.iter_mut().zip(step.iter()) {
-            *v += d;
-        }
+        take_step(&mut q, step)?;
     }
     None
 }
@@ -208,10 +215,10 @@ fn wrist_flipped(model: &RobotModel, q: &Joints, s5: f64) -> Joints {
     flipped
 }
 
-/// The singular surfaces (bits 1 elbow, 2 wrist, 4 shoulder, as in slot numbers) that `q` is
-/// near, and its factors (`|s3|`, `|s5|`, shoulder over the arm's size).
-fn near_surfaces(model: &RobotModel, q: &Joints) -> (usize, [f64; 3]) {
-    let (s3, s5, shoulder) = model.singular_factors(q);
+/// The singular surfaces (bits 1 elbow, 2 wrist, 4 shoulder, as in slot numbers) that a
+/// configuration with the chain's singular factors `(s3, s5, shoulder)` is near, and the factors
+/// as compared (`|s3|`, `|s5|`, shoulder over the arm's size).
+fn near_surfaces(model: &RobotModel, (s3, s5, shoulder): (f64, f64, f64)) -> (usize, [f64; 3]) {
     let factors = [
         s3.abs(),
         s5.abs(),
@@ -238,13 +245,14 @@ fn place(model: &RobotModel, q: Joints, found: &mut [Option<Joints>; SLOT_COUNT]
     {
         return;
     }
-    let home = model.branch_of(&q).slot();
+    let factors = model.singular_factors(&q);
+    let home = Branch::of_factors(factors.0, factors.1, factors.2).slot();
     let Some(held) = found[home] else {
         found[home] = Some(q);
         return;
     };
-    let (_, mine) = near_surfaces(model, &q);
-    let (_, theirs) = near_surfaces(model, &held);
+    let (_, mine) = near_surfaces(model, factors);
+    let (_, theirs) = near_surfaces(model, model.singular_factors(&held));
     let mut order = [0, 1, 2];
     order.sort_by(|&a, &b| mine[a].total_cmp(&mine[b]));
     for family in order {
@@ -295,17 +303,7 @@ fn deflated_newton(
             }
             log_gradient -= d * (2.0 / (n2 * (1.0 + n2)));
         }
-        let mut step = newton / (1.0 - log_gradient.dot(&newton));
-        let longest = step.amax();
-        if !longest.is_finite() {
-            return None;
-        }
-        if longest > MAX_STEP {
-            step *= MAX_STEP / longest;
-        }
-        for (v, d) in q.iter_mut().zip(step.iter()) {
-            *v += d;
-        }
+        take_step(&mut q, newton / (1.0 - log_gradient.dot(&newton)))?;
     }
     None
 }
@@ -325,7 +323,8 @@ fn search_twins(
     for _ in 0..2 {
         for i in 0..SLOT_COUNT {
             let Some(x) = found[i] else { continue };
-            let (near, _) = near_surfaces(model, &x);
+            let factors = model.singular_factors(&x);
+            let (near, _) = near_surfaces(model, factors);
             let empty_across = (1..SLOT_COUNT).any(|m| m & !near == 0 && found[i ^ m].is_none());
             if !empty_across || searched[i] == Some(x) {
                 continue;
@@ -335,9 +334,8 @@ fn search_twins(
             let Some(v_t) = svd.v_t else { continue };
             let null = v_t.row(svd.singular_values.imin()).transpose();
             let along = |side: f64| -> Joints { std::array::from_fn(|j| x[j] + side * null[j]) };
-            let (_, s5, _) = model.singular_factors(&x);
             let starts = [
-                wrist_flipped(model, &x, s5),
+                wrist_flipped(model, &x, factors.1),
                 along(FOLD_STEP),
                 along(-FOLD_STEP),
             ];
