@@ -112,6 +112,86 @@ pub(crate) fn atan2_lanes<V: Lane>(y: V, x: V) -> V {
     half_plane.copysign(y)
 }
 
+/// `pi/2` in three parts, the first two of 33 significant bits, so that `k` times either is exact
+/// for `|k| < 2^20`: the reduction of [`sin_cos6`] loses no bits for `|x| <` [`REDUCTION_LIMIT`].
+const HALF_PI_PARTS: [f64; 3] = [
+    1.570_796_326_734_125_6,
+    6.077_100_506_303_966e-11,
+    2.022_266_248_795_950_6e-21,
+];
+
+/// `1.5 * 2^52`: a sum with it has no fraction bits, so `(y + SHIFT) - SHIFT` is `y` rounded to
+/// the nearest integer (ties to even) for `|y| < 2^51`.
+const ROUNDING_SHIFT: f64 = 6_755_399_441_055_744.0;
+
+/// Largest `|x|` [`sin_cos6`] reduces itself; beyond (never for a joint angle) it calls libm.
+const REDUCTION_LIMIT: f64 = 1e5;
+
+/// `1 / n!` for the odd `n` from 3 to 17 with their signs: `sin r = r + r^3 P(r^2)` on
+/// `|r| <= pi/4`, where the first omitted term is below 1e-19 of `r`.
+const SIN_TAYLOR: [f64; 8] = [
+    -1.0 / 6.0,
+    1.0 / 120.0,
+    -1.0 / 5_040.0,
+    1.0 / 362_880.0,
+    -1.0 / 39_916_800.0,
+    1.0 / 6_227_020_800.0,
+    -1.0 / 1_307_674_368_000.0,
+    1.0 / 355_687_428_096_000.0,
+];
+
+/// `1 / n!` for the even `n` from 4 to 18 with their signs: `cos r = 1 - r^2 / 2 + r^4 Q(r^2)`.
+const COS_TAYLOR: [f64; 8] = [
+    1.0 / 24.0,
+    -1.0 / 720.0,
+    1.0 / 40_320.0,
+    -1.0 / 3_628_800.0,
+    1.0 / 479_001_600.0,
+    -1.0 / 87_178_291_200.0,
+    1.0 / 20_922_789_888_000.0,
+    -1.0 / 6_402_373_705_728_000.0,
+];
+
+/// `p(z)` by Horner's rule, highest coefficient last.
+#[inline(always)]
+fn horner(coefficients: &[f64; 8], z: f64) -> f64 {
+    coefficients.iter().rev().fold(0.0, |acc, c| acc * z + c)
+}
+
+/// `(sin x, cos x)` of six angles, within 1 unit in the last place of libm's (tested), without
+/// a call per angle: the chain's forward kinematics evaluates six of them per product and libm's
+/// `sincos` was most of its cost. Plain multiplies and adds (no fused ones), so the bits are the
+/// same on every CPU. Non-finite or huge angles (`|x| >= 1e5`) go to libm.
+#[inline]
+pub(crate) fn sin_cos6(x: &[f64; 6]) -> ([f64; 6], [f64; 6]) {
+    if !x.iter().all(|v| v.abs() < REDUCTION_LIMIT) {
+        let pairs = x.map(f64::sin_cos);
+        return (pairs.map(|p| p.0), pairs.map(|p| p.1));
+    }
+    let mut sines = [0.0; 6];
+    let mut cosines = [0.0; 6];
+    for j in 0..6 {
+        // Rounded to the nearest integer by adding and removing 1.5 * 2^52 (`round` is a libm
+        // call on the baseline x86-64 target).
+        let k = (x[j] * std::f64::consts::FRAC_2_PI + ROUNDING_SHIFT) - ROUNDING_SHIFT;
+        let r = ((x[j] - k * HALF_PI_PARTS[0]) - k * HALF_PI_PARTS[1]) - k * HALF_PI_PARTS[2];
+        let z = r * r;
+        let s = r + r * z * horner(&SIN_TAYLOR, z);
+        let c = 1.0 - 0.5 * z + z * z * horner(&COS_TAYLOR, z);
+        // The quadrant: sin and cos of x are (s, c), (c, -s), (-s, -c), (-c, s).
+        let quadrant = (k as i64) & 3;
+        let (swap, negate_sin, negate_cos) = (
+            quadrant & 1 == 1,
+            quadrant >= 2,
+            quadrant == 1 || quadrant == 2,
+        );
+        let (sin, cos) = if swap { (c, s) } else { (s, c) };
+        sines[j] = if negate_sin { -sin } else { sin };
+        cosines[j] = if negate_cos { -cos } else { cos };
+    }
+    (sines, cosines)
+}
+
 /// Whether the CPU runs the `"avx2,fma"` kernels: the precondition of every call into a function
 /// compiled with `#[target_feature(enable = "avx2,fma")]`.
 #[cfg(target_arch = "x86_64")]
@@ -525,5 +605,39 @@ mod tests {
         }
         assert!(worst_abs <= 4.5e-16, "worst absolute error {worst_abs:e}");
         assert!(worst_ulps <= 3.0, "worst error {worst_ulps} ulps");
+    }
+
+    #[test]
+    fn sin_cos6_is_within_one_ulp_of_libm() {
+        let mut state = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut worst, mut worst_abs) = (0.0_f64, 0.0_f64);
+        for round in 0..200_000 {
+            let scale = [1e-8, 1.0, 4.0, 30.0, 1e3, 9e4][round % 6];
+            let x: [f64; 6] = std::array::from_fn(|_| (next() * 2.0 - 1.0) * scale);
+            let (s, c) = sin_cos6(&x);
+            for j in 0..6 {
+                let (ls, lc) = x[j].sin_cos();
+                worst_abs = worst_abs.max((s[j] - ls).abs()).max((c[j] - lc).abs());
+                worst = worst.max(ulps(s[j], ls).min((s[j] - ls).abs() / f64::EPSILON));
+                worst = worst.max(ulps(c[j], lc).min((c[j] - lc).abs() / f64::EPSILON));
+            }
+        }
+        assert!(worst <= 1.0, "worst error {worst} ulps");
+        assert!(worst_abs <= 2.3e-16, "worst absolute error {worst_abs:e}");
+        let special = [0.0, -0.0, f64::NAN, f64::INFINITY, 1e5, -3e7, 1e300];
+        let x: [f64; 6] = std::array::from_fn(|j| special[j + 1]);
+        let (s, c) = sin_cos6(&x);
+        for j in 0..6 {
+            let (ls, lc) = x[j].sin_cos();
+            assert!(s[j].to_bits() == ls.to_bits() || (s[j].is_nan() && ls.is_nan()));
+            assert!(c[j].to_bits() == lc.to_bits() || (c[j].is_nan() && lc.is_nan()));
+        }
+        assert_eq!(sin_cos6(&[0.0; 6]), ([0.0; 6], [1.0; 6]));
     }
 }

@@ -61,6 +61,48 @@ impl ChainFrames {
         jacobian
     }
 
+    /// The Newton step `J^-1 error`: Gaussian elimination with partial pivoting on the Jacobian
+    /// written straight into its rows (cheaper than forming the matrix for nalgebra's general
+    /// LU); `None` for an exactly singular Jacobian or a step that is not finite.
+    #[inline(always)]
+    pub fn newton_step(&self, error: &Vector6<f64>) -> Option<Vector6<f64>> {
+        let end = self.flange.position;
+        let mut rows = [[0.0; 7]; 6];
+        for (i, (z, point)) in self.axes.iter().zip(&self.points).enumerate() {
+            let linear = z.cross(&(end - point));
+            for k in 0..3 {
+                rows[k][i] = linear[k];
+                rows[k + 3][i] = z[k];
+            }
+        }
+        for (row, e) in rows.iter_mut().zip(error.iter()) {
+            row[6] = *e;
+        }
+        for column in 0..6 {
+            let pivot = (column..6)
+                .max_by(|&a, &b| rows[a][column].abs().total_cmp(&rows[b][column].abs()))
+                .unwrap_or(column);
+            rows.swap(column, pivot);
+            let head = rows[column];
+            if head[column] == 0.0 {
+                return None;
+            }
+            for row in rows.iter_mut().skip(column + 1) {
+                let factor = row[column] / head[column];
+                for k in column..7 {
+                    row[k] -= factor * head[k];
+                }
+            }
+        }
+        let mut step = Vector6::zeros();
+        for column in (0..6).rev() {
+            let row = &rows[column];
+            let known: f64 = (column + 1..6).map(|k| row[k] * step[k]).sum();
+            step[column] = (row[6] - known) / row[column];
+        }
+        step.iter().all(|v| v.is_finite()).then_some(step)
+    }
+
     /// The pose error `[p_target - p; omega]` that takes the flange to `target`, `omega` the
     /// rotation vector of `R_target R^T` to first order (exact direction, `sin` of the angle).
     pub fn error_to(&self, target: &FlangeFrame) -> Vector6<f64> {
@@ -263,15 +305,18 @@ impl JointChain {
 
     /// Every joint frame of configuration `q` (controller angles), the axes and points a Jacobian
     /// needs and the flange.
+    #[inline(always)]
     pub(crate) fn frames(&self, q: &Joints) -> ChainFrames {
         let mut r = self.rotations[0];
         let mut p = self.translations[0];
         let mut axes = [Vector3::zeros(); 6];
         let mut points = [Vector3::zeros(); 6];
+        let (sines, cosines) =
+            crate::fastmath::sin_cos6(&std::array::from_fn(|i| self.signs[i] * q[i]));
         for i in 0..6 {
             points[i] = p;
             axes[i] = r.column(2) * self.signs[i];
-            let (s, c) = (self.signs[i] * q[i]).sin_cos();
+            let (s, c) = (sines[i], cosines[i]);
             let (x, y) = (r.column(0).into_owned(), r.column(1).into_owned());
             r.set_column(0, &(x * c + y * s));
             r.set_column(1, &(y * c - x * s));

@@ -61,7 +61,7 @@ pub struct CalibrationCheck {
     /// Of those, how many the IK recovered (among the slots with angles, within 1e-9 rad).
     pub recovered: usize,
     /// Largest distance (m) between the chain's flange and the nearby UR-type table's for the
-    /// same joints.
+    /// same joints: the calibration's size, which bounds how far the IK's fall-backs search.
     pub max_seed_offset_m: f64,
     /// Largest rotation angle (rad) between them.
     pub max_seed_rotation_rad: f64,
@@ -156,6 +156,14 @@ impl RobotModel {
             max_seed_offset_m: 0.0,
             max_seed_rotation_rad: 0.0,
         };
+        for q in check_configurations() {
+            let exact = chain.flange(&q);
+            let seed = nearby.flange_pose(&q)?;
+            let (offset, rotation) = pose_distance(&exact.to_isometry(), &seed.to_isometry());
+            check.max_seed_offset_m = check.max_seed_offset_m.max(offset);
+            check.max_seed_rotation_rad = check.max_seed_rotation_rad.max(rotation);
+        }
+        // The IK's searches reach as far as the offsets just measured.
         let mut candidate = nearby.clone();
         candidate.calibration = Some(Arc::new(Calibration {
             chain: chain.clone(),
@@ -164,10 +172,6 @@ impl RobotModel {
         }));
         for q in check_configurations() {
             let exact = chain.flange(&q);
-            let seed = nearby.flange_pose(&q)?;
-            let (offset, rotation) = pose_distance(&exact.to_isometry(), &seed.to_isometry());
-            check.max_seed_offset_m = check.max_seed_offset_m.max(offset);
-            check.max_seed_rotation_rad = check.max_seed_rotation_rad.max(rotation);
             let mut solutions = crate::ik::IkSolutions::unreachable();
             crate::ik::solve_flange_into(&candidate, &exact, &settings, &mut solutions);
             // Within the limits or not: the check is of the solver, not of the arm's range.

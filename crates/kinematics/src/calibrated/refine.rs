@@ -10,6 +10,7 @@
 use nalgebra::Vector6;
 
 use crate::angles::same_configuration;
+use crate::calibrated::Calibration;
 use crate::calibrated::chain::{JointChain, pose_error};
 use crate::fk::{FlangeFrame, Joints, flange_closed_form};
 use crate::ik::kernel::{self, SlotSource};
@@ -48,6 +49,15 @@ const SEED_HANDOVER: f64 = 1e-7;
 /// Largest change of any joint (rad) in one Newton step; longer steps are shortened, so a step
 /// near a singularity cannot throw the configuration far.
 const MAX_STEP: f64 = 0.25;
+
+/// A configuration that reaches the target, with the chain's singular factors there
+/// ([`crate::calibrated::chain::ChainFrames::singular_factors`]), evaluated once on the frames
+/// of the last Newton step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Root {
+    pub q: Joints,
+    pub factors: (f64, f64, f64),
+}
 
 fn residual(error: &Vector6<f64>) -> f64 {
     error
@@ -103,7 +113,7 @@ fn take_step(q: &mut Joints, mut step: Vector6<f64>) -> Option<()> {
 
 /// Newton's method from `q` on the chain's pose error; `None` when it does not reach
 /// [`REFINE_TOLERANCE`] in [`MAX_NEWTON_STEPS`] (a singular Jacobian on the way).
-pub(crate) fn newton(chain: &JointChain, target: &FlangeFrame, q: Joints) -> Option<Joints> {
+pub(crate) fn newton(chain: &JointChain, target: &FlangeFrame, q: Joints) -> Option<Root> {
     newton_steps(chain, target, q, MAX_NEWTON_STEPS)
 }
 
@@ -114,14 +124,15 @@ fn newton_steps(
     target: &FlangeFrame,
     mut q: Joints,
     steps: usize,
-) -> Option<Joints> {
+) -> Option<Root> {
     let (mut best, mut stalled) = (f64::INFINITY, 0);
     for _ in 0..=steps {
         let frames = chain.frames(&q);
         let error = frames.error_to(target);
         let r = residual(&error);
         if r <= REFINE_TOLERANCE {
-            return Some(q);
+            let factors = frames.singular_factors(chain.signs());
+            return Some(Root { q, factors });
         }
         if !r.is_finite() {
             return None;
@@ -137,15 +148,15 @@ fn newton_steps(
             stalled = 0;
         }
         best = best.min(r);
-        let jacobian = frames.jacobian();
         let step: Vector6<f64> = if steps > MAX_NEWTON_STEPS {
+            let jacobian = frames.jacobian();
             // Damped (Levenberg-Marquardt) steps for the fall-backs, which start near a
             // singular surface where plain Newton steps overshoot.
             let damping = (r * r).min(1e-6);
             let normal = jacobian.transpose() * jacobian + nalgebra::Matrix6::identity() * damping;
             normal.cholesky()?.solve(&(jacobian.transpose() * error))
         } else {
-            jacobian.lu().solve(&error)?
+            frames.newton_step(&error)?
         };
         take_step(&mut q, step)?;
     }
@@ -162,8 +173,15 @@ fn candidate_from(
     target: &FlangeFrame,
     slot: usize,
     first: (Joints, SlotStatus),
-) -> Result<Joints, SlotStatus> {
+) -> Result<Root, SlotStatus> {
     let (mut q, mut status) = first;
+    let nominal_factors =
+        |q: &Joints| crate::jacobian::singular_factors(model.dh(), &model.dh_angles(q));
+    if status == SlotStatus::Valid && near_surfaces(model, nominal_factors(&q)).0 == 0 {
+        // Far from every singular surface Newton's method goes from the seed itself to the root
+        // of its branch; the corrections are for seeds near one, where it may not.
+        return newton(chain, target, q).ok_or(SlotStatus::NotConverged);
+    }
     let target_pose = target.to_isometry();
     for round in 0..SEED_ROUNDS {
         if !q.iter().all(|v| v.is_finite()) {
@@ -193,9 +211,12 @@ fn candidate_from(
 /// differently from the nearby table's and a twin is searched for.
 const NEAR_SINGULAR: f64 = 0.2;
 
-/// How far a seed's chain pose may be from the target, relative to the arm's size in position
-/// and in rad, for the fall-backs to start from it: several times a large calibration.
-const FALLBACK_REACH: f64 = 0.15;
+/// How far a seed's chain pose may be from the target for its slot to be searched (the
+/// fall-backs, a twin across a singular surface), in multiples of the largest distance between
+/// the chain's and the nearby table's flange that the calibration's check measured: a clamped
+/// seed further off belongs to a branch whose chain cannot reach the target either. Generous:
+/// at 3 and 10 times, a few poses near a singular surface lost a root.
+const FALLBACK_REACH: f64 = 30.0;
 
 /// Real roots a general 6R arm can have (the bound of its degree-16 polynomial).
 const MAX_ROOTS: usize = 16;
@@ -232,37 +253,37 @@ fn near_surfaces(model: &RobotModel, (s3, s5, shoulder): (f64, f64, f64)) -> (us
     (bits, factors)
 }
 
-/// Puts solution `q` into `found`, in the slot of its branch on the chain's own factors. Where
-/// that slot holds another solution, the two are on one side of a singular surface whose factor,
-/// an approximation, puts it a little off where they meet: the one nearer the surface goes
-/// across it, the surfaces tried nearest first. A duplicate, or a solution with no free slot
-/// across, is dropped.
-fn place(model: &RobotModel, q: Joints, found: &mut [Option<Joints>; SLOT_COUNT]) {
+/// Puts `root` into `found`, in the slot of its branch on the chain's own factors. Where that
+/// slot holds another root, the two are on one side of a singular surface whose factor, an
+/// approximation, puts it a little off where they meet: the one nearer the surface goes across
+/// it, the surfaces tried nearest first. A duplicate, or a root with no free slot across, is
+/// dropped.
+fn place(model: &RobotModel, root: Root, found: &mut [Option<Root>; SLOT_COUNT]) {
     if found
         .iter()
         .flatten()
-        .any(|f| same_configuration(f, &q, DUPLICATE_TOLERANCE))
+        .any(|f| same_configuration(&f.q, &root.q, DUPLICATE_TOLERANCE))
     {
         return;
     }
-    let factors = model.singular_factors(&q);
-    let home = Branch::of_factors(factors.0, factors.1, factors.2).slot();
+    let (s3, s5, shoulder) = root.factors;
+    let home = Branch::of_factors(s3, s5, shoulder).slot();
     let Some(held) = found[home] else {
-        found[home] = Some(q);
+        found[home] = Some(root);
         return;
     };
-    let (_, mine) = near_surfaces(model, factors);
-    let (_, theirs) = near_surfaces(model, model.singular_factors(&held));
+    let (_, mine) = near_surfaces(model, root.factors);
+    let (_, theirs) = near_surfaces(model, held.factors);
     let mut order = [0, 1, 2];
     order.sort_by(|&a, &b| mine[a].total_cmp(&mine[b]));
     for family in order {
         let across = home ^ [1, 2, 4][family];
         if found[across].is_none() {
             if mine[family] <= theirs[family] {
-                found[across] = Some(q);
+                found[across] = Some(root);
             } else {
                 found[across] = Some(held);
-                found[home] = Some(q);
+                found[home] = Some(root);
             }
             return;
         }
@@ -277,7 +298,7 @@ fn deflated_newton(
     target: &FlangeFrame,
     mut q: Joints,
     known: &[Joints],
-) -> Option<Joints> {
+) -> Option<Root> {
     for _ in 0..=FALLBACK_NEWTON_STEPS {
         let frames = chain.frames(&q);
         let error = frames.error_to(target);
@@ -289,9 +310,10 @@ fn deflated_newton(
             let new = !known
                 .iter()
                 .any(|k| same_configuration(k, &q, DUPLICATE_TOLERANCE));
-            return new.then_some(q);
+            let factors = frames.singular_factors(chain.signs());
+            return new.then_some(Root { q, factors });
         }
-        let newton: Vector6<f64> = frames.jacobian().lu().solve(&error)?;
+        let newton = frames.newton_step(&error)?;
         // The gradient of log m, m = prod (1 / |q - k|^2 + 1); by Sherman-Morrison the deflated
         // step is the plain one divided by 1 - (grad log m) . step.
         let mut log_gradient = Vector6::zeros();
@@ -317,15 +339,18 @@ fn search_twins(
     model: &RobotModel,
     chain: &JointChain,
     target: &FlangeFrame,
-    found: &mut [Option<Joints>; SLOT_COUNT],
+    plausible: &[bool; SLOT_COUNT],
+    found: &mut [Option<Root>; SLOT_COUNT],
 ) {
     let mut searched: [Option<Joints>; SLOT_COUNT] = [None; SLOT_COUNT];
     for _ in 0..2 {
         for i in 0..SLOT_COUNT {
-            let Some(x) = found[i] else { continue };
-            let factors = model.singular_factors(&x);
+            let Some(Root { q: x, factors }) = found[i] else {
+                continue;
+            };
             let (near, _) = near_surfaces(model, factors);
-            let empty_across = (1..SLOT_COUNT).any(|m| m & !near == 0 && found[i ^ m].is_none());
+            let empty_across = (1..SLOT_COUNT)
+                .any(|m| m & !near == 0 && found[i ^ m].is_none() && plausible[i ^ m]);
             if !empty_across || searched[i] == Some(x) {
                 continue;
             }
@@ -342,15 +367,15 @@ fn search_twins(
             let first = if near & 2 != 0 { 0 } else { 1 };
             let mut known = [[0.0; 6]; MAX_ROOTS];
             let mut n = 0;
-            for q in found.iter().flatten() {
-                known[n] = *q;
+            for root in found.iter().flatten() {
+                known[n] = root.q;
                 n += 1;
             }
             for start in &starts[first..] {
-                if let Some(q) = deflated_newton(chain, target, *start, &known[..n]) {
-                    known[n] = q;
+                if let Some(root) = deflated_newton(chain, target, *start, &known[..n]) {
+                    known[n] = root.q;
                     n += 1;
-                    place(model, q, found);
+                    place(model, root, found);
                 }
             }
         }
@@ -373,59 +398,70 @@ fn search_twins(
 #[inline(always)]
 pub(crate) fn solve_calibrated(
     model: &RobotModel,
-    chain: &JointChain,
+    calibration: &Calibration,
     target: &FlangeFrame,
     settings: &SolverSettings,
     out: &mut IkSolutions,
 ) {
+    let chain = calibration.chain();
     let k = Consts::new(model, settings);
     let core = kernel::solve_one(&k, &Target::of(target));
     let seeds: [(Joints, SlotStatus); SLOT_COUNT] =
         std::array::from_fn(|i| seed_of(model, &core, i));
-    let mut found: [Option<Joints>; SLOT_COUNT] = [None; SLOT_COUNT];
+    let mut found: [Option<Root>; SLOT_COUNT] = [None; SLOT_COUNT];
     let mut failed = [SlotStatus::NotConverged; SLOT_COUNT];
-    let length = model.dh().characteristic_length();
-    // The fall-backs start only from seeds whose chain pose is within a calibration's size of
-    // the target: a clamped seed far from it belongs to a branch that cannot reach the target.
+    let check = calibration.check();
+    let (reach_m, reach_rad) = (
+        FALLBACK_REACH * check.max_seed_offset_m,
+        FALLBACK_REACH * check.max_seed_rotation_rad,
+    );
     let near_target = |q: &Joints| {
         q.iter().all(|v| v.is_finite()) && {
             let error = pose_error(&chain.flange(q), target);
-            error.fixed_rows::<3>(0).norm() <= FALLBACK_REACH * length
-                && error.fixed_rows::<3>(3).norm() <= FALLBACK_REACH
+            error.fixed_rows::<3>(0).norm() <= reach_m
+                && error.fixed_rows::<3>(3).norm() <= reach_rad
         }
     };
+    // Slots whose branch may reach the target on the chain: the seed's did, or the seed (clamped
+    // where the table's branch does not reach) is within the calibration's reach of it.
+    let mut plausible = [false; SLOT_COUNT];
     let mut retry = [false; SLOT_COUNT];
     for (i, seed) in seeds.iter().enumerate() {
         match candidate_from(model, chain, &k, target, i, *seed) {
-            Ok(q) => place(model, q, &mut found),
+            Ok(root) => {
+                plausible[i] = true;
+                place(model, root, &mut found);
+            }
             Err(status) => {
                 failed[i] = status;
                 retry[i] = near_target(&seed.0);
+                plausible[i] = retry[i] || seed.1 == SlotStatus::Valid;
             }
         }
     }
     for i in 0..SLOT_COUNT {
         if retry[i]
             && found[i].is_none()
-            && let Some(q) = newton_steps(chain, target, seeds[i].0, FALLBACK_NEWTON_STEPS)
+            && let Some(root) = newton_steps(chain, target, seeds[i].0, FALLBACK_NEWTON_STEPS)
         {
-            place(model, q, &mut found);
+            place(model, root, &mut found);
         }
     }
-    search_twins(model, chain, target, &mut found);
+    search_twins(model, chain, target, &plausible, &mut found);
     let thresholds = &settings.thresholds;
     let policy = &settings.angles;
     for (i, slot) in out.slots.iter_mut().enumerate() {
         slot.branch = Branch::of_slot(i);
         slot.duplicate_of = None;
-        let Some(q) = found[i] else {
+        let Some(Root { q, factors }) = found[i] else {
             slot.joints = None;
             slot.shoulder_term = None;
             slot.status = failed[i];
             continue;
         };
+        // Whole turns leave the factors as they are.
         let q = q.map(|a| policy.canonical(a));
-        let (s3, s5, shoulder) = model.singular_factors(&q);
+        let (s3, s5, shoulder) = factors;
         slot.shoulder_term = Some(shoulder);
         slot.joints = Some(q);
         slot.status = if s5.abs() <= thresholds.wrist_sin {

@@ -289,7 +289,7 @@ fn solve_flange_generic(
     if let Some(calibration) = model.calibration() {
         return crate::calibrated::refine::solve_calibrated(
             model,
-            calibration.chain(),
+            calibration,
             target,
             settings,
             out,

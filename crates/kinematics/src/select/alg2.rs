@@ -300,10 +300,13 @@ fn refine_pick(
     settings: &SolverSettings,
     pick: Selected,
 ) -> Option<Selected> {
-    let q = crate::calibrated::refine::newton(chain, target, pick.joints)?;
-    let joints = settings.angles.place_all(&q, previous, model.limits())?;
+    let root = crate::calibrated::refine::newton(chain, target, pick.joints)?;
+    let joints = settings
+        .angles
+        .place_all(&root.q, previous, model.limits())?;
+    let (s3, s5, shoulder) = root.factors;
     Some(Selected {
-        slot: model.branch_of(&q).slot(),
+        slot: crate::Branch::of_factors(s3, s5, shoulder).slot(),
         joints,
     })
 }
@@ -425,7 +428,7 @@ fn run_calibrated(
         // The nearby table cannot reach the target itself (the calibrated arm may): start the
         // corrections from Algorithm 1's pick among the calibrated solutions.
         let mut solutions = crate::ik::IkSolutions::unreachable();
-        crate::calibrated::refine::solve_calibrated(model, chain, target, settings, &mut solutions);
+        crate::ik::solve_flange_into(model, target, settings, &mut solutions);
         outcome.selected = super::algorithm1(
             model,
             &solutions,
