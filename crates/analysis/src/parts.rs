@@ -27,7 +27,7 @@ use polars_parquet::write::{
 };
 use rayon::prelude::*;
 
-use urkin_export::{StagedFile, stage_with};
+use urkin_atomic_files::{StagedFile, stage_with};
 
 use crate::error::{AnalysisError, Result};
 

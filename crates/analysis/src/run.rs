@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 
 use polars::prelude::*;
 use serde::{Deserialize, Serialize};
-use urkin_export::StagedFile;
+use urkin_atomic_files::StagedFile;
 use urkin_kinematics::Joints;
 
 use crate::error::{AnalysisError, Result};
@@ -67,7 +67,7 @@ pub struct RunOutput {
 /// Writes `bytes` to `dir/name` atomically.
 pub fn write_file(dir: &Path, name: &str, bytes: &[u8]) -> Result<()> {
     use std::io::Write;
-    urkin_export::write_atomic_with(
+    urkin_atomic_files::write_atomic_with(
         &dir.join(name),
         |p, e| AnalysisError::io(p, e),
         |f| {
@@ -84,7 +84,7 @@ pub fn write_parquet(dir: &Path, name: &str, frame: &mut DataFrame) -> Result<()
 
 /// [`write_parquet`] without the rename: the file stays staged until committed.
 fn stage_parquet(dir: &Path, name: &str, frame: &mut DataFrame) -> Result<StagedFile> {
-    urkin_export::stage_with(
+    urkin_atomic_files::stage_with(
         &dir.join(name),
         |p, e| AnalysisError::io(p, e),
         |f| {

@@ -27,7 +27,7 @@ fn main() -> ExitCode {
     // An interrupted run unwinds nothing: remove its unfinished files before exiting, so that
     // only complete outputs (renamed into place) and the targets' old contents remain.
     let interrupted = ctrlc::set_handler(|| {
-        let removed = urkin_export::remove_staged();
+        let removed = urkin_atomic_files::remove_staged();
         eprintln!("urkin: interrupted; removed {removed} unfinished file(s), kept earlier outputs");
         std::process::exit(EXIT_INTERRUPTED);
     });

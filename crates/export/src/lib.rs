@@ -33,7 +33,6 @@
 
 #![warn(missing_docs)]
 
-mod atomic;
 mod error;
 mod mcap_file;
 mod table;
@@ -45,7 +44,6 @@ use std::path::Path;
 use urkin_kinematics::RobotModel;
 use urkin_planner::trajectory::Trajectory;
 
-pub use atomic::{StagedFile, StagedPath, remove_staged, stage_with, write_atomic_with};
 pub use error::ExportError;
 pub use mcap_file::{
     FRAME_TRANSFORMS_SCHEMA, FRAME_TRANSFORMS_SCHEMA_NAME, JOINT_STATES_SCHEMA,
@@ -165,20 +163,24 @@ pub fn write_trajectory(
     input: &ExportInput,
 ) -> Result<(), ExportError> {
     validate::validate(input, format)?;
-    atomic::write_atomic(path, |file| {
-        match format {
-            Format::Csv => table::write_csv(file, input.trajectory),
-            Format::Parquet => table::write_parquet(file, input.trajectory),
-            Format::Mcap => mcap_file::write_mcap(file, input),
-            Format::UrScript => {
-                urscript::write_urscript(file, input).map_err(|e| ExportError::Io {
-                    path: path.to_path_buf(),
-                    source: e,
-                })
+    urkin_atomic_files::write_atomic_with(
+        path,
+        |p, e| ExportError::io(p, e),
+        |file| {
+            match format {
+                Format::Csv => table::write_csv(file, input.trajectory),
+                Format::Parquet => table::write_parquet(file, input.trajectory),
+                Format::Mcap => mcap_file::write_mcap(file, input),
+                Format::UrScript => {
+                    urscript::write_urscript(file, input).map_err(|e| ExportError::Io {
+                        path: path.to_path_buf(),
+                        source: e,
+                    })
+                }
             }
-        }
-        .map_err(|e| e.writing(path))
-    })
+            .map_err(|e| e.writing(path))
+        },
+    )
 }
 
 /// The URScript program [`write_trajectory`] would write, as a string (after the same

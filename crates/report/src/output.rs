@@ -86,8 +86,8 @@ pub struct ReportWriter {
     /// Windows): two figures wrote one file, so [`commit`](ReportWriter::commit) refuses.
     collisions: Vec<String>,
     /// The staging directory, listed for removal if the process is interrupted
-    /// ([`urkin_export::remove_staged`]) until the swap starts.
-    listed: Option<urkin_export::StagedPath>,
+    /// ([`urkin_atomic_files::remove_staged`]) until the swap starts.
+    listed: Option<urkin_atomic_files::StagedPath>,
     done: bool,
 }
 
@@ -118,7 +118,7 @@ impl ReportWriter {
         fs::create_dir_all(parent).map_err(|e| ReportError::io(parent, e))?;
         let staging = parent.join(format!("{name}.tmp-{}", unique()));
         fs::create_dir(&staging).map_err(|e| ReportError::io(&staging, e))?;
-        let listed = Some(urkin_export::StagedPath::register(&staging));
+        let listed = Some(urkin_atomic_files::StagedPath::register(&staging));
         Ok(Self {
             out,
             staging,

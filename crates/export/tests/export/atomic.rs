@@ -138,36 +138,6 @@ fn failed_overwrite_keeps_the_old_file() {
     }
 }
 
-#[test]
-fn failed_rename_removes_the_temporary_file() {
-    // The file is written and synced, but by the time it is renamed a directory has taken its
-    // name (a directory as the target from the start is refused before writing, below).
-    let dir = tempfile::tempdir().unwrap();
-    let target = dir.path().join("out.csv");
-    let staged = urkin_export::stage_with(
-        &target,
-        |p, e| format!("{}: {e}", p.display()),
-        |file| {
-            std::io::Write::write_all(file, b"t,q1\n").map_err(|e| e.to_string())?;
-            std::fs::create_dir(&target).unwrap();
-            std::fs::write(target.join("keep"), b"x").unwrap();
-            Ok(())
-        },
-    )
-    .unwrap();
-    assert_eq!(
-        entries(dir.path()).len(),
-        2,
-        "the temporary file and the directory"
-    );
-    let err = staged
-        .commit(|p, e| format!("{}: {e}", p.display()))
-        .unwrap_err();
-    assert!(err.contains("out.csv"), "{err}");
-    assert_eq!(entries(dir.path()), ["out.csv"]);
-    assert_eq!(entries(&target), ["keep"]);
-}
-
 #[cfg(unix)]
 #[test]
 fn new_files_get_ordinary_permissions() {

@@ -1,23 +1,34 @@
-//! Atomic file replacement: write a sibling temporary file, sync it, rename it over the target.
+//! Atomic file replacement for urkin: write a sibling temporary file, sync it, rename it over the
+//! target, so a reader never sees a half-written file and a failed write leaves the old contents.
 //!
 //! The temporary file lives in the target's directory because a rename is only atomic within one
 //! file system. `NamedTempFile` deletes it on drop, so every early return (encoder error, failed
-//! sync, failed rename) cleans up without further code.
+//! sync, failed rename) cleans up without further code. An interrupted process unwinds nothing,
+//! so every temporary path is also listed in a process-wide registry that a signal handler
+//! empties with [`remove_staged`].
+//!
+//! Every function takes the caller's error type and a function that turns an I/O failure on the
+//! target into it, so the exporters, the sweeps and the report each keep their own errors.
+//!
+//! ```
+//! use std::io::Write;
+//! let dir = tempfile::tempdir().unwrap();
+//! let path = dir.path().join("table.csv");
+//! urkin_atomic_files::write_atomic_with(
+//!     &path,
+//!     |p, e| format!("{}: {e}", p.display()),
+//!     |file| writeln!(file, "t,q1").map_err(|e| e.to_string()),
+//! )
+//! .unwrap();
+//! assert_eq!(std::fs::read_to_string(&path).unwrap(), "t,q1\n");
+//! ```
+
+#![warn(missing_docs)]
 
 use std::fs::File;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::{Mutex, MutexGuard};
-
-use crate::error::ExportError;
-
-/// Writes `path` by running `write` on a fresh temporary file and renaming it into place.
-pub(crate) fn write_atomic<F>(path: &Path, write: F) -> Result<(), ExportError>
-where
-    F: FnOnce(&mut File) -> Result<(), ExportError>,
-{
-    write_atomic_with(path, |p, e| ExportError::io(p, e), write)
-}
 
 /// Writes `path` atomically with the caller's error type: `write` fills a fresh temporary file
 /// in the target's directory, which is then synced and renamed over `path`. On any error the
