@@ -20,7 +20,7 @@ pub enum Command {
     Fk(FkArgs),
     /// Inverse kinematics of a pose: all eight slots and the selected solution.
     Ik(IkArgs),
-    /// The paper's ten-pose experiment (spec section 8) on ur5-paper with q_prev = 0.
+    /// The paper's ten-pose experiment (docs/kinematics.md, section 8), ur5-paper, q_prev = 0.
     Paper(PaperArgs),
     /// Plan a path file into a timed joint trajectory, report it, and optionally export it.
     Plan(PlanArgs),

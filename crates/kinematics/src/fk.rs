@@ -50,7 +50,8 @@ impl FlangeFrame {
     }
 }
 
-/// The flange pose by the paper's closed form (spec section 2). No checks: `q` must be finite.
+/// The flange pose by the paper's closed form (docs/kinematics.md, section 2). No checks: `q`
+/// must be finite.
 pub fn flange_closed_form(dh: &DhParameters, q: &Joints) -> FlangeFrame {
     let (s1, c1) = q[0].sin_cos();
     let (s2, c2) = q[1].sin_cos();

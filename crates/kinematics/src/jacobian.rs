@@ -1,4 +1,4 @@
-//! The geometric Jacobian and its determinant (spec section 4).
+//! The geometric Jacobian and its determinant (docs/kinematics.md, section 4).
 
 use nalgebra::{Matrix6, Vector3};
 

@@ -13,7 +13,7 @@ use crate::pose::validate_isometry;
 /// Standard (distal) Denavit-Hartenberg lengths of a UR/TM-type arm, in metres.
 ///
 /// The twist angles are fixed by the geometry (alpha = pi/2, 0, 0, pi/2, -pi/2, 0) and every other
-/// DH length is zero; only these six numbers vary between models (spec section 1).
+/// DH length is zero; only these six numbers vary between models (docs/kinematics.md, section 1).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct DhParameters {
     /// Base to shoulder height (m).

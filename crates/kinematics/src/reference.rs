@@ -1,4 +1,4 @@
-//! The paper's reference experiment (spec section 8, the paper's Table 2).
+//! The paper's reference experiment (docs/kinematics.md, section 8, the paper's Table 2).
 
 use std::f64::consts::PI;
 

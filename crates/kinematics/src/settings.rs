@@ -3,7 +3,7 @@
 use crate::angles::AnglePolicy;
 use crate::error::{KinematicsError, Result};
 
-/// When an IK candidate is rejected (spec section 5). All lengths in metres.
+/// When an IK candidate is rejected (docs/kinematics.md, section 5). All lengths in metres.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct ValidityThresholds {
     /// A q5 candidate is wrist-singular when `|s5| <= wrist_sin`.

@@ -28,7 +28,7 @@ use crate::fk::Joints;
 use crate::jacobian::{det_from_factors, geometric_jacobian};
 use crate::model::{DhParameters, RobotModel};
 
-/// A singularity family (spec section 4).
+/// A singularity family (docs/kinematics.md, section 4).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Family {

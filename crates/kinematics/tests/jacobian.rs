@@ -141,7 +141,7 @@ fn the_nearest_family_is_the_one_made_singular() {
 }
 
 /// The one-pass margins and det J (the sweep's, and the singularity report's) are exactly eq 46
-/// and the margin definitions of the spec, written out here from the joints.
+/// and the margin definitions of docs/kinematics.md, section 4, written out here from the joints.
 #[test]
 fn margins_with_det_are_eq_46_and_the_margin_definitions() {
     let mut rng = rng(9);

@@ -1,4 +1,4 @@
-//! The paper's experiment (spec section 8) on ur5-paper with q_prev = 0.
+//! The paper's experiment (docs/kinematics.md, section 8) on ur5-paper with q_prev = 0.
 
 use urkin_kinematics::reference::{PAPER_ROBOT, PAPER_TABLE2};
 use urkin_kinematics::{

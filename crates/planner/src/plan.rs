@@ -52,8 +52,8 @@ fn check_sample_count(segment: usize, n: f64) -> Result<usize, PlanError> {
 /// Margins below this inside an unresolvable step make its cause a singular crossing.
 pub const CROSSING_MARGIN: f64 = 1e-3;
 
-/// The sign of each singular factor (spec section 4: `s5` wrist, `s3` elbow, the shoulder term)
-/// where it was last seen nonzero along one continuous motion.
+/// The sign of each singular factor (docs/kinematics.md, section 4: `s5` wrist, `s3` elbow, the
+/// shoulder term) where it was last seen nonzero along one continuous motion.
 ///
 /// Joints move continuously along every path and trajectory urkin builds, so a factor that turns
 /// up with the opposite sign has passed through zero in between (intermediate value theorem): the

@@ -1,4 +1,4 @@
-//! `urkin paper`: the paper's experiment (spec section 8) with both algorithms.
+//! `urkin paper`: the paper's experiment (docs/kinematics.md, section 8) with both algorithms.
 
 use std::fmt::Write;
 

@@ -1,8 +1,8 @@
 //! Inverse kinematics: all eight analytic candidates in eight fixed slots.
 //!
 //! Slot `4 i1 + 2 i5 + i3` holds q1 branch `i1`, q5 branch `i5` and q3 branch `i3` (0 = `+`,
-//! 1 = `-`), the spec's order. A slot index therefore always names the same branch, whatever the
-//! target; its [`SlotStatus`] says whether the candidate is usable.
+//! 1 = `-`), the order of docs/kinematics.md, section 3. A slot index therefore always names the
+//! same branch, whatever the target; its [`SlotStatus`] says whether the candidate is usable.
 
 pub(crate) mod kernel;
 pub(crate) mod steps;

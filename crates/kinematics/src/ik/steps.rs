@@ -1,5 +1,6 @@
-//! The analytic steps of spec section 3, one per function, shared by the eight-slot solver, the
-//! batched solver and Algorithm 2's state machine so that all three compute bit-identical angles.
+//! The analytic steps of docs/kinematics.md, section 3, one per function, shared by the
+//! eight-slot solver, the batched solver and Algorithm 2's state machine so that all three
+//! compute bit-identical angles.
 //!
 //! The steps carry sines and cosines, not angles: `(s1, c1)` comes from the two atan2 arguments of
 //! eq 14 by the angle-sum formula, `(s6, c6)` and `(s234, c234)` are the atan2 arguments of eq 18
@@ -29,7 +30,7 @@ pub enum Sign {
 }
 
 impl Sign {
-    /// Both signs in the spec's order, `+` first.
+    /// Both signs in the order of docs/kinematics.md, section 3, `+` first.
     pub const BOTH: [Sign; 2] = [Sign::Plus, Sign::Minus];
 
     /// `+1.0` or `-1.0`.

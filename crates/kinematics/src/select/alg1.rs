@@ -1,4 +1,5 @@
-//! Algorithm 1 (spec section 6): among all valid slots, the one with the least joint motion.
+//! Algorithm 1 (docs/kinematics.md, section 6): among all valid slots, the one with the least
+//! joint motion.
 
 use crate::error::Result;
 use crate::fk::Joints;

@@ -1,4 +1,4 @@
-//! Algorithm 2 (spec section 7): a finite state machine that computes one solution.
+//! Algorithm 2 (docs/kinematics.md, section 7): a finite state machine that computes one solution.
 //!
 //! Each state computes one or two angles and keeps the candidate nearer the previous value of that
 //! joint (`+` on a tie). A failed check switches the deepest choice not yet switched and goes back;
