@@ -18,6 +18,7 @@ pub mod paths;
 pub mod region;
 pub mod run;
 pub mod sample;
+pub mod schema;
 pub mod summary;
 pub mod sweep;
 
@@ -26,6 +27,7 @@ pub use experiment::{Experiment, SweepSpec, parse_experiment};
 pub use merge::merge_shards;
 pub use region::{CartesianGrid, Orientations, Region, Sampler};
 pub use run::{RunManifest, RunOutput, run_experiment};
-pub use sample::{SampleRow, sweep_columns, sweep_schema};
+pub use sample::SampleRow;
+pub use schema::{PathColumn, SweepColumn, sweep_columns, sweep_schema};
 pub use summary::SweepSummary;
 pub use sweep::{Shard, SweepOptions, SweepRecord};

@@ -14,7 +14,7 @@ use polars::prelude::*;
 use crate::error::{AnalysisError, Result};
 use crate::parts::{RowGroupEncoder, StagedParts, part_sizes, stage_parts_syncing};
 use crate::run::{RunManifest, RunOutput, finish_run, record_tables, remove_stale_sweep_files};
-use crate::sample::sweep_schema;
+use crate::schema::{SweepColumn, sweep_schema};
 use crate::summary::SweepSummary;
 use crate::sweep::{Shard, SweepRecord};
 
@@ -246,7 +246,7 @@ fn plain_file_name(file: &Path) -> Result<()> {
 /// the wrong samples.
 fn check_sample_numbers(frame: &DataFrame, first: u64, sweep: &str) -> Result<()> {
     let samples = frame
-        .column("sample")
+        .column(&SweepColumn::Sample.name())
         .and_then(|c| c.u64().cloned())
         .map_err(|e| AnalysisError::polars(format!("sweep {sweep}: the sample column"), e))?;
     for (i, sample) in samples.iter().enumerate() {

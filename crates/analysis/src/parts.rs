@@ -644,7 +644,7 @@ mod tests {
     #[test]
     fn encoded_row_groups_write_the_bytes_of_the_serial_writer() {
         use crate::experiment::parse_experiment;
-        use crate::sample::sweep_schema;
+        use crate::schema::sweep_schema;
         use crate::sweep::{SweepContext, compute_range};
         let experiment = parse_experiment(
             r#"

@@ -5,7 +5,7 @@
 //! vector away from every singularity and ends at a reachable pose; it is planned once per
 //! strategy with jumps allowed, so that they are counted instead of refused
 //! ([`path_statistics`]). The rows go into a data frame with a fixed schema
-//! ([`path_stats_frame`], [`PATH_STATS_COLUMNS`]), which can be written as Parquet
+//! ([`path_stats_frame`], [`PathColumn`]), which can be written as Parquet
 //! ([`crate::run::write_parquet`], atomically) and summarised per strategy ([`path_summary`]) into Markdown
 //! tables ([`SummaryTable`]).
 //!
@@ -26,6 +26,7 @@ use urkin_planner::{PathDefinition, PlanSettings, Segment, SegmentKind, Strategy
 
 use crate::columns::{bools, counts, floats, strings};
 use crate::error::{AnalysisError, Result};
+use crate::schema::PathColumn;
 
 /// The strategies in the order rows are sorted by, with their names.
 pub const STRATEGY_ORDER: [Strategy; 3] = [Strategy::Alg1, Strategy::Alg2, Strategy::Optimal];
@@ -266,85 +267,6 @@ pub struct PathStatRow {
     pub end_position_m: [f64; 3],
 }
 
-/// The column names and types of [`path_stats_frame`], in order.
-///
-/// | column | dtype | meaning |
-/// |---|---|---|
-/// | `path` | UInt32 | path id |
-/// | `strategy` | String | `alg1`, `alg2` or `optimal` |
-/// | `planned` | Boolean | whether the planner produced a plan |
-/// | `error` | String (null when planned) | why the planner refused |
-/// | `jumps` | UInt32 | unresolved jumps (0 when not planned) |
-/// | `branch_changes` | UInt32 | changes of IK slot (0 when not planned) |
-/// | `largest_joint_step_rad` | Float64 | largest single-joint step (NaN when not planned) |
-/// | `largest_jump_rad` | Float64 | largest joint change across a jump, 0 without jumps (NaN when not planned) |
-/// | `travel_rad` | Float64 | joint travel, refinement included (NaN when not planned) |
-/// | `selection_travel_rad` | Float64 | joint travel before refinement (NaN when not planned) |
-/// | `min_margin` | Float64 | smallest singularity margin (NaN when not planned) |
-/// | `min_margin_family` | String | its family (empty when not planned) |
-/// | `duration_s` | Float64 | trajectory duration (NaN when not planned) |
-/// | `path_samples` | UInt32 | path samples after refinement (0 when not planned) |
-/// | `length_m` | Float64 | TCP translation start to end |
-/// | `rotation_rad` | Float64 | TCP rotation start to end |
-/// | `start_q1` .. `start_q6` | Float64 | start joints (rad) |
-/// | `start_x`, `start_y`, `start_z` | Float64 | start TCP position (m) |
-/// | `end_x`, `end_y`, `end_z` | Float64 | end TCP position (m) |
-pub const PATH_STATS_COLUMNS: [(&str, PathStatsDtype); 28] = [
-    ("path", PathStatsDtype::UInt32),
-    ("strategy", PathStatsDtype::String),
-    ("planned", PathStatsDtype::Boolean),
-    ("error", PathStatsDtype::String),
-    ("jumps", PathStatsDtype::UInt32),
-    ("branch_changes", PathStatsDtype::UInt32),
-    ("largest_joint_step_rad", PathStatsDtype::Float64),
-    ("largest_jump_rad", PathStatsDtype::Float64),
-    ("travel_rad", PathStatsDtype::Float64),
-    ("selection_travel_rad", PathStatsDtype::Float64),
-    ("min_margin", PathStatsDtype::Float64),
-    ("min_margin_family", PathStatsDtype::String),
-    ("duration_s", PathStatsDtype::Float64),
-    ("path_samples", PathStatsDtype::UInt32),
-    ("length_m", PathStatsDtype::Float64),
-    ("rotation_rad", PathStatsDtype::Float64),
-    ("start_q1", PathStatsDtype::Float64),
-    ("start_q2", PathStatsDtype::Float64),
-    ("start_q3", PathStatsDtype::Float64),
-    ("start_q4", PathStatsDtype::Float64),
-    ("start_q5", PathStatsDtype::Float64),
-    ("start_q6", PathStatsDtype::Float64),
-    ("start_x", PathStatsDtype::Float64),
-    ("start_y", PathStatsDtype::Float64),
-    ("start_z", PathStatsDtype::Float64),
-    ("end_x", PathStatsDtype::Float64),
-    ("end_y", PathStatsDtype::Float64),
-    ("end_z", PathStatsDtype::Float64),
-];
-
-/// The column types of [`PATH_STATS_COLUMNS`] (a `const`-friendly mirror of polars' dtypes).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum PathStatsDtype {
-    /// `DataType::UInt32`.
-    UInt32,
-    /// `DataType::String`.
-    String,
-    /// `DataType::Boolean`.
-    Boolean,
-    /// `DataType::Float64`.
-    Float64,
-}
-
-impl PathStatsDtype {
-    /// The polars data type.
-    pub fn data_type(self) -> DataType {
-        match self {
-            PathStatsDtype::UInt32 => DataType::UInt32,
-            PathStatsDtype::String => DataType::String,
-            PathStatsDtype::Boolean => DataType::Boolean,
-            PathStatsDtype::Float64 => DataType::Float64,
-        }
-    }
-}
-
 /// The random number stream of one path: ChaCha8 keyed by the seed and the path id, so that the
 /// path does not depend on which other paths are drawn or in what order.
 fn path_rng(seed: u64, path_id: u32) -> ChaCha8Rng {
@@ -538,67 +460,48 @@ pub fn path_statistics(model: &RobotModel, spec: &PathStatsSpec) -> Result<Vec<P
     Ok(per_path.into_iter().flatten().collect())
 }
 
-/// The rows as a data frame with the schema [`PATH_STATS_COLUMNS`].
+/// The rows as a data frame with the columns of [`PathColumn::all`], in that order.
 pub fn path_stats_frame(rows: &[PathStatRow]) -> Result<DataFrame> {
-    let f64s = |f: fn(&PathStatRow) -> f64| rows.iter().map(f).collect::<Vec<f64>>();
+    let f64s = |f: &dyn Fn(&PathStatRow) -> f64| rows.iter().map(f).collect::<Vec<f64>>();
     let u32s = |f: fn(&PathStatRow) -> u32| rows.iter().map(f).collect::<Vec<u32>>();
-    let mut columns: Vec<Column> = vec![
-        Column::new("path".into(), u32s(|r| r.path)),
-        Column::new(
-            "strategy".into(),
-            rows.iter().map(|r| r.strategy).collect::<Vec<&str>>(),
-        ),
-        Column::new(
-            "planned".into(),
-            rows.iter().map(|r| r.planned).collect::<Vec<bool>>(),
-        ),
-        Column::new(
-            "error".into(),
-            rows.iter()
-                .map(|r| r.error.as_deref())
-                .collect::<Vec<Option<&str>>>(),
-        ),
-        Column::new("jumps".into(), u32s(|r| r.jumps)),
-        Column::new("branch_changes".into(), u32s(|r| r.branch_changes)),
-        Column::new(
-            "largest_joint_step_rad".into(),
-            f64s(|r| r.largest_joint_step_rad),
-        ),
-        Column::new("largest_jump_rad".into(), f64s(|r| r.largest_jump_rad)),
-        Column::new("travel_rad".into(), f64s(|r| r.travel_rad)),
-        Column::new(
-            "selection_travel_rad".into(),
-            f64s(|r| r.selection_travel_rad),
-        ),
-        Column::new("min_margin".into(), f64s(|r| r.min_margin)),
-        Column::new(
-            "min_margin_family".into(),
-            rows.iter()
-                .map(|r| r.min_margin_family.as_str())
-                .collect::<Vec<&str>>(),
-        ),
-        Column::new("duration_s".into(), f64s(|r| r.duration_s)),
-        Column::new("path_samples".into(), u32s(|r| r.path_samples)),
-        Column::new("length_m".into(), f64s(|r| r.length_m)),
-        Column::new("rotation_rad".into(), f64s(|r| r.rotation_rad)),
-    ];
-    for j in 0..6 {
-        let values: Vec<f64> = rows.iter().map(|r| r.start_q[j]).collect();
-        columns.push(Column::new(format!("start_q{}", j + 1).into(), values));
-    }
-    for (prefix, pick) in [
-        (
-            "start",
-            (|r: &PathStatRow| r.start_position_m) as fn(&PathStatRow) -> [f64; 3],
-        ),
-        ("end", |r: &PathStatRow| r.end_position_m),
-    ] {
-        for (k, axis) in ["x", "y", "z"].iter().enumerate() {
-            let values: Vec<f64> = rows.iter().map(|r| pick(r)[k]).collect();
-            columns.push(Column::new(format!("{prefix}_{axis}").into(), values));
-        }
-    }
-    debug_assert_eq!(columns.len(), PATH_STATS_COLUMNS.len());
+    let columns: Vec<Column> = PathColumn::all()
+        .into_iter()
+        .map(|c| {
+            use PathColumn::*;
+            let name = c.name().into();
+            match c {
+                Path => Column::new(name, u32s(|r| r.path)),
+                Strategy => Column::new(name, rows.iter().map(|r| r.strategy).collect::<Vec<_>>()),
+                Planned => Column::new(name, rows.iter().map(|r| r.planned).collect::<Vec<_>>()),
+                Error => Column::new(
+                    name,
+                    rows.iter()
+                        .map(|r| r.error.as_deref())
+                        .collect::<Vec<Option<&str>>>(),
+                ),
+                Jumps => Column::new(name, u32s(|r| r.jumps)),
+                BranchChanges => Column::new(name, u32s(|r| r.branch_changes)),
+                LargestJointStep => Column::new(name, f64s(&|r| r.largest_joint_step_rad)),
+                LargestJump => Column::new(name, f64s(&|r| r.largest_jump_rad)),
+                Travel => Column::new(name, f64s(&|r| r.travel_rad)),
+                SelectionTravel => Column::new(name, f64s(&|r| r.selection_travel_rad)),
+                MinMargin => Column::new(name, f64s(&|r| r.min_margin)),
+                MinMarginFamily => Column::new(
+                    name,
+                    rows.iter()
+                        .map(|r| r.min_margin_family.as_str())
+                        .collect::<Vec<&str>>(),
+                ),
+                Duration => Column::new(name, f64s(&|r| r.duration_s)),
+                PathSamples => Column::new(name, u32s(|r| r.path_samples)),
+                Length => Column::new(name, f64s(&|r| r.length_m)),
+                Rotation => Column::new(name, f64s(&|r| r.rotation_rad)),
+                StartJoint(j) => Column::new(name, f64s(&|r| r.start_q[j])),
+                StartPosition(k) => Column::new(name, f64s(&|r| r.start_position_m[k])),
+                EndPosition(k) => Column::new(name, f64s(&|r| r.end_position_m[k])),
+            }
+        })
+        .collect();
     DataFrame::new(rows.len(), columns)
         .map_err(|e| AnalysisError::polars("building the path statistics frame", e))
 }
@@ -699,8 +602,8 @@ fn cell(value: Option<f64>, decimals: usize) -> String {
 /// median travel, mean branch changes, the smallest margin and the mean duration. Rows that
 /// were not planned count only towards `paths`.
 pub fn path_summary(frame: &DataFrame) -> Result<PathSummary> {
-    let strategy = strings(frame, "strategy")?;
-    let planned = bools(frame, "planned")?;
+    let strategy = strings(frame, &PathColumn::Strategy.name())?;
+    let planned = bools(frame, &PathColumn::Planned.name())?;
     let mut names: Vec<String> = Vec::new();
     for name in strategy.iter().flatten() {
         if !names.iter().any(|n| n == name) {
@@ -715,13 +618,13 @@ pub fn path_summary(frame: &DataFrame) -> Result<PathSummary> {
         let sub = frame
             .filter(&mask)
             .map_err(|e| AnalysisError::polars(format!("path summary: filtering {name}"), e))?;
-        let jumps = counts(&sub, "jumps")?;
-        let step = floats(&sub, "largest_joint_step_rad")?;
-        let jump_size = floats(&sub, "largest_jump_rad")?;
-        let travel = floats(&sub, "travel_rad")?;
-        let branch = counts(&sub, "branch_changes")?;
-        let margin = floats(&sub, "min_margin")?;
-        let duration = floats(&sub, "duration_s")?;
+        let jumps = counts(&sub, &PathColumn::Jumps.name())?;
+        let step = floats(&sub, &PathColumn::LargestJointStep.name())?;
+        let jump_size = floats(&sub, &PathColumn::LargestJump.name())?;
+        let travel = floats(&sub, &PathColumn::Travel.name())?;
+        let branch = counts(&sub, &PathColumn::BranchChanges.name())?;
+        let margin = floats(&sub, &PathColumn::MinMargin.name())?;
+        let duration = floats(&sub, &PathColumn::Duration.name())?;
         strategies.push(StrategySummary {
             paths: paths as u32,
             planned: sub.height() as u32,

@@ -2,7 +2,7 @@
 //!
 //! Files written (each atomically) into the output directory, `S` being empty for an unsharded
 //! run and `.shard-K-of-N` for a shard:
-//! - `<sweep>S.parquet`: one row per sample ([`crate::sample::sweep_columns`]); a sweep of more
+//! - `<sweep>S.parquet`: one row per sample ([`crate::schema::sweep_columns`]); a sweep of more
 //!   than [`crate::parts::DEFAULT_PART_ROWS`] samples as parts `<sweep>S.part-K-of-N.parquet`;
 //! - `paths.parquet`: the random-path statistics (only by the unsharded run or shard 1);
 //! - `summaryS.md`: the summary tables; `runS.json`: the [`RunManifest`] with every sweep's

@@ -1,5 +1,5 @@
-//! One sample's row: IK slots, singularity margins, both algorithms' choices; and the fixed
-//! Parquet schema those rows are written with.
+//! One sample's row: IK slots, singularity margins, both algorithms' choices; and how each
+//! column of the sweep files ([`crate::schema::SweepColumn`]) is read off the rows.
 
 use polars::prelude::*;
 use polars_arrow::bitmap::Bitmap;
@@ -11,6 +11,10 @@ use urkin_kinematics::{
 
 use crate::error::{AnalysisError, Result};
 use crate::region::SamplePoint;
+use crate::schema::{Alg, ColumnKind, SweepColumn};
+
+// Where the reports' data notes have always pointed readers.
+pub use crate::schema::{sweep_columns, sweep_schema};
 
 /// Everything computed for one sample.
 #[derive(Debug, Clone, PartialEq)]
@@ -134,178 +138,17 @@ fn push_decimal(text: &mut String, n: u8) {
     text.push(char::from(b'0' + n % 10));
 }
 
-/// Kind of a column's values.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum ColumnKind {
-    /// UInt64.
-    U64,
-    /// UInt32 (null where absent, for slots).
-    U32,
-    /// Float64 (null where absent).
-    F64,
-    /// Boolean.
-    Bool,
-    /// UTF-8 string (null where absent).
-    Str,
-}
-
-impl ColumnKind {
-    /// The polars dtype.
-    pub fn dtype(self) -> DataType {
-        match self {
-            ColumnKind::U64 => DataType::UInt64,
-            ColumnKind::U32 => DataType::UInt32,
-            ColumnKind::F64 => DataType::Float64,
-            ColumnKind::Bool => DataType::Boolean,
-            ColumnKind::Str => DataType::String,
-        }
+/// The choice of the algorithm a column describes.
+fn pick(alg: Alg, r: &SampleRow) -> Option<Selected> {
+    match alg {
+        Alg::One => r.alg1,
+        Alg::Two => r.alg2,
     }
 }
 
-/// The sweep files' columns in order, with their kinds. Per-slot columns end in `_0` .. `_7`
-/// (the slot number); joint columns in `_q1` .. `_q6`. Lengths in metres, angles in radians,
-/// det J in m^3, margins dimensionless.
-///
-/// | column | meaning |
-/// |---|---|
-/// | `sample`, `position_id`, `orientation_id` | sample number; grid point / joint vector; orientation |
-/// | `grid_i`, `grid_j`, `grid_k` | grid indices along the region's axes |
-/// | `coord_u`, `coord_v`, `coord_w` | coordinates along the region's axes (m) |
-/// | `x`, `y`, `z`, `qw`, `qx`, `qy`, `qz` | TCP pose in the world frame |
-/// | `reachable`, `valid_count` | q1 real; number of valid slots |
-/// | `status_0..7` | slot status (`valid`, `wrist-singular`, ...) |
-/// | `det_j_0..7`, `margin_wrist_0..7`, `margin_elbow_0..7`, `margin_shoulder_0..7` | per valid slot |
-/// | `min_margin`, `min_margin_family` | smallest margin over valid slots and its family |
-/// | `min_margin_wrist`, `min_margin_elbow`, `min_margin_shoulder` | smallest per family |
-/// | `alg1_slot`, `alg1_q1..q6`, `alg1_diff`, `alg1_angles_computed` | Algorithm 1 |
-/// | `alg2_slot`, `alg2_q1..q6`, `alg2_diff`, `alg2_trace`, `alg2_trace_len`, `alg2_angles_computed` | Algorithm 2 |
-/// | `agree` | same slot and angles, or both none |
-pub fn sweep_columns() -> Vec<(String, ColumnKind)> {
-    column_specs()
-        .iter()
-        .map(|c| (c.name(), c.kind()))
-        .collect()
-}
-
-/// The schema of [`sweep_columns`].
-pub fn sweep_schema() -> Schema {
-    sweep_columns()
-        .into_iter()
-        .map(|(n, k)| Field::new(n.into(), k.dtype()))
-        .collect()
-}
-
-/// Which algorithm a column describes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Alg {
-    One,
-    Two,
-}
-
-impl Alg {
-    fn tag(self) -> &'static str {
-        match self {
-            Alg::One => "alg1",
-            Alg::Two => "alg2",
-        }
-    }
-
-    fn pick(self, r: &SampleRow) -> Option<Selected> {
-        match self {
-            Alg::One => r.alg1,
-            Alg::Two => r.alg2,
-        }
-    }
-}
-
-/// One column: its name, kind and how it is read off a row. The schema and the frame are both
-/// built from this one list, so they cannot disagree.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum ColumnSpec {
-    Sample,
-    PositionId,
-    OrientationId,
-    Grid(usize),
-    Coordinate(usize),
-    Position(usize),
-    Quaternion(usize),
-    Reachable,
-    ValidCount,
-    Status(usize),
-    Det(usize),
-    Margin(usize, usize),
-    MinMargin,
-    MinMarginFamily,
-    MinFamilyMargin(usize),
-    Slot(Alg),
-    Joint(Alg, usize),
-    Diff(Alg),
-    Trace,
-    TraceLen,
-    AnglesComputed(Alg),
-    Agree,
-}
-
-const FAMILY_NAMES: [&str; 3] = ["wrist", "elbow", "shoulder"];
-
-fn column_specs() -> Vec<ColumnSpec> {
-    use ColumnSpec::*;
-    let mut c = vec![Sample, PositionId, OrientationId];
-    c.extend((0..3).map(Grid));
-    c.extend((0..3).map(Coordinate));
-    c.extend((0..3).map(Position));
-    c.extend((0..4).map(Quaternion));
-    c.extend([Reachable, ValidCount]);
-    c.extend((0..SLOT_COUNT).map(Status));
-    c.extend((0..SLOT_COUNT).map(Det));
-    for f in 0..3 {
-        c.extend((0..SLOT_COUNT).map(|s| Margin(f, s)));
-    }
-    c.extend([MinMargin, MinMarginFamily]);
-    c.extend((0..3).map(MinFamilyMargin));
-    for alg in [Alg::One, Alg::Two] {
-        c.push(Slot(alg));
-        c.extend((0..6).map(|j| Joint(alg, j)));
-        c.push(Diff(alg));
-        if alg == Alg::Two {
-            c.extend([Trace, TraceLen]);
-        }
-        c.push(AnglesComputed(alg));
-    }
-    c.push(Agree);
-    c
-}
-
-impl ColumnSpec {
-    fn name(self) -> String {
-        use ColumnSpec::*;
-        match self {
-            Sample => "sample".into(),
-            PositionId => "position_id".into(),
-            OrientationId => "orientation_id".into(),
-            Grid(a) => format!("grid_{}", ["i", "j", "k"][a]),
-            Coordinate(a) => format!("coord_{}", ["u", "v", "w"][a]),
-            Position(a) => ["x", "y", "z"][a].into(),
-            Quaternion(a) => ["qw", "qx", "qy", "qz"][a].into(),
-            Reachable => "reachable".into(),
-            ValidCount => "valid_count".into(),
-            Status(s) => format!("status_{s}"),
-            Det(s) => format!("det_j_{s}"),
-            Margin(f, s) => format!("margin_{}_{s}", FAMILY_NAMES[f]),
-            MinMargin => "min_margin".into(),
-            MinMarginFamily => "min_margin_family".into(),
-            MinFamilyMargin(f) => format!("min_margin_{}", FAMILY_NAMES[f]),
-            Slot(alg) => format!("{}_slot", alg.tag()),
-            Joint(alg, j) => format!("{}_q{}", alg.tag(), j + 1),
-            Diff(alg) => format!("{}_diff", alg.tag()),
-            Trace => "alg2_trace".into(),
-            TraceLen => "alg2_trace_len".into(),
-            AnglesComputed(alg) => format!("{}_angles_computed", alg.tag()),
-            Agree => "agree".into(),
-        }
-    }
-
-    fn kind(self) -> ColumnKind {
+impl SweepColumn {
+    /// The kind of the values [`SweepColumn::visit`] hands out for this column.
+    pub(crate) fn kind_of_values(self) -> ColumnKind {
         let mut kind = KindOf(ColumnKind::U64);
         self.visit(&mut kind);
         kind.0
@@ -314,7 +157,7 @@ impl ColumnSpec {
     /// Hands `visitor` this column's reader of a row, by the kind of its values. The schema, the
     /// storage and the values of a column all come from this one match.
     fn visit<V: ColumnVisitor>(self, visitor: &mut V) {
-        use ColumnSpec::*;
+        use SweepColumn::*;
         match self {
             Sample => visitor.unsigned(|r| r.point.sample),
             PositionId => visitor.unsigned(|r| r.point.position_id),
@@ -336,8 +179,8 @@ impl ColumnSpec {
             MinMargin => visitor.real(|r| r.min_margin.map(|m| m.1)),
             MinMarginFamily => visitor.label(|r| r.min_margin.map(|m| m.0.name())),
             MinFamilyMargin(f) => visitor.real(move |r| r.min_family_margin[f]),
-            Slot(alg) => visitor.count(move |r| alg.pick(r).map(|s| s.slot as u32)),
-            Joint(alg, j) => visitor.real(move |r| alg.pick(r).map(|s| s.joints[j])),
+            Slot(alg) => visitor.count(move |r| pick(alg, r).map(|s| s.slot as u32)),
+            Joint(alg, j) => visitor.real(move |r| pick(alg, r).map(|s| s.joints[j])),
             Diff(alg) => visitor.real(move |r| match alg {
                 Alg::One => r.alg1_diff,
                 Alg::Two => r.alg2_diff,
@@ -355,7 +198,7 @@ impl ColumnSpec {
     }
 }
 
-/// Receives a column's reader of a row ([`ColumnSpec::visit`]); one method per stored kind.
+/// Receives a column's reader of a row ([`SweepColumn::visit`]); one method per stored kind.
 trait ColumnVisitor {
     /// UInt64, never null.
     fn unsigned(&mut self, value: impl Fn(&SampleRow) -> u64);
@@ -456,7 +299,7 @@ struct Fill<'r, 'a> {
     rows: &'r [SampleRow],
     columns: std::vec::IntoIter<BlockValues<'a>>,
     /// Set if a column's storage is not of its reader's kind (cannot happen: both come from
-    /// [`ColumnSpec::visit`]); reported instead of writing a wrong column.
+    /// [`SweepColumn::visit`]); reported instead of writing a wrong column.
     mismatch: bool,
 }
 
@@ -570,7 +413,7 @@ fn validity(present: &[bool]) -> Option<Bitmap> {
     }
 }
 
-/// A run of rows stored column by column in [`column_specs`] order, filled block by block
+/// A run of rows stored column by column in [`SweepColumn::all`] order, filled block by block
 /// (each block's rows are written while they are still in the worker's cache, instead of
 /// every column reading through all rows of a chunk afterwards).
 pub struct ColumnChunk {
@@ -591,7 +434,7 @@ impl ColumnChunk {
             rows,
             columns: Vec::new(),
         };
-        for spec in column_specs() {
+        for spec in SweepColumn::all() {
             spec.visit(&mut allocate);
         }
         ColumnChunk {
@@ -627,7 +470,7 @@ impl ColumnChunk {
         let columns: Vec<Column> = self
             .columns
             .into_par_iter()
-            .zip(column_specs())
+            .zip(SweepColumn::all())
             // One task per column: their sizes differ a lot (see `crate::sweep::compute_range`).
             .with_max_len(1)
             .map(|(values, spec)| values.into_column(&spec.name()))
@@ -657,7 +500,7 @@ impl ColumnBlock<'_> {
             columns: self.columns.into_iter(),
             mismatch: false,
         };
-        for spec in column_specs() {
+        for spec in SweepColumn::all() {
             spec.visit(&mut fill);
         }
         if fill.mismatch || fill.columns.next().is_some() {

@@ -7,12 +7,13 @@ use serde::{Deserialize, Serialize};
 use crate::columns::{bools, column, counts, floats};
 use crate::error::Result;
 use crate::paths::SummaryTable;
+use crate::schema::{Alg, FAMILY_NAMES, SweepColumn};
 
 /// Edges of the distance-to-singularity bins (dimensionless margins); the last bin is open.
 pub const MARGIN_BIN_EDGES: [f64; 8] = [0.0, 1e-4, 1e-3, 1e-2, 3e-2, 0.1, 0.3, 1.0];
 
 /// The singularity families in column order.
-pub const FAMILIES: [&str; 3] = ["wrist", "elbow", "shoulder"];
+pub const FAMILIES: [&str; 3] = FAMILY_NAMES;
 
 /// Agreement counts of one margin bin.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -62,12 +63,12 @@ fn sum_u32(frame: &DataFrame, name: &str) -> Result<u64> {
 impl SweepSummary {
     /// Adds the rows of one chunk (a frame with the sweep schema).
     pub fn add_frame(&mut self, frame: &DataFrame) -> Result<()> {
-        let reachable = bools(frame, "reachable")?;
-        let agree = bools(frame, "agree")?;
-        let alg1 = column(frame, "alg1_slot")?.is_not_null();
-        let alg2 = column(frame, "alg2_slot")?.is_not_null();
+        let reachable = bools(frame, &SweepColumn::Reachable.name())?;
+        let agree = bools(frame, &SweepColumn::Agree.name())?;
+        let alg1 = column(frame, &SweepColumn::Slot(Alg::One).name())?.is_not_null();
+        let alg2 = column(frame, &SweepColumn::Slot(Alg::Two).name())?.is_not_null();
         let compared = &alg1 | &alg2;
-        let valid = counts(frame, "valid_count")?;
+        let valid = counts(frame, &SweepColumn::ValidCount.name())?;
 
         self.samples += frame.height() as u64;
         self.reachable += trues(reachable);
@@ -79,9 +80,8 @@ impl SweepSummary {
         self.compared += trues(&compared);
         let agreeing = &compared & agree;
         self.agree += trues(&agreeing);
-        for (f, family) in FAMILIES.iter().enumerate() {
-            let name = format!("min_margin_{family}");
-            let margin = floats(frame, &name)?;
+        for f in 0..FAMILIES.len() {
+            let margin = floats(frame, &SweepColumn::MinFamilyMargin(f).name())?;
             for (b, lo) in MARGIN_BIN_EDGES.iter().enumerate() {
                 let mut in_bin = margin.gt_eq(*lo);
                 if let Some(hi) = MARGIN_BIN_EDGES.get(b + 1) {
@@ -92,9 +92,9 @@ impl SweepSummary {
                 cell.agree += trues(&(&in_bin & &agreeing));
             }
         }
-        self.alg2_states += sum_u32(frame, "alg2_trace_len")?;
-        self.alg2_angles += sum_u32(frame, "alg2_angles_computed")?;
-        self.alg1_angles += sum_u32(frame, "alg1_angles_computed")?;
+        self.alg2_states += sum_u32(frame, &SweepColumn::TraceLen.name())?;
+        self.alg2_angles += sum_u32(frame, &SweepColumn::AnglesComputed(Alg::Two).name())?;
+        self.alg1_angles += sum_u32(frame, &SweepColumn::AnglesComputed(Alg::One).name())?;
         Ok(())
     }
 

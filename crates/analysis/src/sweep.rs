@@ -33,7 +33,8 @@ use crate::parts::{
     DEFAULT_PART_ROW_GROUPS, EncodedRowGroup, RowGroupEncoder, StagedParts, stage_parts_syncing,
 };
 use crate::region::{SamplePoint, Sampler};
-use crate::sample::{ColumnBlock, ColumnChunk, SampleRow, evaluate, sweep_schema};
+use crate::sample::{ColumnBlock, ColumnChunk, SampleRow, evaluate};
+use crate::schema::sweep_schema;
 use crate::summary::SweepSummary;
 
 /// Default rows per chunk (one Parquet row group): about 25 MB of columns in memory.

@@ -3,11 +3,11 @@
 use std::f64::consts::PI;
 
 use polars::prelude::*;
-use urkin_analysis::AnalysisError;
 use urkin_analysis::paths::{
-    MIN_START_MARGIN, PATH_STATS_COLUMNS, PathStatRow, PathStatsSpec, path_statistics,
-    path_stats_frame, path_summary, plan_path, random_path,
+    MIN_START_MARGIN, PathStatRow, PathStatsSpec, path_statistics, path_stats_frame, path_summary,
+    plan_path, random_path,
 };
+use urkin_analysis::{AnalysisError, PathColumn};
 use urkin_kinematics::pose::pose_distance;
 use urkin_kinematics::{Margins, RobotModel, SolverSettings};
 
@@ -155,12 +155,13 @@ fn rows_match_their_paths_and_the_frame_has_the_documented_schema() {
         .iter()
         .map(|n| n.as_str())
         .collect();
-    let expected: Vec<&str> = PATH_STATS_COLUMNS.iter().map(|(n, _)| *n).collect();
+    let expected: Vec<String> = PathColumn::all().iter().map(|c| c.name()).collect();
     assert_eq!(names, expected);
-    for (name, dtype) in PATH_STATS_COLUMNS {
+    for column in PathColumn::all() {
+        let name = column.name();
         assert_eq!(
-            frame.column(name).unwrap().dtype(),
-            &dtype.data_type(),
+            frame.column(&name).unwrap().dtype(),
+            &column.kind().dtype(),
             "{name}"
         );
     }

@@ -5,6 +5,7 @@
 use std::path::Path;
 
 use nalgebra::Vector3;
+use urkin_analysis::schema::{Alg, SweepColumn};
 use urkin_analysis::{CartesianGrid, Region};
 use urkin_kinematics::SLOT_COUNT;
 
@@ -107,20 +108,20 @@ pub(crate) fn read_slice(
 ) -> Result<Slice> {
     let record = &e.manifest.sweeps[index];
     let mut cols: Vec<String> = [
-        "orientation_id",
-        "grid_i",
-        "grid_j",
-        "reachable",
-        "valid_count",
-        "min_margin",
-        "min_margin_family",
-        "alg1_slot",
-        "alg2_slot",
-        "agree",
+        SweepColumn::OrientationId,
+        SweepColumn::Grid(0),
+        SweepColumn::Grid(1),
+        SweepColumn::Reachable,
+        SweepColumn::ValidCount,
+        SweepColumn::MinMargin,
+        SweepColumn::MinMarginFamily,
+        SweepColumn::Slot(Alg::One),
+        SweepColumn::Slot(Alg::Two),
+        SweepColumn::Agree,
     ]
-    .map(String::from)
+    .map(SweepColumn::name)
     .to_vec();
-    cols.extend((0..8).map(|s| format!("det_j_{s}")));
+    cols.extend((0..SLOT_COUNT).map(|s| SweepColumn::Det(s).name()));
     let (df, path) = read_sweep(&e.dir, record, &cols)?;
     let f = Frame {
         frame: &df,
@@ -144,40 +145,44 @@ pub(crate) fn read_slice(
     // Stored values are checked before they index anything (see `Frame::u32_at_most`).
     let below = |n: u64| u32::try_from(n.saturating_sub(1)).unwrap_or(u32::MAX);
     let orientation = f.u32_at_most(
-        "orientation_id",
+        &SweepColumn::OrientationId.name(),
         below(n_orientations),
         "is not an orientation of the sweep",
     )?;
     let gi = f.u32_at_most(
-        "grid_i",
+        &SweepColumn::Grid(0).name(),
         below(nx as u64),
         "is not a grid index of the slice",
     )?;
     let gj = f.u32_at_most(
-        "grid_j",
+        &SweepColumn::Grid(1).name(),
         below(ny as u64),
         "is not a grid index of the slice",
     )?;
-    let reachable = f.bool("reachable")?;
-    let valid = f.u32_at_most("valid_count", SLOT_COUNT as u32, "is not a solution count")?;
-    let margin = f.f64("min_margin")?;
-    let family = f.str("min_margin_family")?;
+    let reachable = f.bool(&SweepColumn::Reachable.name())?;
+    let valid = f.u32_at_most(
+        &SweepColumn::ValidCount.name(),
+        SLOT_COUNT as u32,
+        "is not a solution count",
+    )?;
+    let margin = f.f64(&SweepColumn::MinMargin.name())?;
+    let family = f.str(&SweepColumn::MinMarginFamily.name())?;
     if let Some(row) = family
         .iter()
         .position(|s| !s.is_empty() && family_of(s).is_none())
     {
         return Err(f.bad_value(
-            "min_margin_family",
+            &SweepColumn::MinMarginFamily.name(),
             row,
             format!("{:?}", family[row]),
             "is not a singularity family (wrist, elbow, shoulder)",
         ));
     }
-    let alg1 = f.slot("alg1_slot")?;
-    let alg2 = f.slot("alg2_slot")?;
-    let agree = f.bool("agree")?;
+    let alg1 = f.slot(&SweepColumn::Slot(Alg::One).name())?;
+    let alg2 = f.slot(&SweepColumn::Slot(Alg::Two).name())?;
+    let agree = f.bool(&SweepColumn::Agree.name())?;
     let dets: Vec<Vec<Option<f64>>> = (0..SLOT_COUNT)
-        .map(|s| f.f64(&format!("det_j_{s}")))
+        .map(|s| f.f64(&SweepColumn::Det(s).name()))
         .collect::<Result<_>>()?;
     let mut cells = vec![Cell::default(); n_cells];
     // Which cells have a row: a missing or repeated cell would silently draw a wrong map.
@@ -188,7 +193,7 @@ pub(crate) fn read_slice(
         }
         let (Some(i), Some(j)) = (gi[r], gj[r]) else {
             return Err(f.bad_value(
-                if gi[r].is_none() { "grid_i" } else { "grid_j" },
+                &SweepColumn::Grid(usize::from(gi[r].is_some())).name(),
                 r,
                 "null",
                 "is not a grid index of the slice",
@@ -197,7 +202,11 @@ pub(crate) fn read_slice(
         let (i, j) = (i as usize, j as usize);
         if std::mem::replace(&mut seen[j * nx + i], true) {
             return Err(f.bad_value(
-                "grid_i/grid_j",
+                &format!(
+                    "{}/{}",
+                    SweepColumn::Grid(0).name(),
+                    SweepColumn::Grid(1).name()
+                ),
                 r,
                 format!("({i}, {j})"),
                 "repeats a cell of orientation 0",

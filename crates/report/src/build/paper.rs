@@ -4,6 +4,7 @@
 //! trace, the margins and whether they agree.
 
 use urkin_analysis::Region;
+use urkin_analysis::schema::{Alg, SweepColumn};
 use urkin_kinematics::{Branch, SLOT_COUNT};
 
 use super::data::{Frame, fmt_q, read_sweep};
@@ -65,33 +66,29 @@ fn table(
     record: &urkin_analysis::SweepRecord,
 ) -> Result<()> {
     let mut cols: Vec<String> = [
-        "sample",
-        "valid_count",
-        "alg1_slot",
-        "alg1_diff",
-        "alg2_slot",
-        "alg2_diff",
-        "alg2_trace",
-        "agree",
+        SweepColumn::Sample,
+        SweepColumn::ValidCount,
+        SweepColumn::Slot(Alg::One),
+        SweepColumn::Diff(Alg::One),
+        SweepColumn::Slot(Alg::Two),
+        SweepColumn::Diff(Alg::Two),
+        SweepColumn::Trace,
+        SweepColumn::Agree,
     ]
-    .map(String::from)
+    .map(SweepColumn::name)
     .to_vec();
-    for alg in ["alg1", "alg2"] {
-        for j in 1..=6 {
-            cols.push(format!("{alg}_q{j}"));
-        }
+    for alg in [Alg::One, Alg::Two] {
+        cols.extend((0..6).map(|j| SweepColumn::Joint(alg, j).name()));
     }
     for s in 0..SLOT_COUNT {
-        for p in ["det_j", "margin_wrist", "margin_elbow", "margin_shoulder"] {
-            cols.push(format!("{p}_{s}"));
-        }
+        cols.extend(per_slot_columns(s).map(SweepColumn::name));
     }
     let (df, path) = read_sweep(&e.dir, record, &cols)?;
     let f = Frame {
         frame: &df,
         file: &path,
     };
-    let sample = f.u64("sample")?;
+    let sample = f.u64(&SweepColumn::Sample.name())?;
     // Sample numbers index the targets and are printed one-based: anything outside the run's
     // range would give a wrong row (or overflow), so it is an error like any corrupt value.
     if let Some((row, s)) = sample.iter().enumerate().find_map(|(r, s)| {
@@ -99,7 +96,7 @@ fn table(
             .map(|s| (r, s))
     }) {
         return Err(f.bad_value(
-            "sample",
+            &SweepColumn::Sample.name(),
             row,
             s,
             &format!(
@@ -108,24 +105,28 @@ fn table(
             ),
         ));
     }
-    let valid = f.u32_at_most("valid_count", SLOT_COUNT as u32, "is not a solution count")?;
-    let trace = f.str("alg2_trace")?;
-    let agree = f.bool("agree")?;
+    let valid = f.u32_at_most(
+        &SweepColumn::ValidCount.name(),
+        SLOT_COUNT as u32,
+        "is not a solution count",
+    )?;
+    let trace = f.str(&SweepColumn::Trace.name())?;
+    let agree = f.bool(&SweepColumn::Agree.name())?;
     let mut per_slot = Vec::new();
     for s in 0..SLOT_COUNT {
         let mut v = Vec::new();
-        for p in ["det_j", "margin_wrist", "margin_elbow", "margin_shoulder"] {
-            v.push(f.f64(&format!("{p}_{s}"))?);
+        for column in per_slot_columns(s) {
+            v.push(f.f64(&column.name())?);
         }
         per_slot.push(v);
     }
     let mut choices: Vec<Vec<Option<Choice>>> = Vec::new();
-    for alg in ["alg1", "alg2"] {
+    for alg in [Alg::One, Alg::Two] {
         // Checked: the slot indexes the per-slot columns below.
-        let slot = f.slot(&format!("{alg}_slot"))?;
-        let diff = f.f64(&format!("{alg}_diff"))?;
-        let q: Vec<Vec<Option<f64>>> = (1..=6)
-            .map(|j| f.f64(&format!("{alg}_q{j}")))
+        let slot = f.slot(&SweepColumn::Slot(alg).name())?;
+        let diff = f.f64(&SweepColumn::Diff(alg).name())?;
+        let q: Vec<Vec<Option<f64>>> = (0..6)
+            .map(|j| f.f64(&SweepColumn::Joint(alg, j).name()))
             .collect::<Result<_>>()?;
         choices.push(
             (0..df.height())
@@ -242,4 +243,14 @@ fn table(
         format!("The algorithms disagree on tests {}.", disagree.join(", "))
     });
     Ok(())
+}
+
+/// Slot `s`'s det J and its wrist, elbow and shoulder margins, in the order the table reads them.
+fn per_slot_columns(s: usize) -> [SweepColumn; 4] {
+    [
+        SweepColumn::Det(s),
+        SweepColumn::Margin(0, s),
+        SweepColumn::Margin(1, s),
+        SweepColumn::Margin(2, s),
+    ]
 }

@@ -2,6 +2,7 @@
 //! jump sizes and the joint travel per path, and the analysis crate's summary tables; read back
 //! from `paths.parquet`.
 
+use urkin_analysis::PathColumn;
 use urkin_analysis::paths::path_summary;
 use urkin_analysis::run::PATHS_FILE;
 
@@ -57,21 +58,21 @@ pub(crate) fn section(ctx: &mut Ctx, experiments: &[ExperimentData]) -> Result<(
     );
     for e in with_paths {
         let path = e.dir.join(PATHS_FILE);
-        let cols: Vec<String> = urkin_analysis::paths::PATH_STATS_COLUMNS
-            .iter()
-            .map(|(n, _)| n.to_string())
+        let cols: Vec<String> = PathColumn::all()
+            .into_iter()
+            .map(PathColumn::name)
             .collect();
         let df = read_parquet(&path, &cols)?;
         let f = Frame {
             frame: &df,
             file: &path,
         };
-        let strategy = f.str("strategy")?;
-        let planned = f.bool("planned")?;
-        let jumps = f.u32("jumps")?;
-        let step = f.f64("largest_joint_step_rad")?;
-        let jump = f.f64("largest_jump_rad")?;
-        let travel = f.f64("travel_rad")?;
+        let strategy = f.str(&PathColumn::Strategy.name())?;
+        let planned = f.bool(&PathColumn::Planned.name())?;
+        let jumps = f.u32(&PathColumn::Jumps.name())?;
+        let step = f.f64(&PathColumn::LargestJointStep.name())?;
+        let jump = f.f64(&PathColumn::LargestJump.name())?;
+        let travel = f.f64(&PathColumn::Travel.name())?;
         let mut names: Vec<String> = Vec::new();
         for s in &strategy {
             if !names.contains(s) {
