@@ -376,8 +376,8 @@ where
 ///
 /// For a writer on its own thread: the syncs then wait beside the computation of the next rows
 /// instead of after the last of them. Syncing only at the end leaves the whole part in the page
-/// cache (a 180 MB part took 0.19 s to sync here), during which the computing threads wait for
-/// the writer and, after the last part, sit idle.
+/// cache, to be synced in one long wait (benches/README, "Sweep"), during which the computing
+/// threads wait for the writer and, after the last part, sit idle.
 pub fn write_parts_syncing<F>(
     dir: &Path,
     stem: &str,

@@ -174,6 +174,17 @@ pub fn run_experiment(
     };
     let out = finish_run(out_dir, &suffix, text, manifest, tables, files)?;
     remove_stale_sweep_files(out_dir, &suffix, &out.manifest.sweeps)?;
+    // The run responsible for the path statistics (unsharded, or shard 1) and without them
+    // leaves no earlier run's file beside its results; other shards leave it to shard 1.
+    if out.manifest.paths_file.is_none() && options.shard.index == 1 {
+        let stale = out_dir.join(PATHS_FILE);
+        match std::fs::remove_file(&stale) {
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+                return Err(AnalysisError::io(&stale, e));
+            }
+            _ => {}
+        }
+    }
     Ok(out)
 }
 

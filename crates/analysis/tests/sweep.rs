@@ -200,6 +200,36 @@ fn a_rerun_of_another_size_leaves_no_stale_parts() {
     assert!(!names.iter().any(|n| n == "joints.parquet"), "{names:?}");
 }
 
+#[test]
+fn a_rerun_without_path_statistics_removes_the_earlier_paths_file() {
+    let with_paths = format!(
+        "{SMALL}\n[paths]\ncount = 2\nseed = 3\nlength_m = [0.1, 0.2]\nrotation_rad = [0.0, 0.5]\n\
+         strategies = [\"alg1\"]\n"
+    );
+    let dir = tempfile::tempdir().unwrap();
+    run_experiment(
+        &experiment(&with_paths),
+        &with_paths,
+        dir.path(),
+        &options(2, Shard::WHOLE),
+    )
+    .unwrap();
+    assert!(dir.path().join("paths.parquet").exists());
+    // A shard other than the first does not decide for the path statistics.
+    let second = Shard { index: 2, count: 2 };
+    run_experiment(&experiment(SMALL), SMALL, dir.path(), &options(1, second)).unwrap();
+    assert!(dir.path().join("paths.parquet").exists());
+    run_experiment(
+        &experiment(SMALL),
+        SMALL,
+        dir.path(),
+        &options(2, Shard::WHOLE),
+    )
+    .unwrap();
+    let names = names_in(dir.path());
+    assert!(!names.iter().any(|n| n == "paths.parquet"), "{names:?}");
+}
+
 fn read(path: &Path) -> DataFrame {
     ParquetReader::new(File::open(path).expect("open parquet"))
         .finish()
