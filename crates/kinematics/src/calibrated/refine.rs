@@ -59,6 +59,14 @@ pub(crate) struct Root {
     pub factors: (f64, f64, f64),
 }
 
+impl Root {
+    /// The slot of its branch on the chain's own factors.
+    pub fn slot(&self) -> usize {
+        let (s3, s5, shoulder) = self.factors;
+        Branch::of_factors(s3, s5, shoulder).slot()
+    }
+}
+
 fn residual(error: &Vector6<f64>) -> f64 {
     error
         .fixed_rows::<3>(0)
@@ -266,8 +274,7 @@ fn place(model: &RobotModel, root: Root, found: &mut [Option<Root>; SLOT_COUNT])
     {
         return;
     }
-    let (s3, s5, shoulder) = root.factors;
-    let home = Branch::of_factors(s3, s5, shoulder).slot();
+    let home = root.slot();
     let Some(held) = found[home] else {
         found[home] = Some(root);
         return;
@@ -310,8 +317,10 @@ fn deflated_newton(
             let new = !known
                 .iter()
                 .any(|k| same_configuration(k, &q, DUPLICATE_TOLERANCE));
-            let factors = frames.singular_factors(chain.signs());
-            return new.then_some(Root { q, factors });
+            return new.then(|| Root {
+                q,
+                factors: frames.singular_factors(chain.signs()),
+            });
         }
         let newton = frames.newton_step(&error)?;
         // The gradient of log m, m = prod (1 / |q - k|^2 + 1); by Sherman-Morrison the deflated

@@ -304,9 +304,8 @@ fn refine_pick(
     let joints = settings
         .angles
         .place_all(&root.q, previous, model.limits())?;
-    let (s3, s5, shoulder) = root.factors;
     Some(Selected {
-        slot: crate::Branch::of_factors(s3, s5, shoulder).slot(),
+        slot: root.slot(),
         joints,
     })
 }
