@@ -5,10 +5,10 @@ use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use urkin_benches::{random_joints, random_poses, yardstick, yardstick_inputs};
-use urkin_kinematics::ik::solve_flange;
-use urkin_kinematics::jacobian::{det_closed_form, geometric_jacobian};
+use urkin_kinematics::solve_flange;
+use urkin_kinematics::{DhAngles, det_closed_form, geometric_jacobian};
 use urkin_kinematics::{
-    FlangeBatch, RobotModel, SolverSettings, WeightedDistance, algorithm1, algorithm2,
+    FlangeBatch, RobotModel, SolverSettings, WeightedDistance, algorithm2, least_motion,
     solve_flange_batch,
 };
 
@@ -99,7 +99,7 @@ fn benches(c: &mut Criterion) {
             let solutions = robot
                 .inverse(black_box(pose), &settings)
                 .expect("valid pose");
-            algorithm1(&robot, &solutions, prev, &settings, &WeightedDistance::UNIT)
+            least_motion(&robot, &solutions, prev, &settings, &WeightedDistance::UNIT)
         })
     });
     let pairs: Vec<_> = targets.iter().zip(&previous).collect();
@@ -110,11 +110,12 @@ fn benches(c: &mut Criterion) {
             algorithm2(&robot, black_box(target), prev, &settings)
         })
     });
-    let mut next = cycling(&joints);
+    let dh_joints: Vec<DhAngles> = joints.iter().map(|q| robot.dh_angles(q)).collect();
+    let mut next = cycling(&dh_joints);
     group.bench_function("det_closed_form", |b| {
         b.iter(|| det_closed_form(robot.dh(), black_box(next())))
     });
-    let mut next = cycling(&joints);
+    let mut next = cycling(&dh_joints);
     group.bench_function("det_numeric_jacobian_lu", |b| {
         b.iter(|| geometric_jacobian(robot.dh(), black_box(next())).determinant())
     });

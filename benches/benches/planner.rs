@@ -6,7 +6,7 @@ use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use urkin_kinematics::RobotModel;
-use urkin_kinematics::pose::pose_from_rotation_vector;
+use urkin_kinematics::pose_from_rotation_vector;
 use urkin_planner::{PathDefinition, PlanSettings, Segment, SegmentKind, Strategy, plan};
 
 fn benches(c: &mut Criterion) {

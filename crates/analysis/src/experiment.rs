@@ -40,9 +40,9 @@ use std::f64::consts::{FRAC_PI_2, PI};
 
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use serde::Deserialize;
-use urkin_kinematics::pose::{pose_from_quaternion, pose_from_rotation_vector};
-use urkin_kinematics::reference::PAPER_TABLE2;
+use urkin_kinematics::PAPER_TABLE2;
 use urkin_kinematics::{Joints, RobotModel, SolverSettings};
+use urkin_kinematics::{pose_from_quaternion, pose_from_rotation_vector};
 use urkin_planner::FrameSpec;
 
 use crate::error::{AnalysisError, Result};

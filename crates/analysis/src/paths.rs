@@ -19,7 +19,7 @@ use polars::prelude::*;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
-use urkin_kinematics::pose::pose_distance;
+use urkin_kinematics::pose_distance;
 use urkin_kinematics::{Joints, Margins, RobotModel};
 use urkin_planner::plan::MAX_SEGMENT_SAMPLES;
 use urkin_planner::{PathDefinition, PlanSettings, Segment, SegmentKind, Strategy, plan};

@@ -3,10 +3,10 @@
 
 use polars::prelude::*;
 use polars_arrow::bitmap::Bitmap;
-use urkin_kinematics::fk::FlangeFrame;
+use urkin_kinematics::FlangeFrame;
 use urkin_kinematics::{
     Family, IkSolutions, Joints, Margins, RobotModel, SLOT_COUNT, Selected, SlotStatus,
-    SolverSettings, WeightedDistance, algorithm1, algorithm2, joint_distance,
+    SolverSettings, WeightedDistance, algorithm2, joint_distance, least_motion,
 };
 
 use crate::error::{AnalysisError, Result};
@@ -84,7 +84,7 @@ pub fn evaluate(
             *acc = Some(acc.map_or(v, |a| a.min(v)));
         }
     }
-    let alg1 = algorithm1(
+    let alg1 = least_motion(
         model,
         solutions,
         previous,
@@ -97,8 +97,8 @@ pub fn evaluate(
         (None, None) => true,
         _ => false,
     };
-    let mut trace = String::with_capacity(3 * outcome.trace.len());
-    for state in &outcome.trace {
+    let mut trace = String::with_capacity(3 * outcome.trace().len());
+    for state in outcome.trace() {
         if !trace.is_empty() {
             trace.push(' ');
         }
@@ -120,9 +120,9 @@ pub fn evaluate(
             .selected
             .map(|s| joint_distance(previous, &s.joints)),
         alg2: outcome.selected,
-        alg2_trace_len: outcome.trace.len() as u32,
+        alg2_trace_len: outcome.trace().len() as u32,
         alg2_trace: trace,
-        alg2_angles_computed: outcome.angles_computed as u32,
+        alg2_angles_computed: outcome.angles_computed() as u32,
         agree,
     }
 }
@@ -527,7 +527,7 @@ mod tests {
     use crate::experiment::{Experiment, parse_experiment};
     use crate::region::Sampler;
     use crate::sweep::{BLOCK, SweepContext, compute_range};
-    use urkin_kinematics::ik::solve_flange;
+    use urkin_kinematics::solve_flange;
 
     #[test]
     fn decimal_digits_are_those_of_display() {

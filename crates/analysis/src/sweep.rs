@@ -22,7 +22,7 @@ use std::sync::mpsc::sync_channel;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use polars::prelude::DataFrame;
 use rayon::prelude::*;
-use urkin_kinematics::fk::FlangeFrame;
+use urkin_kinematics::FlangeFrame;
 use urkin_kinematics::{
     FlangeBatch, IkSolutions, Joints, RobotModel, SolverSettings, solve_flange_batch,
 };

@@ -8,7 +8,7 @@ use urkin_analysis::paths::{
     plan_path, random_path,
 };
 use urkin_analysis::{AnalysisError, PathColumn};
-use urkin_kinematics::pose::pose_distance;
+use urkin_kinematics::pose_distance;
 use urkin_kinematics::{Margins, RobotModel, SolverSettings};
 
 fn ur5e() -> RobotModel {

@@ -4,7 +4,7 @@ use std::path::{Path, PathBuf};
 
 use nalgebra::Isometry3;
 use thiserror::Error;
-use urkin_kinematics::pose::pose_from_rotation_vector;
+use urkin_kinematics::pose_from_rotation_vector;
 use urkin_kinematics::{KinematicsError, RobotModel, SolverSettings};
 
 use crate::args::{Profile, RobotArgs};
@@ -67,7 +67,7 @@ pub fn parse_numbers<const N: usize>(option: &str, text: &str) -> Result<[f64; N
 
 /// A preset by name, else a model file by path (relative paths resolved against `base`).
 pub fn resolve_robot(name: &str, base: &Path) -> Result<RobotModel, CliError> {
-    if urkin_kinematics::presets::preset_names().any(|p| p == name) {
+    if urkin_kinematics::preset_names().any(|p| p == name) {
         return Ok(RobotModel::preset(name)?);
     }
     let path = base.join(name);
@@ -76,7 +76,7 @@ pub fn resolve_robot(name: &str, base: &Path) -> Result<RobotModel, CliError> {
     } else {
         Err(CliError::Input(format!(
             "robot {name:?} is neither a preset ({}) nor an existing model file",
-            urkin_kinematics::presets::preset_names()
+            urkin_kinematics::preset_names()
                 .collect::<Vec<_>>()
                 .join(", ")
         )))
@@ -86,7 +86,7 @@ pub fn resolve_robot(name: &str, base: &Path) -> Result<RobotModel, CliError> {
 /// The model file a robot name in an input file stands for, if it is not a preset (the path
 /// [`resolve_robot`] reads).
 pub fn robot_file(name: &str, base: &Path) -> Option<PathBuf> {
-    let is_preset = urkin_kinematics::presets::preset_names().any(|p| p == name);
+    let is_preset = urkin_kinematics::preset_names().any(|p| p == name);
     (!is_preset).then(|| base.join(name))
 }
 
@@ -148,7 +148,7 @@ pub fn profile_name(profile: Profile) -> &'static str {
 pub fn target_pose(pose: Option<&str>, matrix: Option<&str>) -> Result<Isometry3<f64>, CliError> {
     match (pose, matrix) {
         (Some(p), None) => Ok(pose_from_rotation_vector(&parse_numbers::<6>("pose", p)?)?),
-        (None, Some(m)) => Ok(urkin_kinematics::pose::pose_from_row_major(
+        (None, Some(m)) => Ok(urkin_kinematics::pose_from_row_major(
             &parse_numbers::<16>("matrix", m)?,
         )?),
         _ => Err(CliError::Input(

@@ -9,7 +9,7 @@ use mcap::records::{MessageHeader, Metadata};
 use mcap::{WriteOptions, Writer};
 use nalgebra::{Isometry3, Matrix4, Rotation3, UnitQuaternion};
 use serde::Serialize;
-use urkin_kinematics::fk::dh_transform;
+use urkin_kinematics::dh_transform;
 
 use crate::ExportInput;
 use crate::error::ExportError;

@@ -80,7 +80,7 @@ use ik_geo::robot::IKSolver;
 use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use urkin_kinematics::fk::dh_frames;
+use urkin_kinematics::{DhAngles, dh_frames};
 use urkin_kinematics::{DhParameters, JointLimits, Joints, Margins, RobotModel, SolverSettings};
 
 // ---------------------------------------------------------------------------------------------
@@ -250,7 +250,7 @@ impl GeoArm for GeoKinematics {
 
 /// ik-geo's POE description of a urkin model, from its DH frames at q = 0 (see the module docs).
 fn geo_kinematics_of(model: &RobotModel) -> GeoKinematics {
-    let frames = dh_frames(model.dh(), &[0.0; 6]);
+    let frames = dh_frames(model.dh(), &DhAngles([0.0; 6]));
     let origin = |i: usize| -> Vector3<f64> { frames[i].fixed_view::<3, 1>(0, 3).into_owned() };
     let z_axis = |i: usize| -> Vector3<f64> { frames[i].fixed_view::<3, 1>(0, 2).into_owned() };
 
@@ -325,7 +325,7 @@ impl Mapping {
 
 /// urkin's flange rotation at q = 0.
 fn flange_rotation_at_zero(model: &RobotModel) -> Matrix3<f64> {
-    dh_frames(model.dh(), &[0.0; 6])[6]
+    dh_frames(model.dh(), &DhAngles([0.0; 6]))[6]
         .fixed_view::<3, 3>(0, 0)
         .into_owned()
 }

@@ -1,7 +1,7 @@
 //! Batched IK for sweeps: many flange poses at once, stored as a structure of arrays.
 //!
 //! [`solve_flange_batch`] solves several poses side by side on SIMD lanes (8 with AVX-512, 4
-//! with AVX2, 2 otherwise) with the same per-lane arithmetic as [`crate::ik::solve_flange`], so
+//! with AVX2, 2 otherwise) with the same per-lane arithmetic as [`crate::solve_flange`], so
 //! every result is bit-identical to the scalar solver's (statuses, duplicates, branches and
 //! angles). On x86-64 it picks AVX-512 or AVX2 (each with FMA) at run time when the CPU has them; elsewhere
 //! LLVM's auto-vectorisation of the baseline target applies. Everything is stable Rust: the
@@ -21,7 +21,7 @@ use crate::settings::SolverSettings;
 /// ```
 /// use urkin_kinematics::{FlangeBatch, RobotModel};
 /// let robot = RobotModel::preset("ur5e").unwrap();
-/// let frame = urkin_kinematics::fk::flange_closed_form(robot.dh(), &[0.1, -1.0, 1.2, 0.3, 0.9, 0.2]);
+/// let frame = robot.flange_pose(&[0.1, -1.0, 1.2, 0.3, 0.9, 0.2]).unwrap();
 /// let mut batch = FlangeBatch::new();
 /// batch.push(&frame);
 /// assert_eq!(batch.len(), 1);
@@ -178,7 +178,7 @@ impl FromIterator<FlangeFrame> for FlangeBatch {
 }
 
 /// Solves every pose of `targets`: replaces the contents of `out` with one [`IkSolutions`] per
-/// pose, in order, identical to what [`crate::ik::solve_flange`] returns for that pose (bit for
+/// pose, in order, identical to what [`crate::solve_flange`] returns for that pose (bit for
 /// bit).
 ///
 /// Like `solve_flange`, the poses must hold finite numbers and rotation matrices (as
@@ -187,7 +187,7 @@ impl FromIterator<FlangeFrame> for FlangeBatch {
 ///
 /// ```
 /// use urkin_kinematics::{FlangeBatch, IkSolutions, RobotModel, SolverSettings, solve_flange_batch};
-/// use urkin_kinematics::ik::solve_flange;
+/// use urkin_kinematics::solve_flange;
 ///
 /// let robot = RobotModel::preset("ur10e")?;
 /// let settings = SolverSettings::DEFAULT;
@@ -305,7 +305,7 @@ mod tests {
                 (t * 1.7).cos() * 3.1,
                 t,
             ];
-            let frame = crate::fk::flange_closed_form(model.dh(), &q);
+            let frame = crate::fk::flange_closed_form(model.dh(), &crate::DhAngles(q));
             batch.push(&frame);
             frames.push(frame);
         }
@@ -317,7 +317,7 @@ mod tests {
             [0.0, -FRAC_PI_2, 0.0, -FRAC_PI_2, 0.0, 0.0],
         ];
         for q in specials {
-            let frame = crate::fk::flange_closed_form(model.dh(), &q);
+            let frame = crate::fk::flange_closed_form(model.dh(), &crate::DhAngles(q));
             let mut far = frame;
             far.position *= 10.0;
             for f in [frame, far] {

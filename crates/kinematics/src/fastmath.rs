@@ -55,15 +55,8 @@ const ATAN_Q: [f64; 10] = [
 /// Special values follow IEEE 754 and `f64::atan2`: signed zeros (`atan2(+-0, -0) = +-pi`,
 /// `atan2(+-0, +0) = +-0`), infinities (`atan2(inf, inf) = pi/4`, ...), and NaN in, NaN out. The
 /// function is odd in `y` bit for bit: `atan2(-y, x) == -atan2(y, x)`.
-///
-/// ```
-/// use urkin_kinematics::fastmath::atan2;
-/// let (y, x) = (0.3_f64, -0.8_f64);
-/// assert!((atan2(y, x) - y.atan2(x)).abs() <= 4.5e-16);
-/// assert_eq!(atan2(-0.0, -1.0), -std::f64::consts::PI);
-/// ```
 #[inline(always)]
-pub fn atan2(y: f64, x: f64) -> f64 {
+pub(crate) fn atan2(y: f64, x: f64) -> f64 {
     atan2_lanes(y, x)
 }
 

@@ -7,8 +7,24 @@ use nalgebra::{Isometry3, Matrix3, Matrix4, Rotation3, Translation3, UnitQuatern
 use crate::error::{Result, ensure_finite_joints};
 use crate::model::{DhParameters, RobotModel};
 
-/// A joint vector (rad), joints 1 to 6.
+/// A joint vector in the controller's angles (rad), joints 1 to 6: what every method of
+/// [`RobotModel`] takes and returns.
 pub type Joints = [f64; 6];
+
+/// Joint angles in a DH table's own convention (rad), joints 1 to 6: what the free functions on
+/// [`DhParameters`] take. They equal the controller's angles for Universal Robots' arms and
+/// differ by the [`crate::JointMap`] for Techman and AUBO arms; [`RobotModel::dh_angles`]
+/// converts. A type of its own keeps a controller angle from reaching a DH table unconverted.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DhAngles(pub [f64; 6]);
+
+impl std::ops::Deref for DhAngles {
+    type Target = [f64; 6];
+
+    fn deref(&self) -> &[f64; 6] {
+        &self.0
+    }
+}
 
 /// The DH twist angles alpha_1..alpha_6 of every UR/TM-type arm.
 pub const DH_ALPHA: [f64; 6] = [FRAC_PI_2, 0.0, 0.0, FRAC_PI_2, -FRAC_PI_2, 0.0];
@@ -52,7 +68,7 @@ impl FlangeFrame {
 
 /// The flange pose by the paper's closed form (docs/kinematics.md, section 2). No checks: `q`
 /// must be finite.
-pub fn flange_closed_form(dh: &DhParameters, q: &Joints) -> FlangeFrame {
+pub fn flange_closed_form(dh: &DhParameters, q: &DhAngles) -> FlangeFrame {
     let (s1, c1) = q[0].sin_cos();
     let (s2, c2) = q[1].sin_cos();
     let (s5, c5) = q[4].sin_cos();
@@ -108,7 +124,7 @@ pub fn dh_transform(dh: &DhParameters, i: usize, theta: f64) -> Matrix4<f64> {
 }
 
 /// The base-frame transforms of DH frames 0 (base, identity) to 6 (flange).
-pub fn dh_frames(dh: &DhParameters, q: &Joints) -> [Matrix4<f64>; 7] {
+pub fn dh_frames(dh: &DhParameters, q: &DhAngles) -> [Matrix4<f64>; 7] {
     let mut frames = [Matrix4::identity(); 7];
     for i in 0..6 {
         frames[i + 1] = frames[i] * dh_transform(dh, i, q[i]);
@@ -117,7 +133,7 @@ pub fn dh_frames(dh: &DhParameters, q: &Joints) -> [Matrix4<f64>; 7] {
 }
 
 /// The flange pose as the product of the six DH transforms.
-pub fn flange_dh_product(dh: &DhParameters, q: &Joints) -> Matrix4<f64> {
+pub fn flange_dh_product(dh: &DhParameters, q: &DhAngles) -> Matrix4<f64> {
     dh_frames(dh, q)[6]
 }
 
@@ -132,15 +148,11 @@ impl RobotModel {
         }
         // Borrowed on the UR path rather than copied by `dh_angles`; one call site, so the
         // closed form stays inlined.
-        let mapped;
         let q = match self.mapped_joints() {
-            None => q,
-            Some(map) => {
-                mapped = map.to_dh(q);
-                &mapped
-            }
+            None => DhAngles(*q),
+            Some(map) => map.to_dh(q),
         };
-        Ok(flange_closed_form(self.dh(), q))
+        Ok(flange_closed_form(self.dh(), &q))
     }
 
     /// TCP pose in the world frame: `base * flange(q) * tool`.

@@ -236,8 +236,10 @@ impl JointMap {
     }
 
     /// The DH angles of a configuration given in the controller's angles.
-    pub fn to_dh(&self, q: &[f64; 6]) -> [f64; 6] {
-        std::array::from_fn(|j| self.signs[j] * q[j] + self.offsets[j])
+    pub fn to_dh(&self, q: &[f64; 6]) -> crate::DhAngles {
+        crate::DhAngles(std::array::from_fn(|j| {
+            self.signs[j] * q[j] + self.offsets[j]
+        }))
     }
 
     /// Joint `joint`'s controller angle for its DH angle `dh_angle` (not wrapped).
@@ -384,11 +386,11 @@ impl RobotModel {
     }
 
     /// The factors of eq 46 that vanish at the singularities, `(s3, s5, shoulder term)`, of a
-    /// configuration in the controller's angles ([`crate::jacobian::singular_factors`] of its DH
+    /// configuration in the controller's angles ([`crate::singular_factors`] of its DH
     /// angles).
     ///
     /// On a calibrated model they are the chain's own factors (see
-    /// [`crate::calibrated`]), equal to the nearby table's to about the calibration's size.
+    /// [`crate::JointChain`]), equal to the nearby table's to about the calibration's size.
     pub fn singular_factors(&self, q: &[f64; 6]) -> (f64, f64, f64) {
         if let Some(calibration) = &self.calibration {
             let chain = calibration.chain();
@@ -428,15 +430,15 @@ impl RobotModel {
     }
 
     /// The DH angles of `q` (given in the controller's angles), as the DH-level functions of
-    /// [`crate::fk`], [`crate::jacobian`] and [`crate::Branch::of_joints`] take them.
-    pub fn dh_angles(&self, q: &[f64; 6]) -> [f64; 6] {
+    /// [`crate::flange_closed_form`], [`crate::geometric_jacobian`] and [`crate::Branch::of_joints`] take them.
+    pub fn dh_angles(&self, q: &[f64; 6]) -> crate::DhAngles {
         match &self.joint_map {
-            None => *q,
+            None => crate::DhAngles(*q),
             Some(map) => map.to_dh(q),
         }
     }
 
-    /// Looks up a named preset; see [`crate::presets`].
+    /// Looks up a named preset; see [`crate::preset_names`].
     pub fn preset(name: &str) -> Result<Self> {
         crate::presets::preset(name)
     }

@@ -73,7 +73,7 @@ pub fn validate_rotation_matrix(r: &Matrix3<f64>) -> Result<()> {
 ///
 /// ```
 /// use nalgebra::Matrix4;
-/// use urkin_kinematics::pose::pose_from_matrix;
+/// use urkin_kinematics::pose_from_matrix;
 /// let shear = Matrix4::new(1.0, 0.1, 0.0, 0.0,
 ///                          0.0, 1.0, 0.0, 0.0,
 ///                          0.0, 0.0, 1.0, 0.0,
@@ -138,7 +138,7 @@ pub fn pose_from_rotation_vector(p: &[f64; 6]) -> Result<Isometry3<f64>> {
 /// within [`INPUT_TOLERANCE`] (it is then normalised exactly).
 ///
 /// ```
-/// use urkin_kinematics::pose::pose_from_quaternion;
+/// use urkin_kinematics::pose_from_quaternion;
 /// // A quarter turn about z written to 7 digits: accepted, and normalised.
 /// let pose = pose_from_quaternion(&[0.4, 0.0, 0.3], &[0.7071068, 0.0, 0.0, 0.7071068]).unwrap();
 /// assert!((pose.rotation.quaternion().norm() - 1.0).abs() < 1e-15);

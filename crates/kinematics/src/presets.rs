@@ -26,7 +26,7 @@ use crate::model::{DhParameters, JointLimits, JointMap, RobotModel, UR_JOINT_NAM
 /// One preset's table row.
 #[derive(Debug, Clone, Copy)]
 pub struct PresetSpec {
-    /// Preset name, as accepted by [`preset`].
+    /// Preset name, as accepted by [`RobotModel::preset`](crate::RobotModel::preset).
     pub name: &'static str,
     /// One line on what it is.
     pub description: &'static str,

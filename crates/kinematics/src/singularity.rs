@@ -70,17 +70,17 @@ impl Margins {
 
     /// The margins and `det J` (eq 46, m^3) of a joint vector, from one evaluation of eq 46's
     /// factors; the same values as [`Margins::of`] and
-    /// [`det_closed_form`](crate::jacobian::det_closed_form), for half the sines and cosines of
+    /// [`det_closed_form`](crate::det_closed_form), for half the sines and cosines of
     /// calling both. `q` is in the controller's angles and `det J` is that of the Jacobian with
     /// respect to them: the DH one times [`JointMap::determinant_sign`](crate::JointMap).
     ///
     /// ```
-    /// use urkin_kinematics::{Margins, RobotModel, jacobian::det_closed_form};
+    /// use urkin_kinematics::{Margins, RobotModel, det_closed_form};
     /// let robot = RobotModel::preset("ur5e").unwrap();
     /// let q = [0.3, -1.1, 1.4, -0.6, 0.9, 0.2];
     /// let (margins, det) = Margins::with_det(&robot, &q);
     /// assert_eq!(margins, Margins::of(&robot, &q));
-    /// assert_eq!(det, det_closed_form(robot.dh(), &q));
+    /// assert_eq!(det, det_closed_form(robot.dh(), &robot.dh_angles(&q)));
     /// ```
     ///
     /// On a calibrated model ([`RobotModel::with_calibration`]) the margins are those of the
@@ -178,7 +178,7 @@ impl RobotModel {
         })
     }
 
-    fn jacobian_of_dh_angles(&self, dh_angles: &Joints) -> Matrix6<f64> {
+    fn jacobian_of_dh_angles(&self, dh_angles: &crate::DhAngles) -> Matrix6<f64> {
         let mut jacobian = geometric_jacobian(self.dh(), dh_angles);
         for (j, sign) in self.joint_map().signs.iter().enumerate() {
             if *sign < 0.0 {

@@ -3,12 +3,12 @@
 use std::f64::consts::FRAC_PI_4;
 
 use nalgebra::{Isometry3, Matrix4, Quaternion, Translation3, UnitQuaternion};
-use urkin_kinematics::pose::{
-    pose_from_matrix, pose_from_quaternion, pose_from_rotation_vector, pose_from_row_major,
-};
 use urkin_kinematics::{
     AnglePolicy, DhParameters, JointLimits, KinematicsError, MAX_JOINT_ANGLE, RobotModel,
     SolverSettings, ValidityThresholds,
+};
+use urkin_kinematics::{
+    pose_from_matrix, pose_from_quaternion, pose_from_rotation_vector, pose_from_row_major,
 };
 
 fn ur5e() -> RobotModel {
@@ -318,7 +318,7 @@ fn lengths_and_frame_offsets_beyond_any_cell_are_refused() {
 
 #[test]
 fn rotation_vectors_longer_than_the_bound_are_refused_by_length() {
-    use urkin_kinematics::pose::MAX_ROTATION_VECTOR;
+    use urkin_kinematics::MAX_ROTATION_VECTOR;
     // Each component within the bound, the length (about 1559 rad) beyond it.
     let e = pose_from_rotation_vector(&[0.4, 0.0, 0.3, 900.0, 900.0, 900.0]).unwrap_err();
     assert!(e.to_string().contains("longer than 1000 rad"), "{e}");

@@ -9,11 +9,11 @@ use std::f64::consts::PI;
 use common::*;
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use proptest::prelude::*;
-use urkin_kinematics::ik::{solve_flange, solve_flange_into};
 use urkin_kinematics::{
     FlangeBatch, FlangeFrame, IkSolutions, JointLimits, RobotModel, SolverSettings,
     solve_flange_batch,
 };
+use urkin_kinematics::{solve_flange, solve_flange_into};
 
 const JOINT_TOL: f64 = 1e-12;
 

@@ -16,7 +16,7 @@ use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
 use urkin_kinematics::{
     FlangeBatch, Geometry, IkSolutions, JointChain, RobotModel, SlotStatus, SolverSettings,
-    WeightedDistance, algorithm1, algorithm2, pose::pose_distance, solve_flange_batch,
+    WeightedDistance, algorithm2, least_motion, pose_distance, solve_flange_batch,
 };
 
 const TOLERANCE: f64 = 1e-12;
@@ -198,14 +198,14 @@ fn an_unperturbed_chain_gives_the_analytic_answers() {
                 }
             }
             let previous = random_joints_within(&mut rng, &nominal);
-            let a1 = algorithm1(
+            let a1 = least_motion(
                 &nominal,
                 &analytic,
                 &previous,
                 &settings,
                 &WeightedDistance::UNIT,
             );
-            let r1 = algorithm1(
+            let r1 = least_motion(
                 &model,
                 &refined,
                 &previous,
@@ -231,7 +231,7 @@ fn algorithm_2_refines_its_pick_and_agrees_with_algorithm_1_from_the_answer() {
         let q = random_joints_within(&mut rng, &model);
         let target = model.flange_pose(&q).unwrap();
         let outcome = algorithm2(&model, &target, &q, &settings);
-        assert!(!outcome.trace.is_empty());
+        assert!(!outcome.trace().is_empty());
         let Some(pick) = outcome.selected else {
             continue;
         };
@@ -244,7 +244,7 @@ fn algorithm_2_refines_its_pick_and_agrees_with_algorithm_1_from_the_answer() {
         let solutions = model
             .inverse(&model.forward(&q).unwrap(), &settings)
             .unwrap();
-        if let Some(a1) = algorithm1(&model, &solutions, &q, &settings, &WeightedDistance::UNIT) {
+        if let Some(a1) = least_motion(&model, &solutions, &q, &settings, &WeightedDistance::UNIT) {
             agreed += usize::from(a1.slot == pick.slot);
         }
     }
@@ -268,7 +268,7 @@ fn batched_ik_of_a_calibrated_arm_equals_the_scalar_ik() {
     let mut out: Vec<IkSolutions> = Vec::new();
     solve_flange_batch(&model, &batch, &settings, &mut out);
     for (i, solutions) in out.iter().enumerate() {
-        let scalar = urkin_kinematics::ik::solve_flange(&model, &batch.frame(i), &settings);
+        let scalar = urkin_kinematics::solve_flange(&model, &batch.frame(i), &settings);
         assert_eq!(*solutions, scalar, "pose {i}");
     }
 }

@@ -8,7 +8,7 @@ use common::*;
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use proptest::prelude::*;
 use urkin_kinematics::{
-    JointLimits, RobotModel, SlotStatus, SolverSettings, WeightedDistance, algorithm1,
+    JointLimits, RobotModel, SlotStatus, SolverSettings, WeightedDistance, least_motion,
 };
 
 fn tool_and_base() -> (Isometry3<f64>, Isometry3<f64>) {
@@ -59,8 +59,8 @@ proptest! {
         prop_assume!(!near_singular(&robot, &q, 0.05));
         let pose = robot.forward(&q).unwrap();
         let previous: [f64; 6] = std::array::from_fn(|i| q[i] + noise[i]);
-        let (_, chosen) = robot.select_algorithm1(&pose, &previous, &SolverSettings::DEFAULT).unwrap();
-        let chosen = chosen.unwrap().joints;
+        let one = robot.select_algorithm1(&pose, &previous, &SolverSettings::DEFAULT).unwrap();
+        let chosen = one.selected.unwrap().joints;
         for i in 0..6 {
             prop_assert!((chosen[i] - q[i]).abs() < 1e-7, "joint {}: {} vs {}", i + 1, chosen[i], q[i]);
         }
@@ -232,7 +232,7 @@ fn joint_limits_narrower_than_a_turn_exclude_candidates() {
     for (_, s) in solutions.valid() {
         assert!((-0.5..=0.5).contains(&s[0]));
     }
-    let chosen = algorithm1(
+    let chosen = least_motion(
         &robot,
         &solutions,
         &[3.0; 6],
@@ -257,7 +257,7 @@ fn weights_change_the_choice_and_ties_go_to_the_lower_slot() {
     let constant = |_: &[f64; 6], _: &[f64; 6]| 1.0;
     let first_valid = solutions.valid().next().unwrap().0;
     assert_eq!(
-        algorithm1(&robot, &solutions, &q, &settings, &constant)
+        least_motion(&robot, &solutions, &q, &settings, &constant)
             .unwrap()
             .slot,
         first_valid
@@ -266,7 +266,7 @@ fn weights_change_the_choice_and_ties_go_to_the_lower_slot() {
     let joint1 = WeightedDistance {
         weights: [1.0, 0.0, 0.0, 0.0, 0.0, 0.0],
     };
-    let chosen = algorithm1(&robot, &solutions, &q, &settings, &joint1).unwrap();
+    let chosen = least_motion(&robot, &solutions, &q, &settings, &joint1).unwrap();
     let lowest_with_q1 = solutions
         .valid()
         .find(|(_, s)| (s[0] - q[0]).abs() < 1e-9)

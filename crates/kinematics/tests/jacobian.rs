@@ -7,7 +7,7 @@ use std::f64::consts::PI;
 
 use common::*;
 use nalgebra::{Matrix6, UnitQuaternion, Vector3};
-use urkin_kinematics::jacobian::{det_closed_form, geometric_jacobian};
+use urkin_kinematics::{DhAngles, det_closed_form, geometric_jacobian};
 use urkin_kinematics::{Family, RobotModel};
 
 /// Central differences of the flange pose: linear velocity and angular velocity per joint.
@@ -37,7 +37,7 @@ fn geometric_jacobian_matches_finite_differences_of_fk() {
         let robot = RobotModel::preset(name).unwrap();
         for _ in 0..200 {
             let q = random_joints(&mut rng, PI);
-            let analytic = geometric_jacobian(robot.dh(), &q);
+            let analytic = geometric_jacobian(robot.dh(), &robot.dh_angles(&q));
             let numeric = finite_difference_jacobian(&robot, &q);
             let err = (analytic - numeric).abs().max();
             assert!(err < 1e-8, "{name}: Jacobian differs by {err} at {q:?}");
@@ -163,7 +163,10 @@ fn margins_with_det_are_eq_46_and_the_margin_definitions() {
             let eq_46 = s3 * s5 * dh.a2 * dh.a3 * shoulder;
             let sign: f64 = map.signs.iter().product();
             assert_eq!(det.to_bits(), (eq_46 * sign).to_bits(), "{q:?}");
-            assert_eq!(det_closed_form(&dh, &q).to_bits(), eq_46.to_bits());
+            assert_eq!(
+                det_closed_form(&dh, &DhAngles(q)).to_bits(),
+                eq_46.to_bits()
+            );
             let report = robot.singularity_report(&joints).unwrap();
             assert_eq!(report.margins, margins);
             assert_eq!(report.det_closed_form_m3.to_bits(), det.to_bits());

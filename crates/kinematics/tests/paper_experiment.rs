@@ -1,10 +1,10 @@
 //! The paper's experiment (docs/kinematics.md, section 8) on ur5-paper with q_prev = 0.
 
-use urkin_kinematics::reference::{PAPER_ROBOT, PAPER_TABLE2};
 use urkin_kinematics::{
-    Margins, RobotModel, SolverSettings, ValidityThresholds, WeightedDistance, algorithm1,
-    algorithm2, joint_distance,
+    Margins, RobotModel, SolverSettings, ValidityThresholds, WeightedDistance, algorithm2,
+    joint_distance, least_motion,
 };
+use urkin_kinematics::{PAPER_ROBOT, PAPER_TABLE2};
 
 #[test]
 fn the_paper_profile_converts_the_millimetre_shoulder_threshold() {
@@ -38,7 +38,7 @@ fn both_algorithms_follow_their_definitions_on_the_ten_poses() {
     for (i, q) in PAPER_TABLE2.iter().enumerate() {
         let pose = robot.forward(q).unwrap();
         let solutions = robot.inverse(&pose, &settings).unwrap();
-        let alg1 = algorithm1(
+        let alg1 = least_motion(
             &robot,
             &solutions,
             &zero,
@@ -62,7 +62,7 @@ fn both_algorithms_follow_their_definitions_on_the_ten_poses() {
         }
         if let Some(a2) = alg2.selected {
             assert!(solutions.slots[a2.slot].is_valid(), "test {}", i + 1);
-            let trace: Vec<u8> = alg2.trace.iter().map(|s| s.number()).collect();
+            let trace: Vec<u8> = alg2.trace().iter().map(|s| s.number()).collect();
             assert_eq!(trace[0], 1);
             assert_eq!(*trace.last().unwrap(), 24, "a success ends in State 24");
         }
@@ -71,7 +71,7 @@ fn both_algorithms_follow_their_definitions_on_the_ten_poses() {
             assert!(solutions.valid().any(|(_, s)| {
                 s.iter()
                     .zip(q)
-                    .all(|(a, b)| urkin_kinematics::angles::wrap_to_pi(a - b).abs() < 1e-9)
+                    .all(|(a, b)| urkin_kinematics::wrap_to_pi(a - b).abs() < 1e-9)
             }));
         }
     }

@@ -6,9 +6,9 @@
 mod common;
 
 use common::*;
-use urkin_kinematics::fk::{flange_closed_form, flange_dh_product};
-use urkin_kinematics::jacobian::{det_closed_form, geometric_jacobian};
-use urkin_kinematics::{RobotModel, SolverSettings, WeightedDistance, algorithm1, algorithm2};
+use urkin_kinematics::{DhAngles, flange_closed_form, flange_dh_product};
+use urkin_kinematics::{RobotModel, SolverSettings, WeightedDistance, algorithm2, least_motion};
+use urkin_kinematics::{det_closed_form, geometric_jacobian};
 
 const SAMPLES: usize = 10_000;
 const POSITION_TOL: f64 = 1e-12; // m
@@ -38,8 +38,10 @@ fn check_preset(model: &RobotModel, seed: u64, settings: &SolverSettings) -> Sta
         let q = random_joints_within(&mut rng, model);
         let previous = random_joints_within(&mut rng, model);
 
-        let closed = flange_closed_form(dh, &q).to_matrix();
-        let product = flange_dh_product(dh, &q);
+        // Two functions of the same DH table compared on one angle vector.
+        let dh_q = DhAngles(q);
+        let closed = flange_closed_form(dh, &dh_q).to_matrix();
+        let product = flange_dh_product(dh, &dh_q);
         let (dp, dr) = pose_errors(&closed, &product);
         stats.fk_max_dp = stats.fk_max_dp.max(dp);
         stats.fk_max_dr = stats.fk_max_dr.max(dr);
@@ -72,13 +74,13 @@ fn check_preset(model: &RobotModel, seed: u64, settings: &SolverSettings) -> Sta
             );
         }
 
-        let closed_det = det_closed_form(dh, &q);
-        let numeric_det = geometric_jacobian(dh, &q).determinant();
+        let closed_det = det_closed_form(dh, &dh_q);
+        let numeric_det = geometric_jacobian(dh, &dh_q).determinant();
         // LU's rounding is relative to the matrix norm, so the floor is eps-sized in those units.
         let rel = (closed_det - numeric_det).abs() / (closed_det.abs() + 1e-14 * det_scale);
         stats.det_max_rel = stats.det_max_rel.max(rel);
 
-        let alg1 = algorithm1(
+        let alg1 = least_motion(
             model,
             &solutions,
             &previous,

@@ -161,7 +161,7 @@ fn algorithm2_from_a_techman_configuration_goes_straight_to_it() {
                 same_mod_2pi(&found, &q, 1e-9),
                 "{name}: {found:?} from {q:?}"
             );
-            let states: Vec<u8> = outcome.trace.iter().map(|s| s.number()).collect();
+            let states: Vec<u8> = outcome.trace().iter().map(|s| s.number()).collect();
             assert_eq!(states, [1, 5, 6, 3, 24], "{name}: {q:?}");
         }
     }

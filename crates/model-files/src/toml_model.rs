@@ -54,10 +54,10 @@
 use nalgebra::Isometry3;
 use serde::Deserialize;
 use toml::Spanned;
-use urkin_kinematics::fk::DH_ALPHA;
-use urkin_kinematics::model::UR_JOINT_NAMES;
-use urkin_kinematics::pose::{pose_from_quaternion, pose_from_rotation_vector};
+use urkin_kinematics::DH_ALPHA;
+use urkin_kinematics::UR_JOINT_NAMES;
 use urkin_kinematics::{DhParameters, JointChain, JointLimits, JointMap, RobotModel};
+use urkin_kinematics::{pose_from_quaternion, pose_from_rotation_vector};
 
 use crate::CONSERVATIVE_MAX_VELOCITY_DEG;
 use crate::error::{ModelFileError, ModelFormat, TextLocation};

@@ -4,7 +4,7 @@ use std::path::{Path, PathBuf};
 
 use nalgebra::Isometry3;
 use urkin_kinematics::RobotModel;
-use urkin_kinematics::pose::pose_distance;
+use urkin_kinematics::pose_distance;
 use urkin_model_files::{ModelFileError, load_model};
 
 fn example(name: &str) -> PathBuf {

@@ -3,8 +3,8 @@
 use std::f64::consts::{FRAC_PI_2, TAU};
 
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
-use urkin_kinematics::model::UR_JOINT_NAMES;
-use urkin_kinematics::pose::pose_distance;
+use urkin_kinematics::UR_JOINT_NAMES;
+use urkin_kinematics::pose_distance;
 use urkin_kinematics::{KinematicsError, RobotModel};
 use urkin_model_files::{
     CONSERVATIVE_MAX_VELOCITY_DEG, ModelFileError, ModelFormat, parse_toml_model,

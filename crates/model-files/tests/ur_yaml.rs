@@ -4,9 +4,9 @@
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
 use nalgebra::{Isometry3, Matrix4, Rotation3, Translation3, UnitQuaternion, Vector3};
-use urkin_kinematics::fk::flange_dh_product;
-use urkin_kinematics::model::UR_JOINT_NAMES;
-use urkin_kinematics::pose::pose_distance;
+use urkin_kinematics::UR_JOINT_NAMES;
+use urkin_kinematics::flange_dh_product;
+use urkin_kinematics::pose_distance;
 use urkin_kinematics::{Geometry, KinematicsError, RobotModel};
 use urkin_model_files::{
     CONSERVATIVE_MAX_VELOCITY_DEG, ModelFileError, ModelFormat, parse_ur_kinematics_yaml,
@@ -184,7 +184,8 @@ fn mapping_agrees_with_the_urdf_chain_of_the_file() {
     assert_eq!((origins[0][2], origins[5][4]), (0.1625, PI));
     let parsed = parse_ur_kinematics_yaml(UR5E_YAML, "x").unwrap();
     let offset_at = |q: &[f64; 6]| {
-        urdf_chain(&origins, q).inverse() * isometry_of(&flange_dh_product(parsed.dh(), q))
+        urdf_chain(&origins, q).inverse()
+            * isometry_of(&flange_dh_product(parsed.dh(), &parsed.dh_angles(q)))
     };
     let reference = offset_at(&[0.0; 6]);
     assert!(reference.translation.vector.norm() < 1e-9, "{reference:?}");
@@ -302,7 +303,7 @@ fn the_calibrated_example_file_is_its_urdf_chain() {
         assert!(solutions.slots.iter().filter_map(|s| s.joints).any(|s| {
             s.iter()
                 .zip(q)
-                .all(|(a, b)| urkin_kinematics::angles::wrap_to_pi(a - b).abs() < 1e-9)
+                .all(|(a, b)| urkin_kinematics::wrap_to_pi(a - b).abs() < 1e-9)
         }));
     }
     // The calibration moves the TCP by millimetres, as a real one does.

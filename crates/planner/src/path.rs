@@ -40,8 +40,8 @@ use std::f64::consts::PI;
 
 use nalgebra::Isometry3;
 use serde::Deserialize;
-use urkin_kinematics::pose::{pose_from_quaternion, pose_from_rotation_vector};
 use urkin_kinematics::{Joints, RobotModel};
+use urkin_kinematics::{pose_from_quaternion, pose_from_rotation_vector};
 
 use crate::error::PlanError;
 

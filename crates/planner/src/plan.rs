@@ -645,7 +645,7 @@ fn time_within_caps(
             }
             let (a, b) = (&poses[k], &poses[k + 1]);
             let v = (b.translation.vector - a.translation.vector).norm() / dt;
-            let w = urkin_kinematics::pose::pose_distance(a, b).1 / dt;
+            let w = urkin_kinematics::pose_distance(a, b).1 / dt;
             // A tick step that leaves a capped step for an uncapped one (a LIN into a PTP) is
             // still partly on the capped one, so the caps of every step it touches hold on it.
             let from = pair[0].interval.min(last);

@@ -1,7 +1,7 @@
 //! Plan settings and their documented defaults.
 
-use urkin_kinematics::presets::{PRESETS, PresetSpec};
 use urkin_kinematics::{DhParameters, Joints, RobotModel};
+use urkin_kinematics::{PRESETS, PresetSpec};
 
 use crate::path::{PathFileSettings, Strategy};
 

@@ -2,10 +2,10 @@
 //! least-travel sequence over the layered candidate graph.
 
 use nalgebra::Isometry3;
-use urkin_kinematics::angles::windings;
+use urkin_kinematics::windings;
 use urkin_kinematics::{
     IkSolutions, Joints, KinematicsError, RobotModel, SLOT_COUNT, Selected, SolverSettings,
-    WeightedDistance, algorithm1, algorithm2,
+    WeightedDistance, algorithm2,
 };
 
 use crate::path::Strategy;
@@ -69,7 +69,7 @@ pub fn least_motion(
     solutions: &IkSolutions,
     previous: &Joints,
 ) -> Option<Choice> {
-    algorithm1(
+    urkin_kinematics::least_motion(
         model,
         solutions,
         previous,

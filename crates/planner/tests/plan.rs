@@ -498,8 +498,7 @@ fn bad_path_files_are_refused_with_a_reason() {
             .to_string()
             .contains("collinear")
     );
-    let far =
-        urkin_kinematics::pose::pose_from_rotation_vector(&[3.0, 0.0, 0.3, 0.0, PI, 0.0]).unwrap();
+    let far = urkin_kinematics::pose_from_rotation_vector(&[3.0, 0.0, 0.3, 0.0, PI, 0.0]).unwrap();
     let e = plan(&def(SegmentKind::Lin(far)), &settings).unwrap_err();
     assert!(matches!(e, PlanError::NoSolution { .. }), "{e}");
     let empty = PathDefinition {
@@ -539,10 +538,9 @@ fn bad_path_files_are_refused_with_a_reason() {
     }
     let mut fine = settings.clone();
     fine.max_linear_step = 1e-9;
-    let away = urkin_kinematics::pose::pose_from_rotation_vector(&[
-        -0.45, -0.133, 0.3, 2.2214, 2.2214, 0.0,
-    ])
-    .unwrap();
+    let away =
+        urkin_kinematics::pose_from_rotation_vector(&[-0.45, -0.133, 0.3, 2.2214, 2.2214, 0.0])
+            .unwrap();
     let e = plan(&def(SegmentKind::Lin(away)), &fine).unwrap_err();
     assert!(e.to_string().contains("at most 100000"), "{e}");
     let mut bad_start = def(SegmentKind::Lin(p0));
@@ -852,7 +850,7 @@ fn techman_lin_paths_plan_in_techmans_joint_angles_and_limits() {
                             sample.q[j]
                         );
                     }
-                    let (dp, dr) = urkin_kinematics::pose::pose_distance(
+                    let (dp, dr) = urkin_kinematics::pose_distance(
                         &model.forward(&sample.q).unwrap(),
                         &sample.tcp,
                     );
@@ -899,7 +897,7 @@ fn start_branch_continues(def: &PathDefinition) -> bool {
         panic!("one LIN");
     };
     let line = CartesianPath::line(model.forward(&def.start).unwrap(), end).unwrap();
-    let slot = urkin_kinematics::Branch::of_joints(model.dh(), &def.start).slot();
+    let slot = model.branch_of(&def.start).slot();
     let mut previous = def.start;
     let n = 20_000;
     for i in 1..=n {
@@ -1054,7 +1052,7 @@ fn optimal_counts_a_crossing_and_a_resolvable_step_as_it_is_told() {
     let line = CartesianPath::line(from_pose, mirror).unwrap();
     let n = 41; // an even count of steps puts no sample on the singular pose itself
     let poses: Vec<_> = (1..=n).map(|i| line.pose(i as f64 / n as f64)).collect();
-    let slot = urkin_kinematics::Branch::of_joints(model.dh(), &start).slot();
+    let slot = model.branch_of(&start).slot();
     let from = Choice { q: start, slot };
     let limits = vec![[0.5; 6]; n];
     let sign_changes = |chosen: &[Choice]| {
@@ -1770,7 +1768,7 @@ fn the_slot_of_every_sample_of_a_joint_move_is_the_branch_of_its_joints() {
     let plan = plan(&def, &PlanSettings::defaults_for(&model)).unwrap();
     let slots: Vec<usize> = plan.trajectory.samples.iter().map(|s| s.slot).collect();
     for s in &plan.trajectory.samples {
-        let own = urkin_kinematics::Branch::of_joints(model.dh(), &s.q).slot();
+        let own = model.branch_of(&s.q).slot();
         assert_eq!(s.slot, own, "t = {}", s.t);
     }
     assert_ne!(

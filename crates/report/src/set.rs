@@ -256,11 +256,11 @@ fn calibration_of(
             file.robot
         ));
     }
-    if !urkin_kinematics::presets::preset_names().any(|p| p == file.against) {
+    if !urkin_kinematics::preset_names().any(|p| p == file.against) {
         return Err(format!(
             "calibration.against = {:?} is not a preset ({})",
             file.against,
-            urkin_kinematics::presets::preset_names()
+            urkin_kinematics::preset_names()
                 .collect::<Vec<_>>()
                 .join(", ")
         ));

@@ -4,9 +4,9 @@ use std::fmt::Write;
 use std::path::Path;
 
 use serde::Serialize;
+use urkin_kinematics::PRESETS;
 use urkin_kinematics::RobotModel;
-use urkin_kinematics::calibrated::compare::{CalibrationComparison, compare_with_nominal};
-use urkin_kinematics::presets::PRESETS;
+use urkin_kinematics::{CalibrationComparison, compare_with_nominal};
 use urkin_planner::settings::dh_distance;
 
 use crate::args::CalibrationArgs;
@@ -54,10 +54,10 @@ pub fn run(args: &CalibrationArgs) -> Result<String, CliError> {
     };
     let nominal = match &args.against {
         Some(name) => {
-            if !urkin_kinematics::presets::preset_names().any(|p| p == name) {
+            if !urkin_kinematics::preset_names().any(|p| p == name) {
                 return Err(CliError::Input(format!(
                     "--against {name:?} is not a preset ({})",
-                    urkin_kinematics::presets::preset_names()
+                    urkin_kinematics::preset_names()
                         .collect::<Vec<_>>()
                         .join(", ")
                 )));
@@ -107,9 +107,7 @@ fn markdown(view: &CalibrationView, geometry: &str) -> String {
         mm(c.zero_pose_offset_m),
         mrad(c.zero_pose_rotation_rad)
     );
-    let spread_row = |what: &str,
-                      p: &urkin_kinematics::calibrated::compare::Spread,
-                      r: &urkin_kinematics::calibrated::compare::Spread| {
+    let spread_row = |what: &str, p: &urkin_kinematics::Spread, r: &urkin_kinematics::Spread| {
         vec![
             what.to_owned(),
             mm(p.median),

@@ -4,7 +4,7 @@ use std::fmt::Write;
 
 use serde::Serialize;
 use urkin_kinematics::SingularityReport;
-use urkin_kinematics::pose::rotation_vector_pose;
+use urkin_kinematics::rotation_vector_pose;
 
 use crate::args::FkArgs;
 use crate::commands::geometry_label;

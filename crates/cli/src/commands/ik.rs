@@ -3,8 +3,8 @@
 use std::fmt::Write;
 
 use serde::Serialize;
-use urkin_kinematics::pose::rotation_vector_pose;
-use urkin_kinematics::{Joints, WeightedDistance, algorithm1, algorithm2};
+use urkin_kinematics::rotation_vector_pose;
+use urkin_kinematics::{Joints, WeightedDistance, algorithm2, least_motion};
 
 use crate::args::{IkArgs, Select};
 use crate::commands::{ChosenView, to_json};
@@ -80,7 +80,7 @@ pub fn run(args: &IkArgs) -> Result<String, CliError> {
         })
         .collect();
     let alg1 = matches!(args.select, Select::All | Select::Alg1).then(|| {
-        algorithm1(
+        least_motion(
             &model,
             &solutions,
             &previous,
@@ -96,8 +96,8 @@ pub fn run(args: &IkArgs) -> Result<String, CliError> {
             chosen: outcome
                 .selected
                 .map(|c| ChosenView::new(&model, c.slot, c.joints, &previous)),
-            trace: outcome.trace.iter().map(|s| s.number()).collect(),
-            angles_computed: outcome.angles_computed,
+            trace: outcome.trace().iter().map(|s| s.number()).collect(),
+            angles_computed: outcome.angles_computed(),
         }
     });
     let view = IkView {

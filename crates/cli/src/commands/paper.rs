@@ -3,10 +3,10 @@
 use std::fmt::Write;
 
 use serde::Serialize;
-use urkin_kinematics::reference::{PAPER_ROBOT, PAPER_TABLE2};
 use urkin_kinematics::{
-    Joints, RobotModel, SolverSettings, WeightedDistance, algorithm1, algorithm2,
+    Joints, RobotModel, SolverSettings, WeightedDistance, algorithm2, least_motion,
 };
+use urkin_kinematics::{PAPER_ROBOT, PAPER_TABLE2};
 
 use crate::args::PaperArgs;
 use crate::commands::{ChosenView, to_json};
@@ -94,7 +94,7 @@ pub fn run(args: &PaperArgs) -> Result<String, CliError> {
     for (i, q) in PAPER_TABLE2.iter().enumerate() {
         let pose = model.forward(q)?;
         let solutions = model.inverse(&pose, &settings)?;
-        let alg1 = algorithm1(
+        let alg1 = least_motion(
             &model,
             &solutions,
             &previous,
@@ -103,11 +103,11 @@ pub fn run(args: &PaperArgs) -> Result<String, CliError> {
         )
         .map(|c| ChoiceView::new(&model, c.slot, c.joints, &previous));
         let outcome = algorithm2(&model, &model.flange_target(&pose)?, &previous, &settings);
-        let trace: Vec<u8> = outcome.trace.iter().map(|s| s.number()).collect();
+        let trace: Vec<u8> = outcome.trace().iter().map(|s| s.number()).collect();
         let alg2 = outcome.selected.map(|c| {
             let mut view = ChoiceView::new(&model, c.slot, c.joints, &previous);
             view.trace = Some(trace.clone());
-            view.angles_computed = Some(outcome.angles_computed);
+            view.angles_computed = Some(outcome.angles_computed());
             view
         });
         tests.push(TestView {
@@ -120,7 +120,7 @@ pub fn run(args: &PaperArgs) -> Result<String, CliError> {
             alg1_angles_computed: solutions.angles_computed(),
             alg2,
             alg2_trace: trace,
-            alg2_angles_computed: outcome.angles_computed,
+            alg2_angles_computed: outcome.angles_computed(),
         });
     }
     let disagreements = tests.iter().filter(|t| !t.agree).map(|t| t.test).collect();

@@ -1,7 +1,7 @@
 //! `urkin robots`: the presets.
 
 use serde::Serialize;
-use urkin_kinematics::presets::PRESETS;
+use urkin_kinematics::PRESETS;
 use urkin_kinematics::{DhParameters, JointMap, RobotModel, ZeroConvention};
 
 use crate::args::RobotsArgs;

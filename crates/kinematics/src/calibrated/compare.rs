@@ -8,7 +8,7 @@ use crate::error::{KinematicsError, Result};
 use crate::fk::Joints;
 use crate::model::RobotModel;
 use crate::pose::pose_distance;
-use crate::select::{WeightedDistance, algorithm1};
+use crate::select::{WeightedDistance, least_motion};
 use crate::settings::SolverSettings;
 
 /// How one joint axis of the calibrated arm lies against the nominal one, both at zero angles.
@@ -148,14 +148,15 @@ pub fn compare_with_nominal(
         same.0.push(dp);
         same.1.push(dr);
         let solutions = nominal.inverse(&target, &settings)?;
-        if let Some(pick) = algorithm1(&nominal, &solutions, &q, &settings, &WeightedDistance::UNIT)
+        if let Some(pick) =
+            least_motion(&nominal, &solutions, &q, &settings, &WeightedDistance::UNIT)
         {
             let (dp, dr) = pose_distance(&calibrated.forward(&pick.joints)?, &target);
             miss.0.push(dp);
             miss.1.push(dr);
         }
         let solutions = calibrated.inverse(&target, &settings)?;
-        if let Some(pick) = algorithm1(
+        if let Some(pick) = least_motion(
             calibrated,
             &solutions,
             &q,

@@ -116,7 +116,7 @@ fn check_configurations() -> impl Iterator<Item = Joints> {
 
 impl RobotModel {
     /// The same arm with `chain` as its exact kinematics, the model's own DH table and joint map
-    /// becoming the nearby UR-type table that seeds the IK ([`crate::calibrated`]). Limits, names,
+    /// becoming the nearby UR-type table that seeds the IK ([`crate::JointChain`]). Limits, names,
     /// base and tool stay.
     ///
     /// The chain is checked on 256 seeded configurations: the IK must recover at least 250 of

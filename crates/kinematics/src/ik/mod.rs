@@ -59,7 +59,7 @@ impl Branch {
     /// The branch a joint vector lies on, from the signs that define the branches: the q1 root
     /// (`+` where the shoulder term `d5 s234 + a2 c2 + a3 c23` is negative, as eq 14 gives it),
     /// the sign of `s5` and the sign of `s3`. Exactly singular factors count as `+`.
-    pub fn of_joints(dh: &crate::DhParameters, q: &Joints) -> Branch {
+    pub fn of_joints(dh: &crate::DhParameters, q: &crate::DhAngles) -> Branch {
         let (s3, s5, shoulder) = crate::jacobian::singular_factors(dh, q);
         Branch::of_factors(s3, s5, shoulder)
     }
@@ -214,7 +214,7 @@ impl IkSolutions {
     }
 
     /// How many angle values the eight-slot solution computed, counted like Algorithm 2's
-    /// [`crate::Alg2Outcome::angles_computed`]: two per step and branch reached (38 at most).
+    /// [`crate::Selection::angles_computed`]: two per step and branch reached (38 at most).
     pub fn angles_computed(&self) -> usize {
         if !self.reachable() {
             return 0;
@@ -240,7 +240,7 @@ impl IkSolutions {
 /// `settings` should be valid ([`SolverSettings::validate`]). The eight slots are computed
 /// together without branches on the data: sines and cosines are carried from the atan2
 /// arguments of each step instead of calling `sin`/`cos`, and the 20 output angles come from
-/// urkin's own [`crate::fastmath::atan2`] evaluated on SIMD lanes (four lane groups). [`crate::solve_flange_batch`]
+/// urkin's own `atan2` evaluated on SIMD lanes (four lane groups). [`crate::solve_flange_batch`]
 /// gives bit-identical results for many poses at once.
 pub fn solve_flange(
     model: &RobotModel,

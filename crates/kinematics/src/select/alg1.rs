@@ -2,10 +2,10 @@
 //! joint motion.
 
 use crate::error::Result;
-use crate::fk::Joints;
-use crate::ik::IkSolutions;
+use crate::fk::{FlangeFrame, Joints};
+use crate::ik::{IkSolutions, solve_flange};
 use crate::model::RobotModel;
-use crate::select::{Selected, validate_previous};
+use crate::select::{Selected, Selection, SelectionWork, validate_previous};
 use crate::settings::SolverSettings;
 
 /// A selection criterion: smaller is better. Steps 1-5 of Algorithm 1 do not depend on it.
@@ -47,11 +47,28 @@ impl<F: Fn(&Joints, &Joints) -> f64> JointCost for F {
     }
 }
 
+/// Runs Algorithm 1 on a flange pose in the robot base frame: solves all eight slots, then
+/// [`least_motion`] picks one. The slots come back with the choice, so a caller that also
+/// needs them solves once.
+pub fn algorithm1(
+    model: &RobotModel,
+    target: &FlangeFrame,
+    previous: &Joints,
+    settings: &SolverSettings,
+    cost: &dyn JointCost,
+) -> Selection {
+    let solutions = solve_flange(model, target, settings);
+    Selection {
+        selected: least_motion(model, &solutions, previous, settings, cost),
+        work: SelectionWork::AllSlots(solutions),
+    }
+}
+
 /// Step 6: the valid slot of least cost from `previous`; ties go to the lower slot.
 ///
 /// Each valid slot is first placed by the angle policy relative to `previous`; a slot with a
 /// joint that cannot be placed inside its limits is skipped.
-pub fn algorithm1(
+pub fn least_motion(
     model: &RobotModel,
     solutions: &IkSolutions,
     previous: &Joints,
@@ -72,22 +89,23 @@ pub fn algorithm1(
 }
 
 impl RobotModel {
-    /// Solves all eight slots and applies Algorithm 1 with the paper's unit-weight criterion.
+    /// Runs Algorithm 1 on a TCP pose in the world frame with the paper's criterion (unit
+    /// weights); [`algorithm1`] takes any [`JointCost`].
     pub fn select_algorithm1(
         &self,
         tcp_in_world: &nalgebra::Isometry3<f64>,
         previous: &Joints,
         settings: &SolverSettings,
-    ) -> Result<(IkSolutions, Option<Selected>)> {
+    ) -> Result<Selection> {
+        settings.validate()?;
         validate_previous(previous)?;
-        let solutions = self.inverse(tcp_in_world, settings)?;
-        let selected = algorithm1(
+        let target = self.flange_target(tcp_in_world)?;
+        Ok(algorithm1(
             self,
-            &solutions,
+            &target,
             previous,
             settings,
             &WeightedDistance::UNIT,
-        );
-        Ok((solutions, selected))
+        ))
     }
 }

@@ -17,7 +17,7 @@ use crate::ik::steps::{
     q234_direction, shoulder_terms, signed, slot_angles, wrist_angles, wrist_terms,
 };
 use crate::model::RobotModel;
-use crate::select::{Selected, WeightedDistance, validate_previous};
+use crate::select::{Selected, Selection, SelectionWork, WeightedDistance, validate_previous};
 use crate::settings::SolverSettings;
 
 /// The states of the machine, named by the joints they compute.
@@ -46,18 +46,6 @@ impl FsmState {
             FsmState::State24 => 24,
         }
     }
-}
-
-/// What Algorithm 2 returns.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
-pub struct Alg2Outcome {
-    /// The solution, or `None` when no branch is valid.
-    pub selected: Option<Selected>,
-    /// Every state visited, in order.
-    pub trace: Vec<FsmState>,
-    /// How many angle values the visited states computed (two per state visit, none for q3
-    /// when it is out of reach).
-    pub angles_computed: usize,
 }
 
 /// One branch choice: which sign is taken and whether it has already been switched.
@@ -320,7 +308,7 @@ pub fn algorithm2(
     target: &FlangeFrame,
     previous: &Joints,
     settings: &SolverSettings,
-) -> Alg2Outcome {
+) -> Selection {
     #[cfg(target_arch = "x86_64")]
     if crate::fastmath::has_avx2_fma() {
         // SAFETY: the CPU supports AVX2 and FMA, checked just above.
@@ -338,7 +326,7 @@ fn algorithm2_fma(
     target: &FlangeFrame,
     previous: &Joints,
     settings: &SolverSettings,
-) -> Alg2Outcome {
+) -> Selection {
     run(model, target, previous, settings)
 }
 
@@ -348,7 +336,7 @@ fn run_machine(
     target: &FlangeFrame,
     previous: &Joints,
     settings: &SolverSettings,
-) -> Alg2Outcome {
+) -> Selection {
     let mut machine = Machine {
         model,
         consts: Consts::new(model, settings),
@@ -385,10 +373,12 @@ fn run_machine(
             Step::End(selected) => break selected,
         }
     };
-    Alg2Outcome {
+    Selection {
         selected,
-        trace: machine.trace,
-        angles_computed: machine.angles_computed,
+        work: SelectionWork::StateMachine {
+            trace: machine.trace,
+            angles_computed: machine.angles_computed,
+        },
     }
 }
 
@@ -398,7 +388,7 @@ fn run(
     target: &FlangeFrame,
     previous: &Joints,
     settings: &SolverSettings,
-) -> Alg2Outcome {
+) -> Selection {
     match model.calibration() {
         None => run_machine(model, target, previous, settings),
         Some(calibration) => run_calibrated(model, calibration.chain(), target, previous, settings),
@@ -420,7 +410,7 @@ fn run_calibrated(
     target: &FlangeFrame,
     previous: &Joints,
     settings: &SolverSettings,
-) -> Alg2Outcome {
+) -> Selection {
     let target_pose = target.to_isometry();
     let mut outcome = run_machine(model, target, previous, settings);
     if outcome.selected.is_none() {
@@ -428,7 +418,7 @@ fn run_calibrated(
         // corrections from Algorithm 1's pick among the calibrated solutions.
         let mut solutions = crate::ik::IkSolutions::unreachable();
         crate::ik::solve_flange_into(model, target, settings, &mut solutions);
-        outcome.selected = super::algorithm1(
+        outcome.selected = super::least_motion(
             model,
             &solutions,
             previous,
@@ -467,17 +457,17 @@ impl RobotModel {
     /// let q = [0.3, -1.2, 1.4, -0.9, 1.1, 0.2];
     /// let pose = robot.forward(&q).unwrap();
     /// let outcome = robot.select_algorithm2(&pose, &q, &SolverSettings::DEFAULT).unwrap();
-    /// let found = outcome.selected.unwrap().joints;
+    /// let found = outcome.selected.as_ref().unwrap().joints;
     /// assert!(found.iter().zip(q).all(|(a, b)| (a - b).abs() < 1e-9));
     /// // Starting from the answer, the machine goes straight through: 1, 5, 6, 3, 24.
-    /// assert_eq!(outcome.trace.iter().map(|s| s.number()).collect::<Vec<_>>(), [1, 5, 6, 3, 24]);
+    /// assert_eq!(outcome.trace().iter().map(|s| s.number()).collect::<Vec<_>>(), [1, 5, 6, 3, 24]);
     /// ```
     pub fn select_algorithm2(
         &self,
         tcp_in_world: &Isometry3<f64>,
         previous: &Joints,
         settings: &SolverSettings,
-    ) -> Result<Alg2Outcome> {
+    ) -> Result<Selection> {
         settings.validate()?;
         validate_previous(previous)?;
         let target = self.flange_target(tcp_in_world)?;

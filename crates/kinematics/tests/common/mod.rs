@@ -71,7 +71,7 @@ pub fn near_singular(model: &RobotModel, q: &Joints, margin: f64) -> bool {
 }
 
 pub fn all_presets() -> Vec<RobotModel> {
-    urkin_kinematics::presets::preset_names()
+    urkin_kinematics::preset_names()
         .map(|n| RobotModel::preset(n).expect("presets are valid"))
         .collect()
 }

@@ -5,9 +5,9 @@
 
 use std::fmt::Write;
 
-use urkin_kinematics::calibrated::compare::{Spread, compare_with_nominal};
-use urkin_kinematics::pose::pose_distance;
-use urkin_kinematics::{RobotModel, SolverSettings, WeightedDistance, algorithm1};
+use urkin_kinematics::pose_distance;
+use urkin_kinematics::{RobotModel, SolverSettings, WeightedDistance, least_motion};
+use urkin_kinematics::{Spread, compare_with_nominal};
 
 use super::{Ctx, stage_err};
 use crate::error::Result;
@@ -45,7 +45,7 @@ fn errors_at(
     let target = calibrated.forward(q)?;
     let (same, _) = pose_distance(&nominal.forward(q)?, &target);
     let solutions = nominal.inverse(&target, &settings)?;
-    let miss = match algorithm1(nominal, &solutions, q, &settings, &WeightedDistance::UNIT) {
+    let miss = match least_motion(nominal, &solutions, q, &settings, &WeightedDistance::UNIT) {
         Some(pick) => pose_distance(&calibrated.forward(&pick.joints)?, &target).0,
         None => f64::NAN,
     };
