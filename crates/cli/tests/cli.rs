@@ -719,6 +719,79 @@ fn an_interrupted_sweep_removes_its_unfinished_files_and_keeps_earlier_outputs()
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// SIGKILL runs no handler, so the killed sweep's hidden part file stays; the next run into the
+/// same directory removes it (its writer is gone) and leaves every other file alone.
+#[test]
+fn a_run_after_a_killed_one_removes_its_abandoned_files() {
+    use std::process::Stdio;
+    let dir = temp_dir("killed");
+    let out = dir.join("out");
+    std::fs::create_dir_all(&out).unwrap();
+    std::fs::write(out.join("notes.txt"), "kept").unwrap();
+    let long = dir.join("long.toml");
+    std::fs::write(
+        &long,
+        "name = \"long\"\nrobot = \"ur5e\"\n[[sweep]]\nname = \"r\"\n\
+         region = { type = \"joint-random\", count = 5000000, seed = 3 }\n",
+    )
+    .unwrap();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_urkin"))
+        .args([
+            "sweep",
+            long.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let hidden = || -> Vec<String> {
+        std::fs::read_dir(&out)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .filter(|n| n.ends_with(".tmp"))
+            .collect()
+    };
+    let started = std::time::Instant::now();
+    while hidden().is_empty() {
+        assert!(started.elapsed().as_secs() < 60, "no part file was started");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    child.kill().unwrap(); // SIGKILL
+    child.wait().unwrap();
+    let abandoned = hidden();
+    assert!(!abandoned.is_empty(), "SIGKILL left nothing to clean up");
+    let pid = format!("-{}.", child.id());
+    assert!(abandoned.iter().all(|n| n.contains(&pid)), "{abandoned:?}");
+
+    let short = dir.join("short.toml");
+    std::fs::write(
+        &short,
+        "name = \"short\"\nrobot = \"ur5e\"\n[[sweep]]\nname = \"r\"\n\
+         region = { type = \"joint-random\", count = 100, seed = 3 }\n",
+    )
+    .unwrap();
+    let rerun = urkin(&[
+        "sweep",
+        short.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(
+        rerun.status.success(),
+        "{}",
+        String::from_utf8_lossy(&rerun.stderr)
+    );
+    assert_eq!(hidden(), Vec::<String>::new());
+    assert_eq!(
+        std::fs::read_to_string(out.join("notes.txt")).unwrap(),
+        "kept"
+    );
+    assert!(out.join("r.parquet").is_file());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 /// A Techman path plans and exports as a table in Techman's joint angles; URScript is refused
 /// before planning (here on a path whose second move is out of reach, which planning would
 /// report instead), in one line, and nothing is written.
