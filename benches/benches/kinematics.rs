@@ -66,7 +66,7 @@ fn benches(c: &mut Criterion) {
         })
     });
     // The calibrated example arm (experiments/models), on its own poses of the same joints.
-    let calibrated = urkin_model_files::load_model(std::path::Path::new(concat!(
+    let calibrated = urkin_formats::load_model(std::path::Path::new(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/../experiments/models/ur5e-calibrated_kinematics.yaml"
     )))

@@ -13,7 +13,8 @@
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use urkin_analysis::sweep::{SweepContext, run_sweep};
-use urkin_analysis::{Shard, SweepOptions, parse_experiment};
+use urkin_analysis::{Shard, SweepOptions};
+use urkin_formats::parse_experiment;
 use urkin_kinematics::RobotModel;
 
 const EXPERIMENT: &str = r#"

@@ -10,7 +10,8 @@ use std::process::Command;
 use std::time::Instant;
 
 use urkin_analysis::sweep::{SweepContext, run_sweep};
-use urkin_analysis::{Shard, SweepOptions, parse_experiment};
+use urkin_analysis::{Shard, SweepOptions};
+use urkin_formats::parse_experiment;
 use urkin_kinematics::RobotModel;
 
 const CHILD: &str = "URKIN_MEMORY_CHILD";

@@ -32,7 +32,16 @@ pub enum AnalysisError {
     Plan(#[from] urkin_planner::PlanError),
     /// A model file could not be loaded.
     #[error(transparent)]
-    ModelFile(#[from] urkin_model_files::ModelFileError),
+    ModelFile(#[from] urkin_formats::ModelFileError),
+}
+
+impl From<urkin_formats::ExperimentError> for AnalysisError {
+    fn from(error: urkin_formats::ExperimentError) -> Self {
+        match error {
+            urkin_formats::ExperimentError::Invalid(message) => AnalysisError::Experiment(message),
+            urkin_formats::ExperimentError::Kinematics(e) => AnalysisError::Kinematics(e),
+        }
+    }
 }
 
 impl AnalysisError {

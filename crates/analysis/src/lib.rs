@@ -1,7 +1,7 @@
 //! Workspace sweeps for UR/TM-type arms: where the singular regions are, how often Algorithms 1
 //! and 2 agree, and how the planner's strategies behave on random paths.
 //!
-//! An [`Experiment`] (parsed from a TOML file, see [`experiment`]) names a robot, a previous
+//! An [`Experiment`] (parsed from a TOML file by `urkin_formats::experiment`) names a robot, a previous
 //! configuration and one or more sweeps over a [`Region`]. [`run_experiment`] computes every
 //! sample in parallel (rayon; one shared immutable model, scratch per worker) and streams the
 //! rows to Parquet in fixed chunks ([`sweep`]), cutting large sweeps into part files
@@ -11,7 +11,6 @@
 
 mod columns;
 pub mod error;
-pub mod experiment;
 pub mod merge;
 pub mod parts;
 pub mod paths;
@@ -23,7 +22,6 @@ pub mod summary;
 pub mod sweep;
 
 pub use error::{AnalysisError, Result};
-pub use experiment::{Experiment, SweepSpec, parse_experiment};
 pub use merge::merge_shards;
 pub use region::{CartesianGrid, Orientations, Region, Sampler};
 pub use run::{RunManifest, RunOutput, run_experiment};
@@ -31,3 +29,4 @@ pub use sample::SampleRow;
 pub use schema::{PathColumn, SweepColumn, sweep_columns, sweep_schema};
 pub use summary::SweepSummary;
 pub use sweep::{Shard, SweepOptions, SweepRecord};
+pub use urkin_formats::experiment::{Experiment, SweepSpec};

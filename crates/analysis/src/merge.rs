@@ -268,7 +268,7 @@ pub fn merge_shards(dir: &Path) -> Result<RunOutput> {
     let first = &manifests[0];
     let text_path = dir.join("experiment.toml");
     let text = std::fs::read_to_string(&text_path).map_err(|e| AnalysisError::io(&text_path, e))?;
-    if crate::experiment::fingerprint(&text) != first.experiment_hash {
+    if urkin_formats::experiment::fingerprint(&text) != first.experiment_hash {
         return Err(bad(format!(
             "{}: does not match the shards' experiment fingerprint",
             text_path.display()

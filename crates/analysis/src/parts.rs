@@ -643,9 +643,9 @@ mod tests {
     /// groups.
     #[test]
     fn encoded_row_groups_write_the_bytes_of_the_serial_writer() {
-        use crate::experiment::parse_experiment;
         use crate::schema::sweep_schema;
         use crate::sweep::{SweepContext, compute_range};
+        use urkin_formats::parse_experiment;
         let experiment = parse_experiment(
             r#"
 name = "bytes"

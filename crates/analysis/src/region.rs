@@ -1,134 +1,32 @@
-//! What a sweep samples, and how sample number `n` maps to a pose, independently of every other
+//! How sample number `n` of a sweep's region maps to a pose, independently of every other
 //! sample (so any thread or shard can compute any sample, and the result does not depend on who
-//! computed it).
+//! computed it). The regions themselves are defined with the experiment file format
+//! (`urkin_formats::region`).
 
 use std::f64::consts::PI;
 
-use nalgebra::{Isometry3, Quaternion, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use urkin_kinematics::{Joints, RobotModel};
 
-use crate::error::{AnalysisError, Result};
-use crate::experiment::pose_at;
+pub use urkin_formats::region::{CartesianGrid, MAX_POINTS_PER_AXIS, Orientations, Region};
 
-/// Most points along one axis of a Cartesian grid.
-pub const MAX_POINTS_PER_AXIS: u64 = 1_000_000;
+use crate::error::Result;
 
-/// Points `origin + sum_a axes[a] * (ranges[a][0] + i_a * step)` for `i_a` in `0..counts[a]`.
-#[derive(Debug, Clone, PartialEq)]
-pub struct CartesianGrid {
-    /// Grid origin (m, world frame).
-    pub origin: Vector3<f64>,
-    /// Three orthonormal axes (for a slice the third is the normal and its range is `[0, 0]`).
-    pub axes: [Vector3<f64>; 3],
-    /// Coordinate ranges along the axes (m).
-    pub ranges: [[f64; 2]; 3],
-    /// Grid spacing (m).
-    pub step: f64,
-    /// Points per axis.
-    pub counts: [u64; 3],
-}
-
-impl CartesianGrid {
-    /// A grid with `floor((hi - lo) / step) + 1` points per axis (both ends included when the
-    /// range is a whole number of steps).
-    pub fn new(
-        origin: Vector3<f64>,
-        axes: [Vector3<f64>; 3],
-        ranges: [[f64; 2]; 3],
-        step: f64,
-    ) -> Result<CartesianGrid> {
-        let mut counts = [1u64; 3];
-        for a in 0..3 {
-            let span = (ranges[a][1] - ranges[a][0]) / step;
-            // The small slack keeps `[0, 1]` in steps of 0.1 at 11 points despite rounding.
-            let n = (span + 1e-9).floor() + 1.0;
-            if !(1.0..=MAX_POINTS_PER_AXIS as f64).contains(&n) {
-                return Err(AnalysisError::Experiment(format!(
-                    "a grid axis would have {n} points (range {:?}, resolution {step}); at most \
-                     {MAX_POINTS_PER_AXIS}",
-                    ranges[a]
-                )));
-            }
-            counts[a] = n as u64;
+/// All orientations of `orientations`, in id order (random ones drawn by [`uniform_rotation`]).
+pub fn resolve_orientations(orientations: &Orientations) -> Vec<UnitQuaternion<f64>> {
+    match orientations {
+        Orientations::List(l) => l.clone(),
+        Orientations::Random { count, seed } => {
+            (0..*count).map(|i| uniform_rotation(*seed, i)).collect()
         }
-        Ok(CartesianGrid {
-            origin,
-            axes,
-            ranges,
-            step,
-            counts,
-        })
-    }
-
-    /// Number of points.
-    pub fn len(&self) -> u64 {
-        self.counts.iter().product()
-    }
-
-    /// Whether the grid is empty (never, once built).
-    pub fn is_empty(&self) -> bool {
-        self.len() == 0
-    }
-
-    /// Grid indices of point `id` (the first axis varies fastest).
-    pub fn indices(&self, id: u64) -> [u64; 3] {
-        let i = id % self.counts[0];
-        let j = (id / self.counts[0]) % self.counts[1];
-        let k = id / (self.counts[0] * self.counts[1]);
-        [i, j, k]
-    }
-
-    /// Coordinates of a point along the three axes (m).
-    pub fn coordinates(&self, idx: [u64; 3]) -> [f64; 3] {
-        std::array::from_fn(|a| self.ranges[a][0] + idx[a] as f64 * self.step)
-    }
-
-    /// World position of a point.
-    pub fn position(&self, idx: [u64; 3]) -> Vector3<f64> {
-        let c = self.coordinates(idx);
-        self.origin + self.axes[0] * c[0] + self.axes[1] * c[1] + self.axes[2] * c[2]
     }
 }
 
-/// The orientations every point of a Cartesian region is tried with.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Orientations {
-    /// Given orientations.
-    List(Vec<UnitQuaternion<f64>>),
-    /// `count` uniform samples of SO(3); orientation `i` depends only on `(seed, i)`.
-    Random {
-        /// How many.
-        count: u32,
-        /// Seed.
-        seed: u64,
-    },
-}
-
-impl Orientations {
-    /// Number of orientations.
-    pub fn len(&self) -> u32 {
-        match self {
-            Orientations::List(l) => l.len() as u32,
-            Orientations::Random { count, .. } => *count,
-        }
-    }
-
-    /// Whether there are none (never, once validated).
-    pub fn is_empty(&self) -> bool {
-        self.len() == 0
-    }
-
-    /// All orientations, in id order.
-    pub fn resolve(&self) -> Vec<UnitQuaternion<f64>> {
-        match self {
-            Orientations::List(l) => l.clone(),
-            Orientations::Random { count, seed } => {
-                (0..*count).map(|i| uniform_rotation(*seed, i)).collect()
-            }
-        }
-    }
+/// A world pose from a position and an orientation.
+fn pose_at(position: &Vector3<f64>, rotation: &UnitQuaternion<f64>) -> Isometry3<f64> {
+    Isometry3::from_parts(Translation3::from(*position), *rotation)
 }
 
 /// A random generator for item `index` of a seeded sequence: its own ChaCha stream, so items can
@@ -151,79 +49,6 @@ pub fn uniform_rotation(seed: u64, index: u32) -> UnitQuaternion<f64> {
         b * (2.0 * PI * u3).sin(),
     );
     UnitQuaternion::from_quaternion(q)
-}
-
-/// A sweep region.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Region {
-    /// Grid points times orientations.
-    Cartesian {
-        /// The points.
-        grid: CartesianGrid,
-        /// The orientations tried at each point.
-        orientations: Orientations,
-    },
-    /// A grid over joint space (`counts[i]` values from `lower[i]` to `upper[i]`).
-    JointGrid {
-        /// Lower ends (rad).
-        lower: Joints,
-        /// Upper ends (rad).
-        upper: Joints,
-        /// Values per joint.
-        counts: [u64; 6],
-    },
-    /// Seeded uniform joint vectors in a box.
-    JointRandom {
-        /// How many.
-        count: u64,
-        /// Seed.
-        seed: u64,
-        /// Lower ends (rad).
-        lower: Joints,
-        /// Upper ends (rad).
-        upper: Joints,
-    },
-    /// Given joint vectors.
-    Joints(Vec<Joints>),
-}
-
-impl Region {
-    /// Number of samples (saturating: validation rejects anything near `u64::MAX`).
-    pub fn len(&self) -> u64 {
-        match self {
-            Region::Cartesian { grid, orientations } => grid
-                .counts
-                .iter()
-                .try_fold(u64::from(orientations.len()), |acc, &c| acc.checked_mul(c))
-                .unwrap_or(u64::MAX),
-            Region::JointGrid { counts, .. } => counts
-                .iter()
-                .try_fold(1u64, |acc, &c| acc.checked_mul(c))
-                .unwrap_or(u64::MAX),
-            Region::JointRandom { count, .. } => *count,
-            Region::Joints(list) => list.len() as u64,
-        }
-    }
-
-    /// Whether there are no samples.
-    pub fn is_empty(&self) -> bool {
-        self.len() == 0
-    }
-
-    /// The region's kind as written in experiment files.
-    pub fn kind(&self) -> &'static str {
-        match self {
-            Region::Cartesian { grid, .. }
-                if grid.counts[2] == 1 && grid.ranges[2] == [0.0, 0.0] =>
-            {
-                "slice"
-            }
-            Region::Cartesian { .. } => "box",
-            Region::JointGrid { .. } => "joint-grid",
-            Region::JointRandom { .. } => "joint-random",
-            Region::Joints(_) => "joints",
-        }
-    }
 }
 
 /// Where one sample is.
@@ -257,7 +82,7 @@ impl<'a> Sampler<'a> {
     /// A sampler for `region` on `model`.
     pub fn new(model: &'a RobotModel, region: &'a Region) -> Sampler<'a> {
         let orientations = match region {
-            Region::Cartesian { orientations, .. } => orientations.resolve(),
+            Region::Cartesian { orientations, .. } => resolve_orientations(orientations),
             _ => Vec::new(),
         };
         Sampler {

@@ -18,8 +18,8 @@ use serde::{Deserialize, Serialize};
 use urkin_atomic_files::StagedFile;
 use urkin_kinematics::Joints;
 
+use crate::Experiment;
 use crate::error::{AnalysisError, Result};
-use crate::experiment::Experiment;
 use crate::paths::{SummaryTable, path_statistics, path_stats_frame, path_summary};
 use crate::summary::sweep_tables;
 use crate::sweep::{Shard, SweepContext, SweepOptions, SweepRecord, stage_sweep};

@@ -524,9 +524,10 @@ pub fn rows_frame(rows: &[SampleRow]) -> Result<DataFrame> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::experiment::{Experiment, parse_experiment};
+    use crate::Experiment;
     use crate::region::Sampler;
     use crate::sweep::{BLOCK, SweepContext, compute_range};
+    use urkin_formats::parse_experiment;
     use urkin_kinematics::solve_flange;
 
     #[test]

@@ -27,8 +27,8 @@ use urkin_kinematics::{
     FlangeBatch, IkSolutions, Joints, RobotModel, SolverSettings, solve_flange_batch,
 };
 
+use crate::SweepSpec;
 use crate::error::{AnalysisError, Result};
-use crate::experiment::SweepSpec;
 use crate::parts::{
     DEFAULT_PART_ROW_GROUPS, EncodedRowGroup, RowGroupEncoder, StagedParts, stage_parts_syncing,
 };

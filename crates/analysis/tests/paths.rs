@@ -3,11 +3,12 @@
 use std::f64::consts::PI;
 
 use polars::prelude::*;
+use urkin_analysis::PathColumn;
 use urkin_analysis::paths::{
     MIN_START_MARGIN, PathStatRow, PathStatsSpec, path_statistics, path_stats_frame, path_summary,
     plan_path, random_path,
 };
-use urkin_analysis::{AnalysisError, PathColumn};
+use urkin_formats::ExperimentError;
 use urkin_kinematics::pose_distance;
 use urkin_kinematics::{Margins, RobotModel, SolverSettings};
 
@@ -316,7 +317,7 @@ fn assert_optimal_travels_least(rows: &[PathStatRow]) -> usize {
 
 fn message(spec: &PathStatsSpec) -> String {
     match spec.validate() {
-        Err(AnalysisError::Experiment(m)) => m,
+        Err(ExperimentError::Invalid(m)) => m,
         other => panic!("expected an experiment error, got {other:?}"),
     }
 }

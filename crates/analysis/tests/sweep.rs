@@ -6,9 +6,8 @@ use std::path::Path;
 
 use polars::prelude::*;
 use urkin_analysis::merge_shards;
-use urkin_analysis::{
-    Experiment, Shard, SweepOptions, parse_experiment, run_experiment, sweep_schema,
-};
+use urkin_analysis::{Experiment, Shard, SweepOptions, run_experiment, sweep_schema};
+use urkin_formats::parse_experiment;
 use urkin_kinematics::RobotModel;
 
 const SMALL: &str = r#"

@@ -17,7 +17,7 @@ pub enum CliError {
     #[error(transparent)]
     Kinematics(#[from] KinematicsError),
     #[error(transparent)]
-    ModelFile(#[from] urkin_model_files::ModelFileError),
+    ModelFile(#[from] urkin_formats::ModelFileError),
     #[error(transparent)]
     Plan(#[from] urkin_planner::PlanError),
     #[error(transparent)]
@@ -72,7 +72,7 @@ pub fn resolve_robot(name: &str, base: &Path) -> Result<RobotModel, CliError> {
     }
     let path = base.join(name);
     if path.exists() {
-        Ok(urkin_model_files::load_model(&path)?)
+        Ok(urkin_formats::load_model(&path)?)
     } else {
         Err(CliError::Input(format!(
             "robot {name:?} is neither a preset ({}) nor an existing model file",

@@ -993,7 +993,7 @@ fn a_path_planned_on_a_calibrated_arm_is_exact_for_that_arm() {
     ]);
     assert!(report["max_path_deviation_m"].as_f64().unwrap() < 2e-4);
     let tool = nalgebra::Isometry3::translation(0.0, 0.0, 0.1);
-    let calibrated = urkin_model_files::load_model(std::path::Path::new(&calibrated_yaml()))
+    let calibrated = urkin_formats::load_model(std::path::Path::new(&calibrated_yaml()))
         .unwrap()
         .with_tool(tool)
         .unwrap();

@@ -43,10 +43,7 @@ pub mod timing;
 pub mod trajectory;
 
 pub use error::PlanError;
-pub use path::{
-    FrameSpec, PathDefinition, PathFileSettings, PtpTarget, Segment, SegmentKind, Strategy,
-    parse_path_file,
-};
+pub use path::{PathDefinition, PathFileSettings, PtpTarget, Segment, SegmentKind, Strategy};
 pub use plan::{PathPoint, Plan, plan};
 pub use report::{BranchChange, Jump, JumpCause, MinimumMargin, PlanReport};
 pub use settings::PlanSettings;

@@ -5,12 +5,12 @@ use std::f64::consts::{FRAC_PI_2, PI, TAU};
 use nalgebra::Isometry3;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use urkin_formats::parse_path_file;
 use urkin_kinematics::{Family, Joints, Margins, RobotModel, SolverSettings};
 use urkin_planner::geometry::CartesianPath;
 use urkin_planner::timing::{CartesianCaps, TimingProblem, parameterize};
 use urkin_planner::{
-    JumpCause, PathDefinition, Plan, PlanError, PlanSettings, Segment, SegmentKind, Strategy,
-    parse_path_file, plan,
+    JumpCause, PathDefinition, Plan, PlanError, PlanSettings, Segment, SegmentKind, Strategy, plan,
 };
 
 fn experiment(name: &str) -> (PathDefinition, PlanSettings) {

@@ -38,9 +38,9 @@
 use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
-use urkin_analysis::{Experiment, parse_experiment};
+use urkin_formats::{Experiment, parse_experiment, parse_path_file};
 use urkin_kinematics::RobotModel;
-use urkin_planner::{PathDefinition, PathFileSettings, parse_path_file};
+use urkin_planner::{PathDefinition, PathFileSettings};
 
 use crate::error::{ReportError, Result};
 

@@ -272,7 +272,7 @@ fn tiny_report_is_complete_and_rebuilds_from_its_data() {
     let parted = tmp.path().join("parted");
     copy_tree(&out.join("data"), &parted);
     let text = fs::read_to_string(parted.join("tiny-ur5e/experiment.toml")).unwrap();
-    let experiment = urkin_analysis::parse_experiment(&text, |name| {
+    let experiment = urkin_formats::parse_experiment(&text, |name| {
         urkin_kinematics::RobotModel::preset(name).map_err(|e| e.to_string())
     })
     .unwrap();

@@ -4,8 +4,9 @@ use std::fmt::Write;
 use std::path::Path;
 
 use urkin_export::{ExportInput, Format, check_format, write_trajectory};
+use urkin_formats::parse_path_file;
 use urkin_planner::settings::{CB3_PRESETS, same_arm_preset};
-use urkin_planner::{PlanReport, PlanSettings, Strategy, parse_path_file, plan};
+use urkin_planner::{PlanReport, PlanSettings, Strategy, plan};
 
 use crate::args::{FormatArg, PlanArgs, StrategyArg};
 use crate::commands::to_json;

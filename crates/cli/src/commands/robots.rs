@@ -74,7 +74,7 @@ pub fn run(args: &RobotsArgs) -> Result<String, CliError> {
         ));
     }
     for file in &args.files {
-        let model = urkin_model_files::load_model(std::path::Path::new(file))?;
+        let model = urkin_formats::load_model(std::path::Path::new(file))?;
         let speeds = model.limits().max_velocity.map(f64::to_degrees);
         views.push(view(&model, format!("model file {file}"), speeds));
     }

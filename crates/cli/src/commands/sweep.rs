@@ -6,7 +6,8 @@ use std::time::Instant;
 
 use serde::Serialize;
 use urkin_analysis::run::{RunOutput, tables_markdown};
-use urkin_analysis::{Shard, SweepOptions, merge_shards, parse_experiment, run_experiment};
+use urkin_analysis::{Shard, SweepOptions, merge_shards, run_experiment};
+use urkin_formats::parse_experiment;
 
 use crate::args::{MergeArgs, SweepArgs};
 use crate::commands::to_json;

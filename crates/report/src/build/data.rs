@@ -5,9 +5,10 @@ use std::fs;
 use std::path::{Path, PathBuf};
 
 use polars::prelude::*;
-use urkin_analysis::experiment::fingerprint;
 use urkin_analysis::region::Orientations;
-use urkin_analysis::{Experiment, Region, RunManifest, SweepOptions, parse_experiment};
+use urkin_analysis::{Experiment, Region, RunManifest, SweepOptions};
+use urkin_formats::experiment::fingerprint;
+use urkin_formats::parse_experiment;
 use urkin_kinematics::SLOT_COUNT;
 
 use super::{BuildOptions, shown, stage_err};

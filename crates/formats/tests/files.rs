@@ -3,9 +3,9 @@
 use std::path::{Path, PathBuf};
 
 use nalgebra::Isometry3;
+use urkin_formats::{ModelFileError, load_model};
 use urkin_kinematics::RobotModel;
 use urkin_kinematics::pose_distance;
-use urkin_model_files::{ModelFileError, load_model};
 
 fn example(name: &str) -> PathBuf {
     Path::new(concat!(
@@ -39,7 +39,7 @@ fn example_yaml_is_ur5e() {
 }
 
 fn scratch_dir() -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("urkin-model-files-test-{}", std::process::id()));
+    let dir = std::env::temp_dir().join(format!("urkin-formats-test-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     dir
 }

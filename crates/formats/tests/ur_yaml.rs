@@ -4,13 +4,13 @@
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
 use nalgebra::{Isometry3, Matrix4, Rotation3, Translation3, UnitQuaternion, Vector3};
+use urkin_formats::{
+    CONSERVATIVE_MAX_VELOCITY_DEG, ModelFileError, ModelFormat, parse_ur_kinematics_yaml,
+};
 use urkin_kinematics::UR_JOINT_NAMES;
 use urkin_kinematics::flange_dh_product;
 use urkin_kinematics::pose_distance;
 use urkin_kinematics::{Geometry, KinematicsError, RobotModel};
-use urkin_model_files::{
-    CONSERVATIVE_MAX_VELOCITY_DEG, ModelFileError, ModelFormat, parse_ur_kinematics_yaml,
-};
 
 /// Universal Robots' nominal UR5e `default_kinematics.yaml`, verbatim.
 const UR5E_YAML: &str = "\

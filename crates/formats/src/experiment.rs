@@ -1,4 +1,5 @@
-//! Experiment files: which robot, which samples, which previous configuration.
+//! Experiment files: which robot, which samples, which previous configuration. The definition
+//! types are plain data; `urkin-analysis` runs them.
 //!
 //! ```toml
 //! name = "ur5e-cell"                  # names the output files
@@ -38,16 +39,31 @@
 
 use std::f64::consts::{FRAC_PI_2, PI};
 
-use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{UnitQuaternion, Vector3};
 use serde::Deserialize;
+use thiserror::Error;
 use urkin_kinematics::PAPER_TABLE2;
-use urkin_kinematics::{Joints, RobotModel, SolverSettings};
+use urkin_kinematics::{Joints, KinematicsError, RobotModel, SolverSettings};
 use urkin_kinematics::{pose_from_quaternion, pose_from_rotation_vector};
-use urkin_planner::FrameSpec;
 
-use crate::error::{AnalysisError, Result};
-use crate::paths::PathStatsSpec;
+use crate::frame::{FrameTable, tool_frame};
+use crate::numbers::{NumbersError, finite_array};
+use crate::path_stats::PathStatsSpec;
 use crate::region::{CartesianGrid, Orientations, Region};
+use crate::toml_text::one_line;
+
+/// Why an experiment file is refused. Each message names the field at fault.
+#[derive(Debug, Clone, Error)]
+pub enum ExperimentError {
+    /// A field the format refuses (unknown robot, impossible region, bad value...).
+    #[error("experiment: {0}")]
+    Invalid(String),
+    /// The kinematics core refused a value.
+    #[error(transparent)]
+    Kinematics(#[from] KinematicsError),
+}
+
+type Result<T> = std::result::Result<T, ExperimentError>;
 
 /// Most samples one sweep may define (before sharding).
 pub const MAX_SAMPLES: u64 = 100_000_000_000;
@@ -104,7 +120,7 @@ struct ExperimentFile {
     #[serde(default = "default_profile")]
     profile: String,
     previous: Option<PreviousSpec>,
-    tool: Option<FrameSpec>,
+    tool: Option<FrameTable>,
     #[serde(default)]
     sweep: Vec<SweepFile>,
     paths: Option<PathStatsSpec>,
@@ -181,25 +197,19 @@ enum OrientationFile {
 /// The UR "home" configuration of the teach pendant's zero convention.
 pub const UR_HOME: Joints = [0.0, -FRAC_PI_2, 0.0, -FRAC_PI_2, 0.0, 0.0];
 
-fn bad(message: impl Into<String>) -> AnalysisError {
-    AnalysisError::Experiment(message.into())
+fn bad(message: impl Into<String>) -> ExperimentError {
+    ExperimentError::Invalid(message.into())
 }
 
 fn fixed<const N: usize>(what: &str, values: &[f64]) -> Result<[f64; N]> {
-    if values.len() != N {
-        return Err(bad(format!(
-            "{what} needs {N} numbers, got {}",
-            values.len()
-        )));
-    }
-    let mut out = [0.0; N];
-    for (i, v) in values.iter().enumerate() {
-        if !v.is_finite() {
-            return Err(bad(format!("{what}[{i}] = {v} is not finite")));
-        }
-        out[i] = *v;
-    }
-    Ok(out)
+    finite_array::<N>(values).map_err(|e| {
+        bad(match e {
+            NumbersError::Length { found } => format!("{what} needs {N} numbers, got {found}"),
+            NumbersError::NotFinite { index, value } => {
+                format!("{what}[{index}] = {value} is not finite")
+            }
+        })
+    })
 }
 
 fn range(what: &str, values: &[f64]) -> Result<[f64; 2]> {
@@ -214,13 +224,7 @@ fn range(what: &str, values: &[f64]) -> Result<[f64; 2]> {
 }
 
 fn positive(what: &str, v: f64) -> Result<f64> {
-    if v.is_finite() && v > 0.0 {
-        Ok(v)
-    } else {
-        Err(bad(format!(
-            "{what} = {v} must be a positive finite number"
-        )))
-    }
+    crate::numbers::positive(what, v).map_err(bad)
 }
 
 /// 64-bit FNV-1a: a stable fingerprint of the experiment text (not a security hash).
@@ -524,13 +528,12 @@ pub fn parse_experiment(
     text: &str,
     resolve_robot: impl FnOnce(&str) -> std::result::Result<RobotModel, String>,
 ) -> Result<Experiment> {
-    let file: ExperimentFile =
-        toml::from_str(text).map_err(|e| bad(e.to_string().trim().replace('\n', " ")))?;
+    let file: ExperimentFile = toml::from_str(text).map_err(|e| bad(one_line(&e).trim()))?;
     valid_name("name", &file.name)?;
     let mut model = resolve_robot(&file.robot).map_err(bad)?;
     if let Some(tool) = &file.tool {
         model = model
-            .with_tool(tool.isometry().map_err(|e| bad(e.to_string()))?)
+            .with_tool(tool_frame(tool).map_err(bad)?)
             .map_err(|e| bad(format!("tool: {e}")))?;
     }
     let settings =
@@ -577,9 +580,4 @@ pub fn parse_experiment(
         paths: file.paths,
         source_hash: fingerprint(text),
     })
-}
-
-/// A world pose from a position and an orientation.
-pub(crate) fn pose_at(position: &Vector3<f64>, rotation: &UnitQuaternion<f64>) -> Isometry3<f64> {
-    Isometry3::from_parts(Translation3::from(*position), *rotation)
 }

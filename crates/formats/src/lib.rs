@@ -1,6 +1,15 @@
-//! Robot model files for urkin.
+//! urkin's input file formats, all parsed here and nowhere else:
 //!
-//! Two formats are read into a validated [`RobotModel`]:
+//! - robot model files ([`parse_toml_model`], [`parse_ur_kinematics_yaml`], [`load_model`]);
+//! - path files ([`path`], [`parse_path_file`]) into the planner's [`urkin_planner::PathDefinition`];
+//! - experiment files ([`experiment`], [`parse_experiment`]) into an [`Experiment`], plain data
+//!   that `urkin-analysis` runs;
+//!
+//! They share one frame parser ([`frame`]), the number checks ([`numbers`]) and the reading of
+//! TOML text. The crate depends on the kinematics core and the planner only (no data frames), so
+//! a binding can read every format without the analysis stack.
+//!
+//! Two model formats are read into a validated [`RobotModel`]:
 //! - urkin's own TOML format ([`parse_toml_model`], documented in [`toml_model`]): a preset or
 //!   six DH lengths, optional joint limits, joint names, tool and base frames, and optionally the
 //!   calibrated DH table a controller reports (`[calibration]`); SI units only.
@@ -13,7 +22,7 @@
 //! file and picks the parser by extension.
 //!
 //! ```
-//! use urkin_model_files::parse_toml_model;
+//! use urkin_formats::parse_toml_model;
 //! let model = parse_toml_model(
 //!     r#"
 //!     name = "custom"
@@ -29,7 +38,7 @@
 //! )?;
 //! assert_eq!(model.name(), "custom");
 //! assert_eq!(model.limits().max_velocity[2], 150f64.to_radians());
-//! # Ok::<(), urkin_model_files::ModelFileError>(())
+//! # Ok::<(), urkin_formats::ModelFileError>(())
 //! ```
 
 use std::path::Path;
@@ -37,10 +46,20 @@ use std::path::Path;
 use urkin_kinematics::RobotModel;
 
 pub mod error;
+pub mod experiment;
+pub mod frame;
+pub mod numbers;
+pub mod path;
+pub mod path_stats;
+pub mod region;
 pub mod toml_model;
+mod toml_text;
 pub mod ur_yaml;
 
 pub use error::{ModelFileError, ModelFormat, TextLocation};
+pub use experiment::{Experiment, ExperimentError, SweepSpec, parse_experiment};
+pub use frame::{FrameError, FrameTable};
+pub use path::{PathFileError, parse_path_file};
 pub use toml_model::parse_toml_model;
 pub use ur_yaml::{
     CALIBRATION_ROTATION_LIMIT, CALIBRATION_TRANSLATION_LIMIT, LAYOUT_ROTATION_TOLERANCE,

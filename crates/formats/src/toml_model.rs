@@ -57,10 +57,11 @@ use toml::Spanned;
 use urkin_kinematics::DH_ALPHA;
 use urkin_kinematics::UR_JOINT_NAMES;
 use urkin_kinematics::{DhParameters, JointChain, JointLimits, JointMap, RobotModel};
-use urkin_kinematics::{pose_from_quaternion, pose_from_rotation_vector};
 
 use crate::CONSERVATIVE_MAX_VELOCITY_DEG;
-use crate::error::{ModelFileError, ModelFormat, TextLocation};
+use crate::error::{ModelFileError, ModelFormat};
+use crate::frame::{FrameError, FrameTable, NonFinite, parse_frame};
+use crate::toml_text::{location_of, toml_error_location};
 
 const FORMAT: ModelFormat = ModelFormat::Toml;
 
@@ -73,8 +74,8 @@ struct TomlModel {
     dh: Option<Spanned<TomlDh>>,
     limits: Option<TomlLimits>,
     joint_map: Option<TomlJointMap>,
-    tool: Option<TomlFrame>,
-    base: Option<TomlFrame>,
+    tool: Option<FrameTable>,
+    base: Option<FrameTable>,
     calibration: Option<Spanned<TomlCalibration>>,
 }
 
@@ -118,24 +119,6 @@ struct TomlJointMap {
     offsets: Option<Spanned<Vec<f64>>>,
 }
 
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct TomlFrame {
-    translation: Option<Spanned<Vec<f64>>>,
-    rotation_vector: Option<Spanned<Vec<f64>>>,
-    quaternion: Option<Spanned<Vec<f64>>>,
-}
-
-fn location_of(text: &str, offset: usize) -> Option<TextLocation> {
-    Some(TextLocation::of_offset(text, offset))
-}
-
-fn toml_error_location(text: &str, error: &toml::de::Error) -> Option<TextLocation> {
-    error
-        .span()
-        .map(|span| TextLocation::of_offset(text, span.start))
-}
-
 /// Takes exactly `N` values out of an array, naming the key in the error.
 fn fixed<T: Clone, const N: usize>(
     text: &str,
@@ -153,39 +136,37 @@ fn fixed<T: Clone, const N: usize>(
     })
 }
 
-fn frame(text: &str, table: &str, frame: &TomlFrame) -> Result<Isometry3<f64>, ModelFileError> {
-    let translation = match &frame.translation {
-        Some(t) => fixed::<f64, 3>(text, &format!("{table}.translation"), "x, y, z in m", t)?,
-        None => [0.0; 3],
-    };
-    let invalid = || ModelFileError::invalid(format!("[{table}]"));
-    match (&frame.rotation_vector, &frame.quaternion) {
-        (Some(_), Some(q)) => Err(ModelFileError::schema(
+/// A `[tool]` or `[base]` table, with errors that name the key and its place in the text.
+fn frame(text: &str, table: &str, frame: &FrameTable) -> Result<Isometry3<f64>, ModelFileError> {
+    parse_frame(frame, NonFinite::ToCore).map_err(|e| match e {
+        FrameError::Length { key, found, span } => ModelFileError::schema(
             FORMAT,
-            location_of(text, q.span().start),
+            location_of(text, span.start),
+            format!(
+                "`{table}.{}` has {found} values, expected {} ({})",
+                key.name(),
+                key.count(),
+                key.meaning()
+            ),
+        ),
+        FrameError::BothRotations { quaternion } => ModelFileError::schema(
+            FORMAT,
+            location_of(text, quaternion.start),
             format!(
                 "[{table}] has both `rotation_vector` and `quaternion`; give at most one of the two"
             ),
-        )),
-        (Some(r), None) => {
-            let r = fixed::<f64, 3>(
-                text,
-                &format!("{table}.rotation_vector"),
-                "rx, ry, rz in rad",
-                r,
-            )?;
-            let [x, y, z] = translation;
-            pose_from_rotation_vector(&[x, y, z, r[0], r[1], r[2]]).map_err(invalid())
-        }
-        (None, Some(q)) => {
-            let q = fixed::<f64, 4>(text, &format!("{table}.quaternion"), "w, x, y, z", q)?;
-            pose_from_quaternion(&translation, &q).map_err(invalid())
-        }
-        (None, None) => {
-            let [x, y, z] = translation;
-            pose_from_rotation_vector(&[x, y, z, 0.0, 0.0, 0.0]).map_err(invalid())
-        }
-    }
+        ),
+        // Not raised with `NonFinite::ToCore`; worded like the other schema errors all the same.
+        FrameError::NotFinite { key, value } => ModelFileError::schema(
+            FORMAT,
+            None,
+            format!(
+                "`{table}.{}` contains {value}, which is not finite",
+                key.name()
+            ),
+        ),
+        FrameError::Invalid(source) => ModelFileError::invalid(format!("[{table}]"))(source),
+    })
 }
 
 fn joint_array(
@@ -246,14 +227,14 @@ fn joint_names(text: &str, list: &Spanned<Vec<String>>) -> Result<[String; 6], M
 /// DH lengths (`|a2|` or `|a3|` below 1e-6 m) and contradicting limits are refused.
 ///
 /// ```
-/// let model = urkin_model_files::parse_toml_model(
+/// let model = urkin_formats::parse_toml_model(
 ///     "preset = \"ur5e\"\n[tool]\ntranslation = [0.0, 0.0, 0.15]\n",
 ///     "gripper",
 /// )?;
 /// assert_eq!(model.name(), "gripper");
 /// assert_eq!(model.dh().a2, -0.425);
 /// assert_eq!(model.tool().translation.vector.z, 0.15);
-/// # Ok::<(), urkin_model_files::ModelFileError>(())
+/// # Ok::<(), urkin_formats::ModelFileError>(())
 /// ```
 pub fn parse_toml_model(text: &str, fallback_name: &str) -> Result<RobotModel, ModelFileError> {
     // Syntax first, so that a broken file is told apart from a file with wrong keys.

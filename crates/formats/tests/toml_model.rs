@@ -3,12 +3,10 @@
 use std::f64::consts::{FRAC_PI_2, TAU};
 
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use urkin_formats::{CONSERVATIVE_MAX_VELOCITY_DEG, ModelFileError, ModelFormat, parse_toml_model};
 use urkin_kinematics::UR_JOINT_NAMES;
 use urkin_kinematics::pose_distance;
 use urkin_kinematics::{KinematicsError, RobotModel};
-use urkin_model_files::{
-    CONSERVATIVE_MAX_VELOCITY_DEG, ModelFileError, ModelFormat, parse_toml_model,
-};
 
 const UR5E_DH: &str = "\
 [dh]
@@ -500,7 +498,7 @@ fn the_calibrated_example_file_loads_as_a_calibrated_chain() {
         env!("CARGO_MANIFEST_DIR"),
         "/../../experiments/models/ur5e-calibrated.toml"
     );
-    let model = urkin_model_files::load_model(std::path::Path::new(path)).unwrap();
+    let model = urkin_formats::load_model(std::path::Path::new(path)).unwrap();
     assert_eq!(model.geometry().name(), "calibrated-chain");
     assert_eq!(
         model.calibration().unwrap().hash(),
