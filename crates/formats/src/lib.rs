@@ -4,6 +4,7 @@
 //! - path files ([`path`], [`parse_path_file`]) into the planner's [`urkin_planner::PathDefinition`];
 //! - experiment files ([`experiment`], [`parse_experiment`]) into an [`Experiment`], plain data
 //!   that `urkin-analysis` runs;
+//! - report set files ([`report_set`], [`parse_report_set`]): what a report is built from.
 //!
 //! They share one frame parser ([`frame`]), the number checks ([`numbers`]) and the reading of
 //! TOML text. The crate depends on the kinematics core and the planner only (no data frames), so
@@ -52,6 +53,7 @@ pub mod numbers;
 pub mod path;
 pub mod path_stats;
 pub mod region;
+pub mod report_set;
 pub mod toml_model;
 mod toml_text;
 pub mod ur_yaml;
@@ -60,6 +62,7 @@ pub use error::{ModelFileError, ModelFormat, TextLocation};
 pub use experiment::{Experiment, ExperimentError, SweepSpec, parse_experiment};
 pub use frame::{FrameError, FrameTable};
 pub use path::{PathFileError, parse_path_file};
+pub use report_set::{ReportSetFile, parse_report_set};
 pub use toml_model::parse_toml_model;
 pub use ur_yaml::{
     CALIBRATION_ROTATION_LIMIT, CALIBRATION_TRANSLATION_LIMIT, LAYOUT_ROTATION_TOLERANCE,

@@ -40,6 +40,12 @@ impl<T> Grid2<T> {
         }
     }
 
+    /// Whether the grid can be drawn: the check every plot of it makes first, for callers that
+    /// want to refuse a grid before computing its values. `plot` names the plot in the error.
+    pub fn check(&self, plot: &str) -> Result<()> {
+        self.validate(plot).map(|_| ())
+    }
+
     /// Checks the shape; `plot` names the plot in the error.
     pub(crate) fn validate(&self, plot: &str) -> Result<CellGeometry> {
         let xe = edges(&self.xs).map_err(|r| ReportError::data(plot, format!("x centres: {r}")))?;

@@ -1,15 +1,15 @@
 //! Readable reports from urkin sweeps and plans: plots (PNG and SVG), a Markdown and a
 //! self-contained HTML page, and a manifest, written atomically.
 //!
-//! The crate is generic and data-in, files-out: it knows nothing of kinematics. Each plot function
+//! The crate is generic and data-in, files-out: it knows nothing of kinematics, experiments,
+//! plans or exports. Each plot function
 //! takes plain data (slices, a [`Grid2`] of cell values, small structs), a title and axis labels
 //! with units, and writes `<stem>.png` and `<stem>.svg` into a directory. Text is drawn with an
 //! embedded DejaVu Sans ([`fonts`]), so PNGs render on machines with no fonts installed.
 //!
-//! On top of the rendering layer, [`set`] and [`build`] turn a report set (experiment files and
-//! an example path file, see [`set`]) into the full urkin report that `urkin report` writes:
-//! [`load_set`] validates everything first, [`build_report`] runs the experiments with
-//! urkin-analysis, plans and exports the trajectory, draws every plot and commits atomically.
+//! The full urkin report that `urkin report` writes (report sets, running the experiments,
+//! planning and exporting the example trajectory) is built on top of this crate by the
+//! application layer, `urkin-report-run`, which hands it plain tables, grids and series.
 //!
 //! A report is built in a [`ReportWriter`]'s staging directory and swapped into place on
 //! [`ReportWriter::commit`]:
@@ -46,7 +46,6 @@
 
 #![warn(missing_docs)]
 
-pub mod build;
 pub mod document;
 pub mod error;
 pub mod fonts;
@@ -55,10 +54,8 @@ pub mod html;
 pub mod output;
 pub mod plots;
 mod render;
-pub mod set;
 pub mod style;
 
-pub use build::{BuildOptions, BuildOutcome, StageTime, build_report};
 pub use document::{Block, Document, FigureRef, Table};
 pub use error::{ReportError, Result};
 pub use grid::Grid2;
@@ -72,5 +69,4 @@ pub use plots::histogram::{
 pub use plots::joints::{JointSeries, joint_panels};
 pub use plots::lines::{LineChartOptions, Series, line_chart};
 pub use plots::tcp_path::tcp_path;
-pub use set::{ReportSet, SetSource, load_set, preset_robot};
 pub use style::{Labels, PlotFiles, Rgb};

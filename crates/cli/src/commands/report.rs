@@ -4,7 +4,7 @@
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
 
-use urkin_report::{BuildOptions, SetSource, build_report, load_set};
+use urkin_report_run::{BuildOptions, SetSource, build_report, load_set};
 
 use crate::args::ReportArgs;
 use crate::commands::to_json;

@@ -8,7 +8,7 @@ use std::collections::BTreeMap;
 use std::fs;
 use std::path::{Path, PathBuf};
 
-use urkin_report::{BuildOptions, ReportSet, SetSource, build_report, load_set, preset_robot};
+use urkin_report_run::{BuildOptions, ReportSet, SetSource, build_report, load_set, preset_robot};
 
 use common::{check_html_links, leftovers};
 

@@ -11,12 +11,12 @@ use urkin_kinematics::SLOT_COUNT;
 
 use super::data::{Frame, read_sweep};
 use super::{Ctx, ExperimentData, stem_part};
-use crate::error::{ReportError, Result};
-use crate::grid::Grid2;
-use crate::plots::discrete::{Category, discrete_heatmap};
-use crate::plots::family_map::{Family, FamilyCell, FamilyMapOptions, family_map};
-use crate::plots::heatmap::{HeatmapOptions, scalar_heatmap};
-use crate::style::{Labels, PlotFiles, Rgb};
+use urkin_report::error::{ReportError, Result};
+use urkin_report::grid::Grid2;
+use urkin_report::plots::discrete::{Category, discrete_heatmap};
+use urkin_report::plots::family_map::{Family, FamilyCell, FamilyMapOptions, family_map};
+use urkin_report::plots::heatmap::{HeatmapOptions, scalar_heatmap};
+use urkin_report::style::{Labels, PlotFiles, Rgb};
 
 /// Legend text of cells where q1 has no real solution.
 pub const UNREACHABLE: &str = "unreachable: q1 not real";
@@ -334,14 +334,14 @@ fn slice_axis(grid: &CartesianGrid, a: usize) -> (Vec<f64>, String) {
 }
 
 /// Checks that every slice of `e` can be drawn as a map (finite, drawable axes; see
-/// [`crate::render::check_axis`]), so that a set with an absurd slice (e.g. ranges of +-1e308)
+/// `urkin_report`'s axis checks), so that a set with an absurd slice (e.g. ranges of +-1e308)
 /// fails when it is loaded, naming the sweep, instead of after running the experiment.
 pub(crate) fn check_slices(e: &urkin_analysis::Experiment) -> std::result::Result<(), String> {
     for (i, grid, _) in slice_sweeps(e) {
         let (xs, _) = slice_axis(grid, 0);
         let (ys, _) = slice_axis(grid, 1);
         let values = vec![(); xs.len() * ys.len()];
-        Grid2 { xs, ys, values }.validate("").map_err(|err| {
+        Grid2 { xs, ys, values }.check("").map_err(|err| {
             let reason = match err {
                 ReportError::InvalidData { reason, .. } => reason,
                 other => other.to_string(),
@@ -360,7 +360,7 @@ pub(crate) fn check_slices(e: &urkin_analysis::Experiment) -> std::result::Resul
 /// names (`<experiment>-<sweep>-<map>`, compared ignoring case as macOS and Windows do), e.g.
 /// experiment `a` with sweep `b-c` and experiment `a-b` with sweep `c`; the error names both.
 /// The names themselves are kept as they are, so existing reports do not change;
-/// [`crate::ReportWriter::commit`] refuses any other file written twice.
+/// [`urkin_report::ReportWriter::commit`] refuses any other file written twice.
 pub(crate) fn check_stem_collisions<'a>(
     experiments: impl IntoIterator<Item = (&'a str, &'a urkin_analysis::Experiment)>,
 ) -> std::result::Result<(), String> {

@@ -12,9 +12,9 @@ use urkin_formats::parse_experiment;
 use urkin_kinematics::SLOT_COUNT;
 
 use super::{BuildOptions, shown, stage_err};
-use crate::error::{ReportError, Result};
-use crate::output::{Provenance, ReportWriter};
 use crate::set::{ReportSet, SetExperiment};
+use urkin_report::error::{ReportError, Result};
+use urkin_report::output::{Provenance, ReportWriter};
 
 /// Where an experiment's results come from.
 pub(crate) enum Source<'a> {

@@ -10,12 +10,12 @@ use urkin_kinematics::{RobotModel, SolverSettings, WeightedDistance, least_motio
 use urkin_kinematics::{Spread, compare_with_nominal};
 
 use super::{Ctx, stage_err};
-use crate::error::Result;
-use crate::grid::Grid2;
-use crate::output::Provenance;
-use crate::plots::heatmap::{HeatmapOptions, scalar_heatmap};
 use crate::set::SetCalibration;
-use crate::style::Labels;
+use urkin_report::error::Result;
+use urkin_report::grid::Grid2;
+use urkin_report::output::Provenance;
+use urkin_report::plots::heatmap::{HeatmapOptions, scalar_heatmap};
+use urkin_report::style::Labels;
 
 /// File stem of the same-joints map.
 const SAME_JOINTS_STEM: &str = "calibration-same-joints";

@@ -1,4 +1,5 @@
-//! Report sets: which experiments and which example trajectory a report is built from.
+//! Loading a report set: the set file (its format is `urkin_formats::report_set`), every
+//! experiment and the path file it names, from disk or from the built-in default set.
 //!
 //! A report set is a small TOML file:
 //!
@@ -37,12 +38,16 @@
 
 use std::path::{Path, PathBuf};
 
-use serde::Deserialize;
+use urkin_formats::report_set::parse_report_set;
 use urkin_formats::{Experiment, parse_experiment, parse_path_file};
 use urkin_kinematics::RobotModel;
 use urkin_planner::{PathDefinition, PathFileSettings};
+use urkin_report::{ReportError, Result};
 
-use crate::error::{ReportError, Result};
+pub use urkin_formats::report_set::{
+    CALIBRATION_SAMPLES, JointSlice, MAX_CALIBRATION_CELLS, MAX_CALIBRATION_SAMPLES,
+    MAX_LOG10_MARGIN, MapSettings, SetCalibration, is_safe_name,
+};
 
 /// The built-in default set and every file it names: `(file name, text)`.
 pub const EMBEDDED: &[(&str, &str)] = &[
@@ -68,9 +73,6 @@ pub const EMBEDDED: &[(&str, &str)] = &[
     ),
 ];
 
-/// Largest magnitude of the ends of `maps.margin_log10_range`.
-pub const MAX_LOG10_MARGIN: f64 = 400.0;
-
 /// Resolves an experiment's or path file's `robot` entry (a preset name or a model file,
 /// relative to the directory given) to a model; the error is a one-line message.
 pub type RobotResolver<'a> = &'a dyn Fn(&str, &Path) -> std::result::Result<RobotModel, String>;
@@ -87,79 +89,6 @@ pub enum SetSource {
     Default,
     /// A set file on disk; the files it names are read relative to its directory.
     File(PathBuf),
-}
-
-/// Options of the singularity maps.
-#[derive(Debug, Clone, PartialEq)]
-pub struct MapSettings {
-    /// log10 range of the margin colour scale (`None`: from the data of each map).
-    pub margin_log10_range: Option<(f64, f64)>,
-    /// Cells with a margin at most this are crossed out.
-    pub near_singular: Option<f64>,
-}
-
-/// Default size of the calibration section's sampled comparison.
-pub const CALIBRATION_SAMPLES: usize = 2000;
-
-/// Largest size of the calibration section's sampled comparison.
-pub const MAX_CALIBRATION_SAMPLES: usize = 1_000_000;
-
-/// Most cells along one axis of the calibration map.
-pub const MAX_CALIBRATION_CELLS: usize = 400;
-
-/// A slice of the joint space: two joints vary over a grid, the others are fixed.
-#[derive(Debug, Clone, PartialEq)]
-pub struct JointSlice {
-    /// The joints along x and y (0-based).
-    pub joints: [usize; 2],
-    /// Range of the x joint (rad).
-    pub x_range: (f64, f64),
-    /// Range of the y joint (rad).
-    pub y_range: (f64, f64),
-    /// Cells along x and y.
-    pub cells: [usize; 2],
-    /// The fixed joints' values (the two varying entries are ignored), rad.
-    pub at: [f64; 6],
-}
-
-impl JointSlice {
-    /// Cell centres along axis `axis` (0 = x, 1 = y).
-    pub fn centres(&self, axis: usize) -> Vec<f64> {
-        let (lo, hi) = if axis == 0 {
-            self.x_range
-        } else {
-            self.y_range
-        };
-        let n = self.cells[axis];
-        (0..n)
-            .map(|i| lo + (hi - lo) * (i as f64 + 0.5) / n as f64)
-            .collect()
-    }
-
-    /// The configuration at `(x, y)`.
-    pub fn joints_at(&self, x: f64, y: f64) -> [f64; 6] {
-        let mut q = self.at;
-        q[self.joints[0]] = x;
-        q[self.joints[1]] = y;
-        q
-    }
-}
-
-/// The calibration section of a set: a calibrated arm against its nominal preset.
-#[derive(Debug, Clone)]
-pub struct SetCalibration {
-    /// The model file as named in the set.
-    pub file: String,
-    /// The calibrated model.
-    pub model: RobotModel,
-    /// The nominal preset it is compared with.
-    pub against: RobotModel,
-    /// Configurations of the sampled comparison.
-    pub samples: usize,
-    /// Seed of the sample.
-    pub seed: u64,
-    /// The map's slice.
-    pub slice: JointSlice,
 }
 
 /// One experiment of a set, parsed and validated.
@@ -207,140 +136,6 @@ pub struct ReportSet {
     pub maps: MapSettings,
     /// The calibration section, if any.
     pub calibration: Option<SetCalibration>,
-}
-
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct SetFile {
-    name: String,
-    title: String,
-    description: Option<String>,
-    experiments: Vec<String>,
-    trajectory: Option<String>,
-    #[serde(default)]
-    maps: MapsFile,
-    calibration: Option<CalibrationFile>,
-}
-
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct CalibrationFile {
-    robot: String,
-    against: String,
-    samples: Option<usize>,
-    seed: Option<u64>,
-    slice: SliceFile,
-}
-
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct SliceFile {
-    joints: [usize; 2],
-    x_range: [f64; 2],
-    y_range: [f64; 2],
-    cells: [usize; 2],
-    at: [f64; 6],
-}
-
-/// Checks a `[calibration]` table; the error is the reason, naming the field.
-fn calibration_of(
-    file: CalibrationFile,
-    base: &Path,
-    resolve_robot: RobotResolver,
-) -> std::result::Result<SetCalibration, String> {
-    let model = resolve_robot(&file.robot, base).map_err(|e| format!("calibration.robot: {e}"))?;
-    if model.calibration().is_none() {
-        return Err(format!(
-            "calibration.robot = {:?} is not a calibrated model (its geometry is an exact \
-             UR-type table)",
-            file.robot
-        ));
-    }
-    if !urkin_kinematics::preset_names().any(|p| p == file.against) {
-        return Err(format!(
-            "calibration.against = {:?} is not a preset ({})",
-            file.against,
-            urkin_kinematics::preset_names()
-                .collect::<Vec<_>>()
-                .join(", ")
-        ));
-    }
-    let against = RobotModel::preset(&file.against).map_err(|e| e.to_string())?;
-    let samples = file.samples.unwrap_or(CALIBRATION_SAMPLES);
-    if !(1..=MAX_CALIBRATION_SAMPLES).contains(&samples) {
-        return Err(format!(
-            "calibration.samples = {samples}: give 1 to {MAX_CALIBRATION_SAMPLES}"
-        ));
-    }
-    let s = file.slice;
-    let [jx, jy] = s.joints;
-    if !(1..=6).contains(&jx) || !(1..=6).contains(&jy) || jx == jy {
-        return Err(format!(
-            "calibration.slice.joints = {:?}: give two different joints, 1 to 6",
-            s.joints
-        ));
-    }
-    let range = |name: &str, [lo, hi]: [f64; 2]| {
-        let limit = urkin_kinematics::MAX_JOINT_ANGLE;
-        if lo.is_finite() && hi.is_finite() && lo < hi && lo >= -limit && hi <= limit {
-            Ok((lo, hi))
-        } else {
-            Err(format!(
-                "calibration.slice.{name} = {:?}: give two finite angles (rad), low < high, \
-                 within +-{limit}",
-                [lo, hi]
-            ))
-        }
-    };
-    let x_range = range("x_range", s.x_range)?;
-    let y_range = range("y_range", s.y_range)?;
-    if s.cells
-        .iter()
-        .any(|n| !(2..=MAX_CALIBRATION_CELLS).contains(n))
-    {
-        return Err(format!(
-            "calibration.slice.cells = {:?}: give 2 to {MAX_CALIBRATION_CELLS} cells per axis",
-            s.cells
-        ));
-    }
-    if s.at.iter().any(|v| !v.is_finite()) {
-        return Err(format!(
-            "calibration.slice.at = {:?}: give six finite angles (rad)",
-            s.at
-        ));
-    }
-    Ok(SetCalibration {
-        file: file.robot,
-        model,
-        against,
-        samples,
-        seed: file.seed.unwrap_or(1),
-        slice: JointSlice {
-            joints: [jx - 1, jy - 1],
-            x_range,
-            y_range,
-            cells: s.cells,
-            at: s.at,
-        },
-    })
-}
-
-#[derive(Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct MapsFile {
-    margin_log10_range: Option<[f64; 2]>,
-    near_singular: Option<f64>,
-}
-
-/// A name usable as a file or directory name: ASCII letters, digits, `-`, `_`, `.`; not
-/// starting with `.`.
-pub fn is_safe_name(name: &str) -> bool {
-    !name.is_empty()
-        && name.len() <= 100
-        && !name.starts_with('.')
-        && name
-            .chars()
-            .all(|c| c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.'))
 }
 
 struct Reader<'a> {
@@ -407,62 +202,8 @@ pub fn load_set(source: &SetSource, resolve_robot: RobotResolver) -> Result<Repo
         file: set_label.clone(),
         reason,
     };
-    let file: SetFile = toml::from_str(&text).map_err(|e| {
-        bad(format!(
-            "not a valid report set: {}",
-            e.to_string().trim().replace('\n', " ")
-        ))
-    })?;
-    if !is_safe_name(&file.name) {
-        return Err(bad(format!(
-            "name = {:?}: use ASCII letters, digits, '-', '_' and '.' (it names the output directory)",
-            file.name
-        )));
-    }
-    if file.title.trim().is_empty() {
-        return Err(bad("title is empty".into()));
-    }
-    if file.experiments.is_empty() && file.trajectory.is_none() && file.calibration.is_none() {
-        return Err(bad(
-            "experiments is empty and there is no trajectory or calibration: nothing to report"
-                .into(),
-        ));
-    }
-    let maps = MapSettings {
-        // Bounded, not just finite: the span of e.g. [-1e308, 1e308] overflows, and plotters
-        // never returns from such a colour-bar axis. f64 margins lie between 1e-324 and 1e308,
-        // so log10 ends beyond +-MAX_LOG10_MARGIN mean nothing.
-        margin_log10_range: match file.maps.margin_log10_range {
-            Some([lo, hi])
-                if lo.is_finite()
-                    && hi.is_finite()
-                    && lo < hi
-                    && lo.abs().max(hi.abs()) <= MAX_LOG10_MARGIN =>
-            {
-                Some((lo, hi))
-            }
-            Some(r) => {
-                return Err(bad(format!(
-                    "maps.margin_log10_range = {r:?}: give two finite numbers, low < high, \
-                     within [-{MAX_LOG10_MARGIN}, {MAX_LOG10_MARGIN}]"
-                )));
-            }
-            None => None,
-        },
-        near_singular: match file.maps.near_singular {
-            Some(v) if v.is_finite() && v >= 0.0 => Some(v),
-            Some(v) => {
-                return Err(bad(format!(
-                    "maps.near_singular = {v}: give a finite number >= 0"
-                )));
-            }
-            None => None,
-        },
-    };
-    let calibration = match file.calibration {
-        Some(c) => Some(calibration_of(c, &base, resolve_robot).map_err(&bad)?),
-        None => None,
-    };
+    let file = parse_report_set(&text, &|robot| resolve_robot(robot, &base)).map_err(bad)?;
+    let (maps, calibration) = (file.maps, file.calibration);
     let reader = Reader {
         source,
         base: base.clone(),

@@ -8,9 +8,9 @@ use urkin_analysis::summary::{FAMILIES, MARGIN_BIN_EDGES, sweep_tables};
 
 use super::maps::{SliceSet, agreement_map};
 use super::{Ctx, ExperimentData, stem_part, summary_table};
-use crate::error::Result;
-use crate::plots::lines::{LineChartOptions, Series, line_chart};
-use crate::style::Labels;
+use urkin_report::error::Result;
+use urkin_report::plots::lines::{LineChartOptions, Series, line_chart};
+use urkin_report::style::Labels;
 
 /// Where a margin bin is drawn on the log axis: its geometric centre, `3e-5` for the first bin
 /// (which starts at 0) and `1` for the last (open) bin, where margins of exactly 1 fall.

@@ -8,9 +8,9 @@ use urkin_analysis::run::PATHS_FILE;
 
 use super::data::{Frame, read_parquet};
 use super::{Ctx, ExperimentData, stem_part, summary_table};
-use crate::error::Result;
-use crate::plots::histogram::{HistogramOptions, Sample, grouped_histogram, uniform_bins};
-use crate::style::Labels;
+use urkin_report::error::Result;
+use urkin_report::plots::histogram::{HistogramOptions, Sample, grouped_histogram, uniform_bins};
+use urkin_report::style::Labels;
 
 /// Edges from 0 to a round number above the largest value, in `n` bins.
 fn bins_to(max: f64, n: usize) -> Vec<f64> {

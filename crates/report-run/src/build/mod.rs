@@ -28,10 +28,10 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use crate::document::Document;
-use crate::error::{ReportError, Result};
-use crate::output::{Manifest, Provenance, ReportWriter};
 use crate::set::{ReportSet, RobotResolver};
+use urkin_report::document::Document;
+use urkin_report::error::{ReportError, Result};
+use urkin_report::output::{Manifest, Provenance, ReportWriter};
 
 pub use data::ExperimentData;
 

@@ -8,12 +8,12 @@ use urkin_planner::{PlanSettings, plan};
 
 use super::data::fmt_q;
 use super::{Ctx, stage_err};
-use crate::error::{ReportError, Result};
-use crate::output::Provenance;
-use crate::plots::joints::{JointSeries, joint_panels};
-use crate::plots::tcp_path::tcp_path;
 use crate::set::SetTrajectory;
-use crate::style::Labels;
+use urkin_report::error::{ReportError, Result};
+use urkin_report::output::Provenance;
+use urkin_report::plots::joints::{JointSeries, joint_panels};
+use urkin_report::plots::tcp_path::tcp_path;
+use urkin_report::style::Labels;
 
 /// Joint-panel plots draw at most this many samples per joint (evenly thinned, ends kept;
 /// the limit-violation markers use every sample's value at the drawn times).

@@ -9,7 +9,7 @@ use urkin_kinematics::{Branch, SLOT_COUNT};
 
 use super::data::{Frame, fmt_q, read_sweep};
 use super::{Ctx, ExperimentData};
-use crate::error::Result;
+use urkin_report::error::Result;
 
 /// Joint-list sweeps with more poses than this get no pose-by-pose table.
 pub const MAX_POSES: usize = 60;
