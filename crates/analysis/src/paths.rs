@@ -127,7 +127,7 @@ fn unit_vector(rng: &mut ChaCha8Rng) -> Unit<Vector3<f64>> {
 
 fn reachable(model: &RobotModel, pose: &Isometry3<f64>) -> Result<bool> {
     Ok(model
-        .inverse(pose, &urkin_planner::strategy::SETTINGS)?
+        .inverse(pose, &urkin_kinematics::SolverSettings::DEFAULT)?
         .valid_count()
         > 0)
 }

@@ -1,7 +1,9 @@
 //! Planner: continuous, timed joint trajectories from Cartesian paths for UR/TM-type arms.
 //!
 //! A [`PathDefinition`] (robot, tool, start joints, PTP / LIN / CIRC segments with optional speed
-//! caps) is turned into a [`Plan`] in five steps:
+//! caps) is turned into a [`Plan`] in five steps, the stages of a pipeline (one file each under
+//! `pipeline/`, see docs/planning.md) that pass one value of path samples whose steps say what
+//! they are (Cartesian step, crossing, joint move, jump):
 //!
 //! 1. **Sampling**: Cartesian segments are cut into equal steps of at most `max_linear_step` and
 //!    `max_angular_step`, halved where Algorithm 1's greedy path or the start's own branch moves
@@ -31,13 +33,14 @@
 //!    there are halved and the path is timed again ([`plan::DEVIATION_ROUNDS`] times at most,
 //!    then the plan is refused).
 
-mod deviation;
 pub mod error;
 pub mod geometry;
 pub mod path;
+mod pipeline;
 pub mod plan;
 pub mod report;
 pub mod settings;
+mod singular;
 pub mod strategy;
 pub mod timing;
 pub mod trajectory;

@@ -1,7 +1,7 @@
 //! The plan report: what the planner found along the path.
 
 use serde::Serialize;
-use urkin_kinematics::Family;
+use urkin_kinematics::{Family, Joints};
 
 /// Why a step is a jump.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -70,6 +70,41 @@ pub struct Jump {
     pub midpoint_deviation_m: f64,
     /// Why.
     pub cause: JumpCause,
+}
+
+impl Jump {
+    /// The jump over the step from `a` to `b` after path sample `sample`, on segment `segment`
+    /// (0-based). Its joints are those whose change exceeds `limit`, or, without a limit or with
+    /// none beyond it, every joint that moves.
+    pub(crate) fn across(
+        sample: usize,
+        segment: usize,
+        a: &Joints,
+        b: &Joints,
+        limit: Option<&Joints>,
+        midpoint_deviation_m: f64,
+        cause: JumpCause,
+    ) -> Jump {
+        let changes: Joints = std::array::from_fn(|j| (b[j] - a[j]).abs());
+        let over = |bound: &dyn Fn(usize) -> f64| -> Vec<usize> {
+            (0..6)
+                .filter(|&j| changes[j] > bound(j))
+                .map(|j| j + 1)
+                .collect()
+        };
+        let mut joints = limit.map_or_else(Vec::new, |limit| over(&|j| limit[j]));
+        if joints.is_empty() {
+            joints = over(&|_| 0.0);
+        }
+        Jump {
+            sample,
+            segment: segment + 1,
+            joints,
+            size_rad: changes.iter().copied().fold(0.0, f64::max),
+            midpoint_deviation_m,
+            cause,
+        }
+    }
 }
 
 /// One change of IK slot between consecutive path samples.

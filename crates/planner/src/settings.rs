@@ -1,6 +1,6 @@
 //! Plan settings and their documented defaults.
 
-use urkin_kinematics::{DhParameters, Joints, RobotModel};
+use urkin_kinematics::{DhParameters, Joints, RobotModel, SolverSettings};
 use urkin_kinematics::{PRESETS, PresetSpec};
 
 use crate::path::{PathFileSettings, Strategy};
@@ -43,8 +43,14 @@ pub struct PlanSettings {
     /// commanded one there by this plus the turn over `midpoint_tolerance` of travel (about
     /// 0.05 rad on a move turning 1.26 rad over 13 mm).
     pub orientation_tolerance: f64,
-    /// Joint weights of the travel cost.
+    /// Joint weights of the travel cost: of Algorithm 1's choice, the optimal search and the
+    /// reported travel.
     pub weights: Joints,
+    /// Validity thresholds and angle policy of every IK solve (continuous windings: the planner
+    /// places every solution at the windings nearest the previous sample). Not part of the
+    /// serialised settings.
+    #[serde(skip)]
+    pub solver: SolverSettings,
     /// Plan despite jumps (they are then reported, not refused).
     pub allow_jumps: bool,
 }
@@ -110,7 +116,7 @@ pub fn default_acceleration(model: &RobotModel) -> Joints {
 impl PlanSettings {
     /// Defaults for a model: optimal strategy, 5 mm / 0.02 rad sampling, the model's controller
     /// rate, [`default_acceleration`], derived jump limits, 0.5 mm mid-point tolerance,
-    /// [`DEFAULT_ORIENTATION_TOLERANCE`].
+    /// [`DEFAULT_ORIENTATION_TOLERANCE`], unit weights, the solver's default thresholds.
     pub fn defaults_for(model: &RobotModel) -> PlanSettings {
         PlanSettings {
             strategy: Strategy::Optimal,
@@ -122,6 +128,7 @@ impl PlanSettings {
             midpoint_tolerance: 5e-4,
             orientation_tolerance: DEFAULT_ORIENTATION_TOLERANCE,
             weights: [1.0; 6],
+            solver: SolverSettings::DEFAULT,
             allow_jumps: false,
         }
     }

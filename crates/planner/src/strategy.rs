@@ -9,6 +9,7 @@ use urkin_kinematics::{
 };
 
 use crate::path::Strategy;
+use crate::singular::FactorSigns;
 
 /// One chosen configuration.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -28,9 +29,6 @@ impl From<Selected> for Choice {
     }
 }
 
-/// The solver settings every strategy uses: default thresholds, continuous windings.
-pub const SETTINGS: SolverSettings = SolverSettings::DEFAULT;
-
 /// Weighted joint travel `sum_j w_j |b_j - a_j|` of one step.
 pub fn travel(weights: &Joints, a: &Joints, b: &Joints) -> f64 {
     (0..6).map(|j| weights[j] * (b[j] - a[j]).abs()).sum()
@@ -41,87 +39,99 @@ pub fn is_jump(limit: &Joints, a: &Joints, b: &Joints) -> bool {
     (0..6).any(|j| (b[j] - a[j]).abs() > limit[j])
 }
 
-/// The greedy choice for one pose from the previous configuration (`None`: no valid solution).
-/// Algorithm 2 computes its one solution without solving for the other seven.
-pub fn greedy(
-    model: &RobotModel,
-    strategy: Strategy,
-    pose: &Isometry3<f64>,
-    previous: &Joints,
-) -> Result<Option<Choice>, KinematicsError> {
-    Ok(match strategy {
-        Strategy::Alg2 => {
-            let target = model.flange_target(pose)?;
-            algorithm2(model, &target, previous, &SETTINGS)
-                .selected
-                .map(Choice::from)
+/// What every IK choice is made with: the robot, the solver's thresholds and angle policy, and
+/// the joint weights of the travel Algorithm 1 and the optimal search minimise.
+#[derive(Debug, Clone, Copy)]
+pub struct Solver<'a> {
+    /// The robot (with the path's tool).
+    pub model: &'a RobotModel,
+    /// Validity thresholds and angle policy of every IK solve.
+    pub settings: SolverSettings,
+    /// Joint weights of the travel.
+    pub weights: Joints,
+}
+
+impl<'a> Solver<'a> {
+    /// A solver for `model` with `settings` and travel `weights`.
+    pub fn new(model: &'a RobotModel, settings: SolverSettings, weights: Joints) -> Solver<'a> {
+        Solver {
+            model,
+            settings,
+            weights,
         }
-        Strategy::Alg1 | Strategy::Optimal => {
-            least_motion(model, &model.inverse(pose, &SETTINGS)?, previous)
-        }
-    })
-}
+    }
 
-/// Algorithm 1's choice among `solutions` of one pose, from `previous` (`None`: no valid
-/// solution).
-pub fn least_motion(
-    model: &RobotModel,
-    solutions: &IkSolutions,
-    previous: &Joints,
-) -> Option<Choice> {
-    urkin_kinematics::least_motion(
-        model,
-        solutions,
-        previous,
-        &SETTINGS,
-        &WeightedDistance::UNIT,
-    )
-    .map(Choice::from)
-}
+    /// Every IK solution of `pose`.
+    pub fn inverse(&self, pose: &Isometry3<f64>) -> Result<IkSolutions, KinematicsError> {
+        self.model.inverse(pose, &self.settings)
+    }
 
-/// The solution in `slot` for `pose`, at the windings nearest `previous` (`None`: the slot has
-/// no valid solution there, or none within the joint limits): one step of following a branch.
-pub fn in_slot(
-    model: &RobotModel,
-    pose: &Isometry3<f64>,
-    previous: &Joints,
-    slot: usize,
-) -> Result<Option<Choice>, KinematicsError> {
-    let solutions = model.inverse(pose, &SETTINGS)?;
-    Ok(slot_solution(model, &solutions, previous, slot))
-}
+    /// The greedy choice for one pose from the previous configuration (`None`: no valid
+    /// solution). Algorithm 2 computes its one solution without solving for the other seven.
+    pub fn greedy(
+        &self,
+        strategy: Strategy,
+        pose: &Isometry3<f64>,
+        previous: &Joints,
+    ) -> Result<Option<Choice>, KinematicsError> {
+        Ok(match strategy {
+            Strategy::Alg2 => {
+                let target = self.model.flange_target(pose)?;
+                algorithm2(self.model, &target, previous, &self.settings)
+                    .selected
+                    .map(Choice::from)
+            }
+            Strategy::Alg1 | Strategy::Optimal => self.least_motion(&self.inverse(pose)?, previous),
+        })
+    }
 
-/// [`in_slot`] among `solutions` already solved for the pose.
-pub fn slot_solution(
-    model: &RobotModel,
-    solutions: &IkSolutions,
-    previous: &Joints,
-    slot: usize,
-) -> Option<Choice> {
-    solutions
-        .valid()
-        .find(|(s, _)| *s == slot)
-        .and_then(|(_, q)| SETTINGS.angles.place_all(&q, previous, model.limits()))
-        .map(|q| Choice { q, slot })
-}
+    /// Algorithm 1's choice among `solutions` of one pose, from `previous` (`None`: no valid
+    /// solution).
+    pub fn least_motion(&self, solutions: &IkSolutions, previous: &Joints) -> Option<Choice> {
+        let distance = WeightedDistance {
+            weights: self.weights,
+        };
+        urkin_kinematics::least_motion(self.model, solutions, previous, &self.settings, &distance)
+            .map(Choice::from)
+    }
 
-/// The signs (-1, 0, +1) of the singular factors `s5`, `s3` and the shoulder term at `q`.
-pub(crate) fn factor_signs(model: &RobotModel, q: &Joints) -> [f64; 3] {
-    let (s3, s5, shoulder) = model.singular_factors(q);
-    [s5, s3, shoulder].map(|f| if f == 0.0 { 0.0 } else { f.signum() })
-}
+    /// The solution in `slot` for `pose`, at the windings nearest `previous` (`None`: the slot
+    /// has no valid solution there, or none within the joint limits): one step of following a
+    /// branch.
+    pub fn in_slot(
+        &self,
+        pose: &Isometry3<f64>,
+        previous: &Joints,
+        slot: usize,
+    ) -> Result<Option<Choice>, KinematicsError> {
+        let solutions = self.inverse(pose)?;
+        Ok(self.slot_solution(&solutions, previous, slot))
+    }
 
-/// Whether a singular factor has opposite nonzero signs at the two ends of a step: the motion
-/// between them crosses that singular set.
-fn sign_change(a: &[f64; 3], b: &[f64; 3]) -> bool {
-    a.iter().zip(b).any(|(x, y)| x * y < 0.0)
+    /// [`Solver::in_slot`] among `solutions` already solved for the pose.
+    pub fn slot_solution(
+        &self,
+        solutions: &IkSolutions,
+        previous: &Joints,
+        slot: usize,
+    ) -> Option<Choice> {
+        solutions
+            .valid()
+            .find(|(s, _)| *s == slot)
+            .and_then(|(_, q)| {
+                self.settings
+                    .angles
+                    .place_all(&q, previous, self.model.limits())
+            })
+            .map(|q| Choice { q, slot })
+    }
 }
 
 /// The candidates of one valid slot: each joint's admissible windings.
 struct SlotCandidates {
     windings: [Vec<f64>; 6],
-    /// [`factor_signs`] of the slot's solution; windings do not change them.
-    signs: [f64; 3],
+    /// The singular factors of the slot's solution; windings do not change their signs.
+    signs: FactorSigns,
     /// Index of this slot's first node in the layer.
     first: usize,
 }
@@ -184,7 +194,7 @@ impl Layer {
             }
             let candidates = SlotCandidates {
                 windings,
-                signs: factor_signs(model, &q),
+                signs: FactorSigns::of(model, &q),
                 first: nodes.len(),
             };
             for local in 0..candidates.count() {
@@ -230,7 +240,7 @@ impl Cost {
 /// One step's candidate source in the previous layer (or the start).
 struct Source<'a> {
     choice: &'a Choice,
-    signs: &'a [f64; 3],
+    signs: &'a FactorSigns,
     cost: Cost,
     /// Whether this is the winding of its slot nearest to the node: the one source of its slot
     /// that can be a continuous motion to the node (see [`optimal`]).
@@ -257,26 +267,26 @@ struct Source<'a> {
 /// a defect-free path exists. Returns the index of the first pose with no valid solution as the
 /// error.
 pub fn optimal(
-    model: &RobotModel,
+    solver: &Solver,
     poses: &[Isometry3<f64>],
     start: &Choice,
-    weights: &Joints,
     jump_limits: &[Joints],
     resolves: &mut dyn FnMut(usize, &Choice, &Choice) -> bool,
 ) -> Result<Vec<Choice>, usize> {
     if poses.is_empty() {
         return Ok(Vec::new());
     }
+    let (model, weights) = (solver.model, &solver.weights);
     let mut layers: Vec<Layer> = Vec::with_capacity(poses.len());
     for (i, pose) in poses.iter().enumerate() {
-        let solutions = model.inverse(pose, &SETTINGS).map_err(|_| i)?;
+        let solutions = solver.inverse(pose).map_err(|_| i)?;
         let layer = Layer::new(model, &solutions);
         if layer.nodes.is_empty() {
             return Err(i);
         }
         layers.push(layer);
     }
-    let start_signs = factor_signs(model, &start.q);
+    let start_signs = FactorSigns::of(model, &start.q);
     // cost and predecessor of every node; the start is layer "-1" with one node.
     let mut costs: Vec<Vec<Cost>> = Vec::with_capacity(layers.len());
     let mut back: Vec<Vec<usize>> = Vec::with_capacity(layers.len());
@@ -284,9 +294,9 @@ pub fn optimal(
         let limit = &jump_limits[k];
         // Per slot of this layer: whether the nearest step from the same slot resolves.
         let mut resolved: [Option<bool>; SLOT_COUNT] = [None; SLOT_COUNT];
-        let mut edge = |source: &Source, node: &Choice, signs: &[f64; 3]| {
+        let mut edge = |source: &Source, node: &Choice, signs: &FactorSigns| {
             let from = source.choice;
-            let crossing = sign_change(source.signs, signs);
+            let crossing = source.signs.first_change(signs).is_some();
             let jump = is_jump(limit, &from.q, &node.q)
                 && !(source.nearest
                     && from.slot == node.slot
@@ -385,7 +395,7 @@ mod tests {
     #[test]
     fn slot_candidates_index_round_trips() {
         let c = SlotCandidates {
-            signs: [1.0; 3],
+            signs: FactorSigns::of(&RobotModel::preset("ur5e").unwrap(), &[0.3; 6]),
             windings: [
                 vec![0.0, 1.0],
                 vec![2.0],

@@ -1038,7 +1038,7 @@ fn optimal_keeps_its_wrist_branch_past_a_near_wrist_singularity() {
 /// is not, both are one defect and the crossing travels less.
 #[test]
 fn optimal_counts_a_crossing_and_a_resolvable_step_as_it_is_told() {
-    use urkin_planner::strategy::{Choice, optimal};
+    use urkin_planner::strategy::{Choice, Solver, optimal};
     let model = RobotModel::preset("ur5e").unwrap();
     let start = [0.4, -1.7, 1.5, -1.2, 0.3, 0.1];
     let from_pose = model.forward(&start).unwrap();
@@ -1071,7 +1071,8 @@ fn optimal_counts_a_crossing_and_a_resolvable_step_as_it_is_told() {
             asked += 1;
             continuous
         };
-        let chosen = optimal(&model, &poses, &from, &[1.0; 6], &limits, &mut resolves).unwrap();
+        let solver = Solver::new(&model, SolverSettings::DEFAULT, [1.0; 6]);
+        let chosen = optimal(&solver, &poses, &from, &limits, &mut resolves).unwrap();
         assert!(
             asked > 0,
             "no step within a slot went beyond the jump limit"

@@ -3,8 +3,7 @@
 
 use nalgebra::Isometry3;
 
-use crate::geometry::CartesianPath;
-use crate::plan::PathPoint;
+use super::PathSamples;
 use crate::timing::ResampledState;
 
 /// The distance and the angle of every exported sample's TCP from the path it is meant to follow.
@@ -22,18 +21,16 @@ pub(crate) struct PathDeviation {
 }
 
 impl PathDeviation {
-    /// Measures the exported samples `states` (TCP poses `poses`) against the path samples
-    /// `points`; `ik_step[i + 1]` tells whether step `i` follows the Cartesian path
-    /// `geometries[points[i + 1].segment]`. Orientations are compared with the commanded poses
-    /// within `tolerance` (m) of each sample ([`CartesianPath::deviation_over`]).
+    /// Measures the exported samples `states` (TCP poses `poses`) against the steps of `path`
+    /// that follow a Cartesian path. Orientations are compared with the commanded poses within
+    /// `tolerance` (m) of each sample ([`crate::geometry::CartesianPath::deviation_over`]).
     pub fn of(
-        points: &[PathPoint],
-        ik_step: &[bool],
-        geometries: &[Option<CartesianPath>],
+        path: &PathSamples,
         states: &[ResampledState],
         poses: &[Isometry3<f64>],
         tolerance: f64,
     ) -> PathDeviation {
+        let points = &path.points;
         let last_step = points.len().saturating_sub(2);
         let steps: Vec<usize> = states.iter().map(|s| s.interval.min(last_step)).collect();
         let deviations: Vec<(f64, f64)> = steps
@@ -43,9 +40,9 @@ impl PathDeviation {
                 let (Some(a), Some(b)) = (points.get(i), points.get(i + 1)) else {
                     return (0.0, 0.0);
                 };
-                match &geometries[b.segment] {
-                    Some(path) if ik_step[i + 1] => {
-                        path.deviation_over(a.u_before(b), b.u, pose, tolerance)
+                match &path.segments[b.segment].geometry {
+                    Some(geometry) if path.steps[i].follows_path() => {
+                        geometry.deviation_over(a.u_before(b), b.u, pose, tolerance)
                     }
                     _ => (0.0, 0.0),
                 }

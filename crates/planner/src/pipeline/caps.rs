@@ -1,0 +1,102 @@
+//! Timing within the Cartesian caps: the caps hold at the timing's grid points, and are tightened
+//! on the path steps where the resampled output still exceeds them.
+
+use nalgebra::Isometry3;
+use urkin_kinematics::{Joints, RobotModel};
+
+use crate::error::PlanError;
+use crate::settings::PlanSettings;
+use crate::timing::{CartesianCaps, ResampledState, TimingProblem, parameterize};
+
+/// Resampled states, the TCP pose (FK) of each, and the cap scale used on each path step.
+pub(super) type TimedStates = (Vec<ResampledState>, Vec<Isometry3<f64>>, Vec<f64>);
+
+/// How many times the timing is redone with tighter caps when the resampled TCP speed (measured
+/// by finite differences of FK, as a user would) exceeds a cap between the timing's grid points.
+const CAP_ITERATIONS: usize = 8;
+
+/// Times the path so that the joint limits hold (the timing guarantees those on its output) and
+/// the Cartesian caps hold on the resampled output too: the caps are enforced at the grid points,
+/// and the joint-space spline between them can carry the TCP slightly faster, so the caps of the
+/// path steps where it does are tightened by the measured excess until the output complies. The
+/// other steps keep their caps: one global scale would slow the whole path for one fast tick.
+/// Returns the states, their TCP poses (kept for the output) and each path step's cap scale (1
+/// where no tightening was needed).
+pub(super) fn time_within_caps(
+    model: &RobotModel,
+    settings: &PlanSettings,
+    q: &[Joints],
+    tcp: &[Isometry3<f64>],
+    caps: &[CartesianCaps],
+) -> Result<TimedStates, PlanError> {
+    let mut scales = vec![1.0; caps.len()];
+    for _ in 0..CAP_ITERATIONS {
+        let scaled: Vec<CartesianCaps> = caps
+            .iter()
+            .zip(&scales)
+            .map(|(c, &scale)| CartesianCaps {
+                linear: c.linear.map(|v| v * scale),
+                angular: c.angular.map(|w| w * scale),
+            })
+            .collect();
+        let problem = TimingProblem {
+            q,
+            tcp,
+            caps: &scaled,
+            max_velocity: model.limits().max_velocity,
+            max_acceleration: settings.max_acceleration,
+        };
+        let timed = parameterize(&problem).map_err(|e| PlanError::Timing(e.to_string()))?;
+        let states = timed
+            .resample(settings.controller_period)
+            .map_err(|e| PlanError::Timing(e.to_string()))?;
+        let poses = states
+            .iter()
+            .map(|s| model.forward(&s.q))
+            .collect::<Result<Vec<_>, _>>()?;
+        let excess = excess(&states, &poses, caps);
+        if excess.iter().all(|&e| e <= 1.0) {
+            return Ok((states, poses, scales));
+        }
+        for (scale, &e) in scales.iter_mut().zip(&excess) {
+            if e > 1.0 {
+                // The excess is not proportional to the scale (it comes from the spline between
+                // grid points, partly in phases that no cap binds), so over-correct to converge
+                // in few rounds; only the steps that were too fast pay for it.
+                *scale /= e * e * (1.0 + 1e-3);
+            }
+        }
+    }
+    Err(PlanError::Timing(format!(
+        "the Cartesian speed caps still do not hold after {CAP_ITERATIONS} tightenings"
+    )))
+}
+
+/// Per path step, the largest ratio of a tick's speed (by finite differences of the TCP poses
+/// `poses` of `states`) to the step's own caps; 1 where no cap is exceeded.
+fn excess(states: &[ResampledState], poses: &[Isometry3<f64>], caps: &[CartesianCaps]) -> Vec<f64> {
+    let last = caps.len().saturating_sub(1);
+    let mut excess = vec![1.0_f64; caps.len()];
+    for (k, pair) in states.windows(2).enumerate() {
+        let dt = pair[1].t - pair[0].t;
+        if dt <= 0.0 {
+            continue;
+        }
+        let (a, b) = (&poses[k], &poses[k + 1]);
+        let v = (b.translation.vector - a.translation.vector).norm() / dt;
+        let w = urkin_kinematics::pose_distance(a, b).1 / dt;
+        // A tick step that leaves a capped step for an uncapped one (a LIN into a PTP) is
+        // still partly on the capped one, so the caps of every step it touches hold on it.
+        let from = pair[0].interval.min(last);
+        let to = pair[1].interval.min(last);
+        for step in from.min(to)..=from.max(to) {
+            let cap = &caps[step];
+            for (speed, limit) in [(v, cap.linear), (w, cap.angular)] {
+                if let Some(limit) = limit {
+                    excess[step] = excess[step].max(speed / limit);
+                }
+            }
+        }
+    }
+    excess
+}

@@ -1,0 +1,149 @@
+//! Stage 4: the path timed within the limits and caps ([`super::caps`]). Where the timed
+//! trajectory leaves a Cartesian segment's path, or turns from its orientation, by more than the
+//! tolerances (the spline bowing out next to a corner between two moves, whose samples all lie on
+//! the path), the steps there are halved and the path timed again.
+
+use nalgebra::Isometry3;
+use urkin_kinematics::Joints;
+
+use super::caps::time_within_caps;
+use super::deviation::PathDeviation;
+use super::subdivide::CartesianStep;
+use super::{Context, PathSamples, StepKind};
+use crate::error::PlanError;
+use crate::plan::{DEVIATION_ROUNDS, PathPoint};
+use crate::timing::{CartesianCaps, ResampledState};
+
+/// The timed path: states at the controller period, their TCP poses, each path step's cap
+/// scale, how far the states leave the path, and how many halving rounds it took.
+pub(super) struct Timed {
+    pub states: Vec<ResampledState>,
+    pub poses: Vec<Isometry3<f64>>,
+    pub cap_scales: Vec<f64>,
+    pub deviation: PathDeviation,
+    pub rounds: usize,
+}
+
+/// Times `path`, halving its steps next to excursions off the path (at most
+/// [`DEVIATION_ROUNDS`] times, then the plan is refused).
+pub(super) fn time(ctx: &Context, path: &mut PathSamples) -> Result<Timed, PlanError> {
+    let (model, settings) = (ctx.solver.model, ctx.settings);
+    let mut rounds = 0;
+    loop {
+        let q: Vec<Joints> = path.points.iter().map(|p| p.q).collect();
+        let tcp = path
+            .points
+            .iter()
+            .map(|p| model.forward(&p.q))
+            .collect::<Result<Vec<_>, _>>()?;
+        let caps: Vec<CartesianCaps> = path.points[1..]
+            .iter()
+            .map(|p| path.segments[p.segment].caps)
+            .collect();
+        let (states, poses, cap_scales) = time_within_caps(model, settings, &q, &tcp, &caps)?;
+        let tolerance = settings.midpoint_tolerance;
+        let deviation = PathDeviation::of(path, &states, &poses, tolerance);
+        let over = deviation.steps_beyond(tolerance, settings.orientation_tolerance);
+        if over.is_empty() {
+            return Ok(Timed {
+                states,
+                poses,
+                cap_scales,
+                deviation,
+                rounds,
+            });
+        }
+        let added = if rounds < DEVIATION_ROUNDS {
+            halve(ctx, &over, path)
+        } else {
+            0
+        };
+        if added == 0 {
+            return Err(refusal(ctx, path, &states, &deviation, rounds));
+        }
+        path.inserted += added;
+        rounds += 1;
+    }
+}
+
+/// The error for an excursion off the path that halving no longer reduces.
+fn refusal(
+    ctx: &Context,
+    path: &PathSamples,
+    states: &[ResampledState],
+    deviation: &PathDeviation,
+    rounds: usize,
+) -> PlanError {
+    let settings = ctx.settings;
+    let segment_of = |k: usize| path.points[deviation.steps[k] + 1].segment + 1;
+    let (k, deviation_m) = deviation.largest;
+    if deviation_m > settings.midpoint_tolerance {
+        return PlanError::PathDeviation {
+            sample: k,
+            t: states[k].t,
+            segment: segment_of(k),
+            deviation_m,
+            tolerance_m: settings.midpoint_tolerance,
+            rounds,
+        };
+    }
+    let (k, deviation_rad) = deviation.largest_angle;
+    PlanError::OrientationDeviation {
+        sample: k,
+        t: states[k].t,
+        segment: segment_of(k),
+        deviation_rad,
+        tolerance_rad: settings.orientation_tolerance,
+        rounds,
+    }
+}
+
+/// Inserts a path sample in the middle of each Cartesian step `over` (indices into the steps,
+/// increasing), on the branch of one of the step's ends and at its windings, where both halves
+/// are smooth; moves the jumps' sample indices along. The first half keeps the step's kind (and
+/// its jump), the second follows the path. Returns how many were inserted.
+fn halve(ctx: &Context, over: &[usize], path: &mut PathSamples) -> usize {
+    let mut added = 0;
+    for &i in over.iter().rev() {
+        let (a, b) = (path.points[i], path.points[i + 1]);
+        let segment = &path.segments[b.segment];
+        let Some(geometry) = &segment.geometry else {
+            continue;
+        };
+        let step = CartesianStep {
+            solver: ctx.solver,
+            geometry,
+            limit: segment.jump_limit,
+            tolerance: ctx.settings.midpoint_tolerance,
+        };
+        let u0 = a.u_before(&b);
+        let um = 0.5 * (u0 + b.u);
+        let pose = geometry.pose(um);
+        let mid = [a.slot, b.slot].into_iter().find_map(|slot| {
+            ctx.solver
+                .in_slot(&pose, &a.q, slot)
+                .ok()
+                .flatten()
+                .filter(|m| {
+                    step.is_smooth(u0, &a.q, um, &m.q) && step.is_smooth(um, &m.q, b.u, &b.q)
+                })
+        });
+        let Some(mid) = mid else {
+            continue;
+        };
+        let point = PathPoint {
+            q: mid.q,
+            slot: mid.slot,
+            segment: b.segment,
+            u: um,
+            target: Some(pose),
+        };
+        path.points.insert(i + 1, point);
+        path.steps.insert(i + 1, StepKind::Cartesian);
+        for jump in path.jumps.iter_mut().filter(|j| j.sample > i) {
+            jump.sample += 1;
+        }
+        added += 1;
+    }
+    added
+}
