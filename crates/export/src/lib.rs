@@ -42,6 +42,7 @@ mod validate;
 use std::path::Path;
 
 use urkin_kinematics::RobotModel;
+use urkin_planner::Plan;
 use urkin_planner::trajectory::Trajectory;
 
 pub use error::ExportError;
@@ -140,6 +141,19 @@ pub struct ExportInput<'a> {
     pub report: &'a serde_json::Value,
 }
 
+impl<'a> ExportInput<'a> {
+    /// The export input of a finished plan, with its report as JSON (`report`).
+    pub fn of_plan(plan: &'a Plan, report: &'a serde_json::Value) -> ExportInput<'a> {
+        ExportInput {
+            model: &plan.model,
+            trajectory: &plan.trajectory,
+            strategy: plan.settings.strategy.name(),
+            acceleration_limits: plan.settings.max_acceleration,
+            report,
+        }
+    }
+}
+
 /// Whether `model`'s trajectories can be exported in `format`, known before anything is planned:
 /// URScript only for a model whose joint map is the identity (a Universal Robots arm), since a UR
 /// controller would read a mapped model's angles as another configuration.
@@ -181,6 +195,13 @@ pub fn write_trajectory(
             .map_err(|e| e.writing(path))
         },
     )
+}
+
+/// Writes a finished plan to `path` in `format`, atomically: its trajectory, with its model, its
+/// strategy, the acceleration limits it was timed with and its report (see [`write_trajectory`]).
+pub fn write_plan(path: &Path, format: Format, plan: &Plan) -> Result<(), ExportError> {
+    let report = serde_json::to_value(&plan.report)?;
+    write_trajectory(path, format, &ExportInput::of_plan(plan, &report))
 }
 
 /// The URScript program [`write_trajectory`] would write, as a string (after the same

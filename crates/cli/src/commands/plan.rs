@@ -3,7 +3,7 @@
 use std::fmt::Write;
 use std::path::Path;
 
-use urkin_export::{ExportInput, Format, check_format, write_trajectory};
+use urkin_export::{Format, check_format, write_plan};
 use urkin_formats::parse_path_file;
 use urkin_planner::settings::{CB3_PRESETS, same_arm_preset};
 use urkin_planner::{PlanReport, PlanSettings, Strategy, plan};
@@ -81,18 +81,7 @@ pub fn run(args: &PlanArgs) -> Result<String, CliError> {
         }
     }
     if let Some((out, format)) = export {
-        let report = serde_json::to_value(&plan.report)?;
-        write_trajectory(
-            out,
-            format,
-            &ExportInput {
-                model: &plan.model,
-                trajectory: &plan.trajectory,
-                strategy: settings.strategy.name(),
-                acceleration_limits: settings.max_acceleration,
-                report: &report,
-            },
-        )?;
+        write_plan(out, format, &plan)?;
     }
     if !plan.report.jumps.is_empty() {
         eprintln!(

@@ -3,7 +3,7 @@
 //! `trajectory/`, with joint position, velocity and acceleration against their limits over time
 //! and the TCP path.
 
-use urkin_export::{ExportInput, Format, check_format, write_trajectory};
+use urkin_export::{Format, check_format, write_plan};
 use urkin_planner::{PlanSettings, plan};
 
 use super::data::fmt_q;
@@ -26,10 +26,6 @@ pub(crate) fn section(ctx: &mut Ctx, t: &SetTrajectory) -> Result<()> {
         plan(&t.definition, &settings).map_err(|e| stage_err(format!("planning {}", t.file), e))?;
     ctx.timer.stage(format!("plan {}", t.stem));
     let model = &planned.model;
-    let report_json = serde_json::to_value(&planned.report).map_err(|e| ReportError::Json {
-        path: ctx.dir().join("trajectory"),
-        source: e,
-    })?;
     let provenance = Provenance {
         experiment: format!("trajectory {}", t.stem),
         robots: vec![model.name().to_string()],
@@ -50,18 +46,8 @@ pub(crate) fn section(ctx: &mut Ctx, t: &SetTrajectory) -> Result<()> {
     .filter(|(format, _, _)| check_format(model, *format).is_ok())
     {
         let name = format!("{}.{}", t.stem, format.extension());
-        write_trajectory(
-            &dir.join(&name),
-            format,
-            &ExportInput {
-                model,
-                trajectory: &planned.trajectory,
-                strategy: settings.strategy.name(),
-                acceleration_limits: settings.max_acceleration,
-                report: &report_json,
-            },
-        )
-        .map_err(|e| stage_err(format!("exporting {name}"), e))?;
+        write_plan(&dir.join(&name), format, &planned)
+            .map_err(|e| stage_err(format!("exporting {name}"), e))?;
         let rel = format!("trajectory/{name}");
         ctx.writer.describe(
             rel.clone(),
