@@ -141,6 +141,11 @@ impl SlotCandidates {
         self.windings.iter().map(Vec::len).product()
     }
 
+    /// The indices of this slot's nodes in the layer.
+    fn range(&self) -> std::ops::Range<usize> {
+        self.first..self.first + self.count()
+    }
+
     /// Node index (within the layer) of a winding choice per joint.
     fn node(&self, choice: &[usize; 6]) -> usize {
         let index = self
@@ -276,108 +281,41 @@ pub fn optimal(
     if poses.is_empty() {
         return Ok(Vec::new());
     }
-    let (model, weights) = (solver.model, &solver.weights);
     let mut layers: Vec<Layer> = Vec::with_capacity(poses.len());
     for (i, pose) in poses.iter().enumerate() {
         let solutions = solver.inverse(pose).map_err(|_| i)?;
-        let layer = Layer::new(model, &solutions);
+        let layer = Layer::new(solver.model, &solutions);
         if layer.nodes.is_empty() {
             return Err(i);
         }
         layers.push(layer);
     }
-    let start_signs = FactorSigns::of(model, &start.q);
+    let start_signs = FactorSigns::of(solver.model, &start.q);
+    let mut search = Search {
+        weights: &solver.weights,
+        jump_limits,
+        resolves,
+        k: 0,
+        resolved: [None; SLOT_COUNT],
+    };
     // cost and predecessor of every node; the start is layer "-1" with one node.
     let mut costs: Vec<Vec<Cost>> = Vec::with_capacity(layers.len());
     let mut back: Vec<Vec<usize>> = Vec::with_capacity(layers.len());
     for (k, layer) in layers.iter().enumerate() {
-        let limit = &jump_limits[k];
-        // Per slot of this layer: whether the nearest step from the same slot resolves.
-        let mut resolved: [Option<bool>; SLOT_COUNT] = [None; SLOT_COUNT];
-        let mut edge = |source: &Source, node: &Choice, signs: &FactorSigns| {
-            let from = source.choice;
-            let crossing = source.signs.first_change(signs).is_some();
-            let jump = is_jump(limit, &from.q, &node.q)
-                && !(source.nearest
-                    && from.slot == node.slot
-                    && *resolved[node.slot].get_or_insert_with(|| resolves(k, from, node)));
-            Cost {
-                // One per step, as the planner reports it: a crossing that is also a jump is one.
-                defects: source.cost.defects + usize::from(crossing || jump),
-                travel: source.cost.travel + travel(weights, &from.q, &node.q),
-            }
+        search.k = k;
+        search.resolved = [None; SLOT_COUNT];
+        let (layer_costs, layer_back) = match k {
+            0 => search.first_layer(layer, start, &start_signs),
+            _ => search.next_layer(layer, &layers[k - 1], &costs[k - 1]),
         };
-        // The previous layer's best node per slot (found once per layer: scanning per node
-        // would make a layer O(K^2)).
-        let previous_best: Vec<usize> = match k {
-            0 => Vec::new(),
-            _ => layers[k - 1]
-                .slots
-                .iter()
-                .map(|slot| Layer::best_of(&costs[k - 1], slot.first..slot.first + slot.count()))
-                .collect(),
-        };
-        let mut layer_costs = Vec::with_capacity(layer.nodes.len());
-        let mut layer_back = Vec::with_capacity(layer.nodes.len());
-        for candidates in &layer.slots {
-            let start_nearest = candidates.node(&candidates.nearest(&start.q));
-            for index in candidates.first..candidates.first + candidates.count() {
-                let node = &layer.nodes[index];
-                let (cost, pred) = if k == 0 {
-                    let source = Source {
-                        choice: start,
-                        signs: &start_signs,
-                        cost: Cost {
-                            defects: 0,
-                            travel: 0.0,
-                        },
-                        nearest: index == start_nearest,
-                    };
-                    (edge(&source, node, &candidates.signs), 0)
-                } else {
-                    let previous = &layers[k - 1];
-                    let previous_costs = &costs[k - 1];
-                    let mut best: Option<(Cost, usize)> = None;
-                    let mut consider =
-                        |best: &mut Option<(Cost, usize)>, from: usize, signs, nearest| {
-                            let source = Source {
-                                choice: &previous.nodes[from],
-                                signs,
-                                cost: previous_costs[from],
-                                nearest,
-                            };
-                            let c = edge(&source, node, &candidates.signs);
-                            if best.is_none_or(|(b, _)| c.better_than(&b)) {
-                                *best = Some((c, from));
-                            }
-                        };
-                    // Each slot's nearest winding first: usually one of them is defect-free,
-                    // and then no other winding can compete.
-                    let mut nearest = [0; SLOT_COUNT];
-                    for (slot, n) in previous.slots.iter().zip(&mut nearest) {
-                        *n = slot.node(&slot.nearest(&node.q));
-                        consider(&mut best, *n, &slot.signs, true);
-                    }
-                    for ((slot, &slot_best), &n) in
-                        previous.slots.iter().zip(&previous_best).zip(&nearest)
-                    {
-                        // Another winding than the nearest is a jump (some joint is pi or more
-                        // away): a defect, so it cannot beat a source with fewer defects than
-                        // its own plus one.
-                        let floor = previous_costs[slot_best].defects + 1;
-                        if slot_best != n && best.is_none_or(|(b, _)| b.defects >= floor) {
-                            consider(&mut best, slot_best, &slot.signs, false);
-                        }
-                    }
-                    best.expect("the previous layer has at least one slot")
-                };
-                layer_costs.push(cost);
-                layer_back.push(pred);
-            }
-        }
         costs.push(layer_costs);
         back.push(layer_back);
     }
+    Ok(backtrack(&layers, &costs, &back))
+}
+
+/// The cheapest path through the layers, from the predecessors `back` of every node.
+fn backtrack(layers: &[Layer], costs: &[Vec<Cost>], back: &[Vec<usize>]) -> Vec<Choice> {
     let last = costs.len() - 1;
     let mut index = Layer::best_of(&costs[last], 0..costs[last].len());
     let mut path = vec![layers[last].nodes[index]; layers.len()];
@@ -385,7 +323,145 @@ pub fn optimal(
         path[k] = layers[k].nodes[index];
         index = back[k][index];
     }
-    Ok(path)
+    path
+}
+
+/// The costs of one layer `k` of [`optimal`]'s search from the previous one.
+struct Search<'a> {
+    weights: &'a Joints,
+    jump_limits: &'a [Joints],
+    resolves: &'a mut dyn FnMut(usize, &Choice, &Choice) -> bool,
+    /// The layer being costed.
+    k: usize,
+    /// Per slot of this layer: whether the nearest step from the same slot resolves.
+    resolved: [Option<bool>; SLOT_COUNT],
+}
+
+impl Search<'_> {
+    /// The cost of reaching `node` (its slot's factors `signs`) from `source`.
+    fn edge(&mut self, source: &Source, node: &Choice, signs: &FactorSigns) -> Cost {
+        let from = source.choice;
+        let crossing = source.signs.first_change(signs).is_some();
+        let k = self.k;
+        let jump = is_jump(&self.jump_limits[k], &from.q, &node.q)
+            && !(source.nearest
+                && from.slot == node.slot
+                && *self.resolved[node.slot].get_or_insert_with(|| (self.resolves)(k, from, node)));
+        Cost {
+            // One per step, as the planner reports it: a crossing that is also a jump is one.
+            defects: source.cost.defects + usize::from(crossing || jump),
+            travel: source.cost.travel + travel(self.weights, &from.q, &node.q),
+        }
+    }
+
+    /// The first layer's costs, each node reached from the start.
+    fn first_layer(
+        &mut self,
+        layer: &Layer,
+        start: &Choice,
+        start_signs: &FactorSigns,
+    ) -> (Vec<Cost>, Vec<usize>) {
+        let mut costs = Vec::with_capacity(layer.nodes.len());
+        for candidates in &layer.slots {
+            let start_nearest = candidates.node(&candidates.nearest(&start.q));
+            for index in candidates.range() {
+                let source = Source {
+                    choice: start,
+                    signs: start_signs,
+                    cost: Cost {
+                        defects: 0,
+                        travel: 0.0,
+                    },
+                    nearest: index == start_nearest,
+                };
+                costs.push(self.edge(&source, &layer.nodes[index], &candidates.signs));
+            }
+        }
+        let back = vec![0; costs.len()];
+        (costs, back)
+    }
+
+    /// A later layer's costs and predecessors, from the `previous` layer's nodes and costs.
+    fn next_layer(
+        &mut self,
+        layer: &Layer,
+        previous: &Layer,
+        previous_costs: &[Cost],
+    ) -> (Vec<Cost>, Vec<usize>) {
+        // The previous layer's best node per slot (found once per layer: scanning per node
+        // would make a layer O(K^2)).
+        let previous_best: Vec<usize> = previous
+            .slots
+            .iter()
+            .map(|slot| Layer::best_of(previous_costs, slot.range()))
+            .collect();
+        let mut costs = Vec::with_capacity(layer.nodes.len());
+        let mut back = Vec::with_capacity(layer.nodes.len());
+        for candidates in &layer.slots {
+            for index in candidates.range() {
+                let node = &layer.nodes[index];
+                let from = Predecessors {
+                    layer: previous,
+                    costs: previous_costs,
+                    best: &previous_best,
+                };
+                let (cost, pred) = self.best_source(&from, node, &candidates.signs);
+                costs.push(cost);
+                back.push(pred);
+            }
+        }
+        (costs, back)
+    }
+
+    /// The cheapest source of `node` (its slot's factors `signs`) in the previous layer `from`.
+    fn best_source(
+        &mut self,
+        from: &Predecessors,
+        node: &Choice,
+        signs: &FactorSigns,
+    ) -> (Cost, usize) {
+        let mut best: Option<(Cost, usize)> = None;
+        let consider = |search: &mut Self,
+                        best: &mut Option<(Cost, usize)>,
+                        index: usize,
+                        slot_signs: &FactorSigns,
+                        nearest: bool| {
+            let source = Source {
+                choice: &from.layer.nodes[index],
+                signs: slot_signs,
+                cost: from.costs[index],
+                nearest,
+            };
+            let c = search.edge(&source, node, signs);
+            if best.is_none_or(|(b, _)| c.better_than(&b)) {
+                *best = Some((c, index));
+            }
+        };
+        // Each slot's nearest winding first: usually one of them is defect-free, and then no
+        // other winding can compete.
+        let mut nearest = [0; SLOT_COUNT];
+        for (slot, n) in from.layer.slots.iter().zip(&mut nearest) {
+            *n = slot.node(&slot.nearest(&node.q));
+            consider(self, &mut best, *n, &slot.signs, true);
+        }
+        for ((slot, &slot_best), &n) in from.layer.slots.iter().zip(from.best).zip(&nearest) {
+            // Another winding than the nearest is a jump (some joint is pi or more away): a
+            // defect, so it cannot beat a source with fewer defects than its own plus one.
+            let floor = from.costs[slot_best].defects + 1;
+            if slot_best != n && best.is_none_or(|(b, _)| b.defects >= floor) {
+                consider(self, &mut best, slot_best, &slot.signs, false);
+            }
+        }
+        best.expect("the previous layer has at least one slot")
+    }
+}
+
+/// The previous layer as [`Search::best_source`] reads it: its nodes, their costs, and the best
+/// node of each of its slots.
+struct Predecessors<'a> {
+    layer: &'a Layer,
+    costs: &'a [Cost],
+    best: &'a [usize],
 }
 
 #[cfg(test)]
