@@ -97,61 +97,8 @@ pub(crate) fn solve(
         let profile = profile::solve(&grid, vmax, amax, &cap_x, &scales);
         let check = verify::check(spline, &grid, &profile, vmax, amax, caps);
         round += 1;
-        let n = grid.intervals();
-        let mut parts = vec![1usize; n];
-        for (i, &(_, ratio)) in check.points.iter().enumerate() {
-            if ratio < CERTIFICATE_TARGET {
-                for p in &mut parts[i.saturating_sub(1)..(i + 1).min(n)] {
-                    *p = (*p).max(4);
-                }
-            }
-        }
-        for (p, r) in parts.iter_mut().zip(&check.intervals) {
-            let excess = |all: f64, ends: f64| {
-                if all > ACCEPTED_RATIO && all > ends * (1.0 + SPLIT_EXCESS) {
-                    parts_for(all / ends - 1.0, 0.25 * SPLIT_EXCESS)
-                } else {
-                    1
-                }
-            };
-            *p = (*p)
-                .max(excess(r.acc, r.acc_ends))
-                .max(excess(r.vel, r.vel_ends));
-        }
-        if parts.iter().sum::<usize>() > max_grid {
-            parts.iter_mut().for_each(|p| *p = (*p).min(2));
-            if parts.iter().sum::<usize>() > max_grid {
-                parts.fill(1);
-            }
-        }
-
-        let mut changed = false;
-        for (i, r) in check.intervals.iter().enumerate() {
-            if parts[i] > 1 {
-                changed = true;
-                continue;
-            }
-            // The new cap on the end values is below the current ones, so the profile must
-            // change. The interior does not follow the ends exactly (other constraints move
-            // too), so the correction is cubed to settle in one or two rounds.
-            if r.acc > ACCEPTED_RATIO {
-                let cap = r.acc_ends * (TIGHTEN_TARGET / r.acc).powi(3);
-                if cap >= MIN_SCALE {
-                    let s = &mut scales.acceleration[i];
-                    *s = s.min(cap);
-                    changed = true;
-                }
-            }
-            if r.vel > ACCEPTED_RATIO {
-                let cap = r.vel_ends * (TIGHTEN_TARGET / r.vel).powi(3);
-                if cap >= MIN_SCALE {
-                    for s in &mut scales.velocity[i..=i + 1] {
-                        *s = s.min(cap);
-                    }
-                    changed = true;
-                }
-            }
-        }
+        let parts = split_parts(&check, grid.intervals(), max_grid);
+        let changed = tighten(&check, &parts, &mut scales);
         if !changed || round >= MAX_ROUNDS {
             break (grid, profile, check);
         }
@@ -159,20 +106,7 @@ pub(crate) fn solve(
         pieces = grid.pieces;
         if parts.iter().any(|&p| p > 1) {
             let (new_pieces, origin) = grid::split(&pieces, &parts);
-            let mut velocity = Vec::with_capacity(new_pieces.len() + 1);
-            for (m, &o) in origin.iter().enumerate() {
-                let inner = m > 0 && origin[m - 1] == o;
-                velocity.push(if inner {
-                    scales.velocity[o].min(scales.velocity[o + 1])
-                } else {
-                    scales.velocity[o]
-                });
-            }
-            velocity.push(scales.velocity[pieces.len()]);
-            scales = Scales {
-                velocity,
-                acceleration: origin.iter().map(|&o| scales.acceleration[o]).collect(),
-            };
+            scales = split_scales(&scales, pieces.len(), &origin);
             pieces = new_pieces;
         }
     };
@@ -192,5 +126,90 @@ pub(crate) fn solve(
         grid,
         profile,
         check,
+    }
+}
+
+/// How many parts each of the `n` grid intervals of a checked profile is split into: 4 next to a grid point
+/// without a constraint within [`CERTIFICATE_TARGET`], enough for a large interior excess, and
+/// at most `max_grid` intervals in all (else 2 each, else none split).
+fn split_parts(check: &Check, n: usize, max_grid: usize) -> Vec<usize> {
+    let mut parts = vec![1usize; n];
+    for (i, &(_, ratio)) in check.points.iter().enumerate() {
+        if ratio < CERTIFICATE_TARGET {
+            for p in &mut parts[i.saturating_sub(1)..(i + 1).min(n)] {
+                *p = (*p).max(4);
+            }
+        }
+    }
+    for (p, r) in parts.iter_mut().zip(&check.intervals) {
+        let excess = |all: f64, ends: f64| {
+            if all > ACCEPTED_RATIO && all > ends * (1.0 + SPLIT_EXCESS) {
+                parts_for(all / ends - 1.0, 0.25 * SPLIT_EXCESS)
+            } else {
+                1
+            }
+        };
+        *p = (*p)
+            .max(excess(r.acc, r.acc_ends))
+            .max(excess(r.vel, r.vel_ends));
+    }
+    if parts.iter().sum::<usize>() > max_grid {
+        parts.iter_mut().for_each(|p| *p = (*p).min(2));
+        if parts.iter().sum::<usize>() > max_grid {
+            parts.fill(1);
+        }
+    }
+    parts
+}
+
+/// Lowers the limit scales of the intervals that are not split (`parts[i] == 1`) and exceed
+/// [`ACCEPTED_RATIO`] by a small factor. Whether anything changes (a split or a scale).
+fn tighten(check: &Check, parts: &[usize], scales: &mut Scales) -> bool {
+    let mut changed = false;
+    for (i, r) in check.intervals.iter().enumerate() {
+        if parts[i] > 1 {
+            changed = true;
+            continue;
+        }
+        // The new cap on the end values is below the current ones, so the profile must
+        // change. The interior does not follow the ends exactly (other constraints move
+        // too), so the correction is cubed to settle in one or two rounds.
+        if r.acc > ACCEPTED_RATIO {
+            let cap = r.acc_ends * (TIGHTEN_TARGET / r.acc).powi(3);
+            if cap >= MIN_SCALE {
+                let s = &mut scales.acceleration[i];
+                *s = s.min(cap);
+                changed = true;
+            }
+        }
+        if r.vel > ACCEPTED_RATIO {
+            let cap = r.vel_ends * (TIGHTEN_TARGET / r.vel).powi(3);
+            if cap >= MIN_SCALE {
+                for s in &mut scales.velocity[i..=i + 1] {
+                    *s = s.min(cap);
+                }
+                changed = true;
+            }
+        }
+    }
+    changed
+}
+
+/// The limit scales after splitting `pieces` grid intervals (`origin[m]`: the interval new
+/// interval `m` comes from): a grid point inside an old interval takes the lower of its ends.
+fn split_scales(scales: &Scales, pieces: usize, origin: &[usize]) -> Scales {
+    let mut velocity = Vec::with_capacity(origin.len() + 1);
+    for (m, &o) in origin.iter().enumerate() {
+        let inner = m > 0 && origin[m - 1] == o;
+        velocity.push(if inner {
+            scales.velocity[o].min(scales.velocity[o + 1])
+        } else {
+            scales.velocity[o]
+        });
+    }
+    velocity.push(scales.velocity[pieces]);
+    Scales {
+        velocity,
+        acceleration: origin.iter().map(|&o| scales.acceleration[o]).collect(),
     }
 }
