@@ -70,6 +70,16 @@ pub struct Jump {
     pub midpoint_deviation_m: f64,
     /// Why.
     pub cause: JumpCause,
+    /// Index of the path sample the jump lands on: the next one, unless the jump is played as a
+    /// joint move (jumps allowed), whose samples lie in between.
+    pub end_sample: usize,
+    /// Largest distance of an exported sample's TCP inside the played jump from the path
+    /// between the jump's two ends (m). The plan's `max_path_deviation_m` leaves jumps out, so
+    /// this is where an exported file's excursion off the path shows; 0 when the jump is not
+    /// played, follows the path itself (a singular crossing), or lies on no Cartesian segment.
+    pub path_deviation_m: f64,
+    /// Largest angle between such a sample's orientation and the path's there (rad).
+    pub orientation_deviation_rad: f64,
 }
 
 impl Jump {
@@ -103,6 +113,9 @@ impl Jump {
             size_rad: changes.iter().copied().fold(0.0, f64::max),
             midpoint_deviation_m,
             cause,
+            end_sample: sample + 1,
+            path_deviation_m: 0.0,
+            orientation_deviation_rad: 0.0,
         }
     }
 }

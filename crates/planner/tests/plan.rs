@@ -304,6 +304,94 @@ fn a_path_that_needs_a_branch_change_or_unwinding_is_refused_with_where_and_why(
     }
 }
 
+/// A jump played as a joint move is reported once, with its own excursion off the path: no
+/// branch change is counted inside it, a branch-change jump's change is listed once where it
+/// lands, and the exported TCP's distance from the LIN (measured here, independently) is the
+/// jump's `path_deviation_m`, while the plan's largest path deviation leaves the jump out.
+#[test]
+fn a_played_jump_reports_its_branch_change_once_and_its_own_deviation() {
+    let (def, settings) = experiment("plan-wrist3-winding.toml");
+    let SegmentKind::Lin(end) = def.segments[0].kind else {
+        panic!("the example is one LIN");
+    };
+    let start = def.model.forward(&def.start).unwrap().translation.vector;
+    let axis = (end.translation.vector - start).normalize();
+    let off_line = |p: &nalgebra::Vector3<f64>| {
+        let d = p - start;
+        (d - axis * d.dot(&axis)).norm()
+    };
+    for strategy in [Strategy::Alg1, Strategy::Optimal] {
+        let allowed = PlanSettings {
+            allow_jumps: true,
+            ..settings.clone()
+        };
+        let plan = plan_with(&def, &allowed, strategy).unwrap();
+        let r = &plan.report;
+        assert!(!r.jumps.is_empty(), "{strategy:?}");
+        for b in &r.branch_changes {
+            for j in &r.jumps {
+                assert!(
+                    !(j.sample < b.sample && b.sample < j.end_sample),
+                    "{strategy:?}: branch change at {} inside jump {}..{}",
+                    b.sample,
+                    j.sample,
+                    j.end_sample
+                );
+            }
+        }
+        for j in &r.jumps {
+            assert!(
+                j.end_sample > j.sample + 1,
+                "{strategy:?}: played over samples"
+            );
+            if let JumpCause::BranchChange { from, to } = j.cause {
+                let at_landing: Vec<_> = r
+                    .branch_changes
+                    .iter()
+                    .filter(|b| b.sample == j.end_sample)
+                    .collect();
+                assert_eq!(at_landing.len(), 1, "{strategy:?}: {:?}", r.branch_changes);
+                let b = at_landing[0];
+                assert_eq!((b.from, b.to, b.continuous), (from, to, false));
+            }
+        }
+        let farthest = plan
+            .trajectory
+            .samples
+            .iter()
+            .map(|s| off_line(&s.tcp.translation.vector))
+            .fold(0.0, f64::max);
+        let inside = r
+            .jumps
+            .iter()
+            .map(|j| j.path_deviation_m)
+            .fold(0.0, f64::max);
+        let turned = r
+            .jumps
+            .iter()
+            .map(|j| j.orientation_deviation_rad)
+            .fold(0.0, f64::max);
+        assert!(r.max_path_deviation_m < 1e-3, "{strategy:?}");
+        // The exported samples' excursion is the jump's: off the line by at most that (the
+        // jump's path piece is a point of the line).
+        let outside = r.max_path_deviation_m + 1e-9;
+        assert!(
+            farthest <= inside.max(outside),
+            "{strategy:?}: {farthest} > {inside}"
+        );
+        if strategy == Strategy::Alg1 {
+            // A branch change moves the arm and the TCP with it, and the file shows it.
+            assert!(
+                inside > 0.1 && farthest > 0.5 * inside,
+                "{farthest} vs {inside}"
+            );
+        } else {
+            // Unwinding joint 6 leaves the TCP on the path but turns the tool a full turn.
+            assert!(inside < 1e-6 && turned > 1.0, "{inside} m, {turned} rad");
+        }
+    }
+}
+
 /// `def` planned with `settings` under `strategy`.
 fn plan_with(
     def: &PathDefinition,

@@ -122,23 +122,31 @@ pub fn markdown(r: &PlanReport) -> String {
     out += &table(&["", "value"], &rows);
     if !r.jumps.is_empty() {
         out += "\nJumps:\n\n";
+        // Only a timed plan has exported samples inside its jumps to measure.
+        let played = r.trajectory_samples > 0;
         let rows: Vec<Vec<String>> = r
             .jumps
             .iter()
             .map(|j| {
-                vec![
-                    format!("{} -> {}", j.sample, j.sample + 1),
+                let mut row = vec![
+                    format!("{} -> {}", j.sample, j.end_sample),
                     j.segment.to_string(),
                     format!("{:?}", j.joints),
                     format!("{:.4}", j.size_rad),
                     j.cause.describe(),
-                ]
+                ];
+                if played {
+                    row.push(format!("{:.1}", j.path_deviation_m * 1e3));
+                    row.push(format!("{:.1}", j.orientation_deviation_rad * 1e3));
+                }
+                row
             })
             .collect();
-        out += &table(
-            &["samples", "segment", "joints", "size (rad)", "cause"],
-            &rows,
-        );
+        let mut header = vec!["samples", "segment", "joints", "size (rad)", "cause"];
+        if played {
+            header.extend(["off path inside (mm)", "turned inside (mrad)"]);
+        }
+        out += &table(&header, &rows);
     }
     if !r.branch_changes.is_empty() {
         out += "\nBranch changes:\n\n";

@@ -29,6 +29,11 @@ pub(super) fn assemble(
     } = timed;
     report.max_path_deviation_m = deviation.largest.1;
     report.max_orientation_deviation_rad = deviation.largest_angle.1;
+    let inside = deviation.inside_jumps(&path, &poses, settings.midpoint_tolerance);
+    for (jump, (distance, angle)) in report.jumps.iter_mut().zip(inside) {
+        jump.path_deviation_m = distance;
+        jump.orientation_deviation_rad = angle;
+    }
     report.cap_scale = cap_scales.iter().copied().fold(1.0, f64::min);
     // The path step (between path samples `i` and `i + 1`) each exported sample lies in.
     let intervals = deviation.steps;

@@ -161,8 +161,11 @@ fn add_jump(
                 target: None,
             };
             path.push(kind, point);
-            kind = StepKind::JointMove;
+            kind = StepKind::InsideJump;
         }
     }
     path.push(kind, *b);
+    if let Some(jump) = path.jumps.last_mut() {
+        jump.end_sample = path.points.len() - 1;
+    }
 }

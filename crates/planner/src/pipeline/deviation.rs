@@ -66,6 +66,36 @@ impl PathDeviation {
         }
     }
 
+    /// Per jump of `path` played as a joint move: the largest distance and angle of the exported
+    /// samples inside it (`poses`, in the steps `self.steps`) from the path between the jump's
+    /// two ends. A singular crossing follows the path and is measured with it, not here.
+    pub fn inside_jumps(
+        &self,
+        path: &PathSamples,
+        poses: &[Isometry3<f64>],
+        tolerance: f64,
+    ) -> Vec<(f64, f64)> {
+        path.jumps
+            .iter()
+            .map(|jump| {
+                let (a, b) = (&path.points[jump.sample], &path.points[jump.end_sample]);
+                let Some(geometry) = &path.segments[b.segment].geometry else {
+                    return (0.0, 0.0);
+                };
+                if path.steps[jump.sample].follows_path() {
+                    return (0.0, 0.0);
+                }
+                let (u0, u1) = (a.u_before(b), b.u);
+                self.steps
+                    .iter()
+                    .zip(poses)
+                    .filter(|(i, _)| (jump.sample..jump.end_sample).contains(i))
+                    .map(|(_, pose)| geometry.deviation_over(u0, u1, pose, tolerance))
+                    .fold((0.0, 0.0), |m, d| (f64::max(m.0, d.0), f64::max(m.1, d.1)))
+            })
+            .collect()
+    }
+
     /// The path steps holding an exported sample farther than `tolerance` (m) from the path or
     /// turned more than `angular_tolerance` (rad) from its orientation, in increasing order, each
     /// once.

@@ -4,7 +4,7 @@
 use urkin_kinematics::{Margins, RobotModel};
 
 use super::subdivide::nearest_singularity;
-use super::{Context, PathSamples};
+use super::{Context, PathSamples, StepKind};
 use crate::error::PlanError;
 use crate::plan::PathPoint;
 use crate::report::{BranchChange, Jump, JumpCause, MinimumMargin, PlanReport};
@@ -49,17 +49,31 @@ fn step_figures(ctx: &Context, path: &PathSamples) -> (Vec<BranchChange>, f64, f
     let mut branch_changes = Vec::new();
     let mut travel_rad = 0.0;
     let mut largest_joint_step_rad: f64 = 0.0;
-    for (k, pair) in points.windows(2).enumerate() {
+    for pair in points.windows(2) {
         let (a, b) = (&pair[0], &pair[1]);
         travel_rad += travel(&settings.weights, &a.q, &b.q);
         for j in 0..6 {
             largest_joint_step_rad = largest_joint_step_rad.max((b.q[j] - a.q[j]).abs());
         }
+    }
+    // A jump played as a joint move is one step from its start to where it lands: a branch
+    // change on the way is the jump's, counted once.
+    let mut k = 0;
+    while k + 1 < points.len() {
+        let end = match path.steps[k] {
+            StepKind::Jump => path
+                .jumps
+                .iter()
+                .find(|j| j.sample == k)
+                .map_or(k + 1, |j| j.end_sample),
+            _ => k + 1,
+        };
+        let (a, b) = (&points[k], &points[end]);
         if a.slot != b.slot {
             let changes: Vec<f64> = (0..6).map(|j| (b.q[j] - a.q[j]).abs()).collect();
             let (nearest_family, margin) = nearest_singularity(model, &a.q, &b.q);
             branch_changes.push(BranchChange {
-                sample: k + 1,
+                sample: end,
                 segment: b.segment + 1,
                 from: a.slot,
                 to: b.slot,
@@ -73,6 +87,7 @@ fn step_figures(ctx: &Context, path: &PathSamples) -> (Vec<BranchChange>, f64, f
                 margin,
             });
         }
+        k = end;
     }
     (branch_changes, travel_rad, largest_joint_step_rad)
 }

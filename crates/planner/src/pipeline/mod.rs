@@ -42,11 +42,14 @@ pub(crate) enum StepKind {
     /// Follows a Cartesian segment's path, but a singular factor changes sign across it: a
     /// singular crossing, reported as a jump.
     Crossing,
-    /// Joint-space interpolation: a PTP segment's step, or a jump's step after its first.
+    /// Joint-space interpolation: a PTP segment's step.
     JointMove,
     /// The first step of a jump (a discontinuity finer sampling does not resolve), played as a
     /// joint move when jumps are allowed.
     Jump,
+    /// A step of a jump played as a joint move, after its first: the jump's own, so its branch
+    /// changes and its excursion off the path are reported with the jump.
+    InsideJump,
 }
 
 impl StepKind {

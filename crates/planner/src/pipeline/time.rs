@@ -142,6 +142,7 @@ fn halve(ctx: &Context, over: &[usize], path: &mut PathSamples) -> usize {
         path.steps.insert(i + 1, StepKind::Cartesian);
         for jump in path.jumps.iter_mut().filter(|j| j.sample > i) {
             jump.sample += 1;
+            jump.end_sample += 1;
         }
         added += 1;
     }
