@@ -31,17 +31,10 @@ pub(super) fn check(ctx: &Context, sampled: PathSamples) -> PathSamples {
     let mut signs: Option<SignTracker> = None;
     for pair in points.windows(2) {
         let (a, b) = (pair[0], pair[1]);
-        let segment = &segments[b.segment];
-        let Some(geometry) = &segment.geometry else {
+        let Some(step) = CartesianStep::on(ctx, &segments[b.segment]) else {
             signs = None;
             path.push(StepKind::JointMove, b);
             continue;
-        };
-        let step = CartesianStep {
-            solver: ctx.solver,
-            geometry,
-            limit: segment.jump_limit,
-            tolerance: ctx.settings.midpoint_tolerance,
         };
         let u0 = a.u_before(&b);
         match step.refine(u0, &a.choice(), b.u, &b.choice(), 0) {

@@ -6,6 +6,7 @@ use std::f64::consts::PI;
 
 use urkin_kinematics::{Family, Joints, Margins, RobotModel};
 
+use super::{Context, SegmentPath};
 use crate::geometry::CartesianPath;
 use crate::path::Strategy;
 use crate::plan::{CROSSING_MARGIN, MAX_SUBDIVISION_DEPTH};
@@ -25,6 +26,18 @@ pub(super) struct CartesianStep<'a> {
     pub geometry: &'a CartesianPath,
     pub limit: Joints,
     pub tolerance: f64,
+}
+
+impl<'a> CartesianStep<'a> {
+    /// A step of `segment`, or `None` when the segment follows no Cartesian path (PTP).
+    pub fn on(ctx: &Context<'a>, segment: &'a SegmentPath) -> Option<CartesianStep<'a>> {
+        Some(CartesianStep {
+            solver: ctx.solver,
+            geometry: segment.geometry.as_ref()?,
+            limit: segment.jump_limit,
+            tolerance: ctx.settings.midpoint_tolerance,
+        })
+    }
 }
 
 /// What halving a step found.

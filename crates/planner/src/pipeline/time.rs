@@ -106,16 +106,10 @@ fn halve(ctx: &Context, over: &[usize], path: &mut PathSamples) -> usize {
     let mut added = 0;
     for &i in over.iter().rev() {
         let (a, b) = (path.points[i], path.points[i + 1]);
-        let segment = &path.segments[b.segment];
-        let Some(geometry) = &segment.geometry else {
+        let Some(step) = CartesianStep::on(ctx, &path.segments[b.segment]) else {
             continue;
         };
-        let step = CartesianStep {
-            solver: ctx.solver,
-            geometry,
-            limit: segment.jump_limit,
-            tolerance: ctx.settings.midpoint_tolerance,
-        };
+        let geometry = step.geometry;
         let u0 = a.u_before(&b);
         let um = 0.5 * (u0 + b.u);
         let pose = geometry.pose(um);
