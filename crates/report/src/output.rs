@@ -93,7 +93,8 @@ pub struct ReportWriter {
 
 impl ReportWriter {
     /// Starts a report that will replace `out` on commit; creates the staging directory
-    /// `<out>.tmp-<pid>-<n>` (and `out`'s parent if needed).
+    /// `.<out>.urkin-<ns>-<pid>.<n>.tmp` (and `out`'s parent if needed), first removing the
+    /// staging directories there of runs that were killed outright.
     ///
     /// Errors if `out` exists and is not a directory, or is a non-empty directory that is not a
     /// report written by this crate, or is such a report but holds files (or empty directories)
@@ -116,7 +117,12 @@ impl ReportWriter {
             .filter(|p| !p.as_os_str().is_empty())
             .unwrap_or_else(|| Path::new("."));
         fs::create_dir_all(parent).map_err(|e| ReportError::io(parent, e))?;
-        let staging = parent.join(format!("{name}.tmp-{}", unique()));
+        // Best effort: an unlistable parent fails just below, naming itself.
+        let _ = urkin_atomic_files::remove_abandoned(parent);
+        let staging = parent.join(urkin_atomic_files::staging_dir_name(
+            &name,
+            &COUNTER.fetch_add(1, Ordering::Relaxed).to_string(),
+        ));
         fs::create_dir(&staging).map_err(|e| ReportError::io(&staging, e))?;
         let listed = Some(urkin_atomic_files::StagedPath::register(&staging));
         Ok(Self {

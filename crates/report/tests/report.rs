@@ -342,6 +342,43 @@ fn a_file_written_twice_is_refused_at_commit() {
     }
 }
 
+/// A report run killed outright leaves its staging directory; the next writer beside it removes
+/// it (its process is gone) and leaves a live run's, and the previous report, alone.
+#[test]
+fn a_new_writer_removes_the_staging_dir_of_a_killed_run() {
+    let Some(namespace) = std::fs::read_link("/proc/self/ns/pid").ok().and_then(|l| {
+        l.to_str()?
+            .strip_prefix("pid:[")?
+            .strip_suffix(']')?
+            .parse::<u64>()
+            .ok()
+    }) else {
+        return; // No /proc: nothing can be checked, and nothing is removed.
+    };
+    let tmp = tempfile::tempdir().unwrap();
+    let dead_pid: u64 = std::fs::read_to_string("/proc/sys/kernel/pid_max")
+        .unwrap()
+        .trim()
+        .parse::<u64>()
+        .unwrap()
+        + 1;
+    let killed = tmp
+        .path()
+        .join(format!(".r.urkin-{namespace}-{dead_pid}.0.tmp"));
+    let live = tmp.path().join(format!(".r.urkin-{namespace}-1.0.tmp"));
+    for dir in [&killed, &live] {
+        std::fs::create_dir(dir).unwrap();
+        std::fs::write(dir.join("index.md"), "partial").unwrap();
+    }
+    let w = ReportWriter::create(tmp.path().join("r"), provenance("x")).unwrap();
+    assert!(!killed.exists(), "the killed run's staging directory stays");
+    assert!(
+        live.join("index.md").is_file(),
+        "a live process's directory was touched"
+    );
+    drop(w);
+}
+
 #[test]
 fn dropping_an_uncommitted_writer_removes_its_staging_dir() {
     let tmp = tempfile::tempdir().unwrap();
@@ -353,7 +390,7 @@ fn dropping_an_uncommitted_writer_removes_its_staging_dir() {
             .file_name()
             .unwrap()
             .to_string_lossy()
-            .starts_with("r.tmp-")
+            .starts_with(".r.urkin-")
     );
     drop(w);
     assert!(!staging.exists());

@@ -24,7 +24,7 @@ pub fn leftovers(parent: &Path) -> Vec<String> {
     fs::read_dir(parent)
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .filter(|n| n.contains(".tmp-") || n.contains(".old-"))
+        .filter(|n| n.ends_with(".tmp") || n.contains(".old-"))
         .collect()
 }
 
