@@ -62,7 +62,7 @@ pub use error::{ModelFileError, ModelFormat, TextLocation};
 pub use experiment::{Experiment, ExperimentError, SweepSpec, parse_experiment};
 pub use frame::{FrameError, FrameTable};
 pub use path::{PathFileError, parse_path_file};
-pub use report_set::{ReportSetFile, parse_report_set};
+pub use report_set::{ReportSetError, ReportSetFile, parse_report_set};
 pub use toml_model::parse_toml_model;
 pub use ur_yaml::{
     CALIBRATION_ROTATION_LIMIT, CALIBRATION_TRANSLATION_LIMIT, LAYOUT_ROTATION_TOLERANCE,

@@ -262,15 +262,34 @@ pub fn is_safe_name(name: &str) -> bool {
             .all(|c| c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.'))
 }
 
+/// Why a report set file is refused. The message is the reason, naming the field; the caller
+/// names the file.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ReportSetError {
+    /// Not TOML, or keys and types the format does not have.
+    #[error("not a valid report set: {0}")]
+    Syntax(String),
+    /// A value the format refuses, or a `[calibration]` table that cannot be used.
+    #[error("{0}")]
+    Definition(String),
+}
+
 /// Parses and checks a report set file. `resolve_robot` turns `calibration.robot` (a model file
-/// relative to the set, or a preset) into a model. The error is the reason, naming the field; the
-/// caller names the file.
+/// relative to the set, or a preset) into a model.
 pub fn parse_report_set(
     text: &str,
     resolve_robot: &dyn Fn(&str) -> Result<RobotModel, String>,
-) -> Result<ReportSetFile, String> {
+) -> Result<ReportSetFile, ReportSetError> {
     let file: SetFile = toml::from_str(text)
-        .map_err(|e| format!("not a valid report set: {}", one_line(&e).trim()))?;
+        .map_err(|e| ReportSetError::Syntax(one_line(&e).trim().to_string()))?;
+    checked(file, resolve_robot).map_err(ReportSetError::Definition)
+}
+
+/// The checks of a parsed set file; the error is the reason, naming the field.
+fn checked(
+    file: SetFile,
+    resolve_robot: &dyn Fn(&str) -> Result<RobotModel, String>,
+) -> Result<ReportSetFile, String> {
     if !is_safe_name(&file.name) {
         return Err(format!(
             "name = {:?}: use ASCII letters, digits, '-', '_' and '.' (it names the output directory)",

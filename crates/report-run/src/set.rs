@@ -202,7 +202,8 @@ pub fn load_set(source: &SetSource, resolve_robot: RobotResolver) -> Result<Repo
         file: set_label.clone(),
         reason,
     };
-    let file = parse_report_set(&text, &|robot| resolve_robot(robot, &base)).map_err(bad)?;
+    let file = parse_report_set(&text, &|robot| resolve_robot(robot, &base))
+        .map_err(|e| bad(e.to_string()))?;
     let (maps, calibration) = (file.maps, file.calibration);
     let reader = Reader {
         source,
