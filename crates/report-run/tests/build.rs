@@ -2,7 +2,8 @@
 //! HTML resolving, a complete manifest with provenance, `--from` rebuilding the same figures, and
 //! bad inputs failing before anything is written.
 
-mod common;
+#[path = "../../report/tests/common/checks.rs"]
+mod checks;
 
 use std::collections::BTreeMap;
 use std::fs;
@@ -10,7 +11,7 @@ use std::path::{Path, PathBuf};
 
 use urkin_report_run::{BuildOptions, ReportSet, SetSource, build_report, load_set, preset_robot};
 
-use common::{check_html_links, leftovers};
+use checks::{check_html_links, leftovers};
 
 const TINY_EXPERIMENT: &str = r#"
 name = "tiny-ur5e"

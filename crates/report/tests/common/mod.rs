@@ -1,8 +1,12 @@
 //! Synthetic data for the tests and the demo example: every plot kind from small, made-up inputs;
-//! and the checks of written reports that several tests share.
+//! and the checks of written reports that several tests share ([`checks`]).
 #![allow(dead_code)]
 
-use std::fs;
+mod checks;
+// Not every file that includes this module uses the checks (the demo example does not).
+#[allow(unused_imports)]
+pub use checks::*;
+
 use std::path::Path;
 
 use urkin_report::*;
@@ -229,45 +233,4 @@ pub fn all_plots(dir: &Path, title: &str) -> Result<Vec<(&'static str, PlotFiles
         tcp_path(dir, "tcp", title, "base", &tcp_points())?,
     ));
     Ok(out)
-}
-
-/// Every `href="..."` and `src="..."` value in an HTML page.
-pub fn html_links(html: &str) -> Vec<String> {
-    let mut out = Vec::new();
-    for attr in ["href=\"", "src=\""] {
-        let mut rest = html;
-        while let Some(i) = rest.find(attr) {
-            rest = &rest[i + attr.len()..];
-            let end = rest.find('"').unwrap();
-            out.push(rest[..end].to_string());
-            rest = &rest[end..];
-        }
-    }
-    out
-}
-
-/// Staging and backup directories a report writer left in `parent`.
-pub fn leftovers(parent: &Path) -> Vec<String> {
-    fs::read_dir(parent)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .filter(|n| n.ends_with(".tmp") || n.contains(".old-"))
-        .collect()
-}
-
-/// Asserts that every link of the HTML page `html` in `dir` resolves: anchors to an `id` of the
-/// page, everything else to a file in `dir`. Returns the links.
-pub fn check_html_links(html: &str, dir: &Path) -> Vec<String> {
-    let links = html_links(html);
-    for l in &links {
-        if let Some(id) = l.strip_prefix('#') {
-            assert!(
-                html.contains(&format!("id=\"{id}\"")),
-                "dangling anchor {l}"
-            );
-        } else {
-            assert!(dir.join(l).is_file(), "index.html links to missing {l}");
-        }
-    }
-    links
 }

@@ -1,4 +1,4 @@
-//! Checks of written reports that several tests share.
+//! Checks of written reports, shared with urkin-report-run's tests (which include this file).
 #![allow(dead_code)]
 
 use std::fs;
