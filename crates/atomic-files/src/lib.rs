@@ -247,10 +247,14 @@ fn writer_tag() -> String {
 
 /// The inode of this process's PID namespace: two runs see each other's PIDs only when it is
 /// the same (containers on one host differ).
+/// Read once: it names every temporary file this process stages.
 fn pid_namespace() -> Option<u64> {
-    let link = std::fs::read_link("/proc/self/ns/pid").ok()?;
-    let text = link.to_str()?;
-    text.strip_prefix("pid:[")?.strip_suffix(']')?.parse().ok()
+    static NAMESPACE: std::sync::OnceLock<Option<u64>> = std::sync::OnceLock::new();
+    *NAMESPACE.get_or_init(|| {
+        let link = std::fs::read_link("/proc/self/ns/pid").ok()?;
+        let text = link.to_str()?;
+        text.strip_prefix("pid:[")?.strip_suffix(']')?.parse().ok()
+    })
 }
 
 /// The writer of a temporary name this crate made: `(namespace, pid)`.
