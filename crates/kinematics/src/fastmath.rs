@@ -107,7 +107,7 @@ pub(crate) fn atan2_lanes<V: Lane>(y: V, x: V) -> V {
 
 /// `pi/2` in three parts, the first two of 33 significant bits, so that `k` times either is exact
 /// for `|k| < 2^20`: the reduction of [`sin_cos6`] loses no bits for `|x| <` [`REDUCTION_LIMIT`].
-const HALF_PI_PARTS: [f64; 3] = [
+pub(crate) const HALF_PI_PARTS: [f64; 3] = [
     1.570_796_326_734_125_6,
     6.077_100_506_303_966e-11,
     2.022_266_248_795_950_6e-21,
@@ -115,10 +115,10 @@ const HALF_PI_PARTS: [f64; 3] = [
 
 /// `1.5 * 2^52`: a sum with it has no fraction bits, so `(y + SHIFT) - SHIFT` is `y` rounded to
 /// the nearest integer (ties to even) for `|y| < 2^51`.
-const ROUNDING_SHIFT: f64 = 6_755_399_441_055_744.0;
+pub(crate) const ROUNDING_SHIFT: f64 = 6_755_399_441_055_744.0;
 
 /// Largest `|x|` [`sin_cos6`] reduces itself; beyond (never for a joint angle) it calls libm.
-const REDUCTION_LIMIT: f64 = 1e5;
+pub(crate) const REDUCTION_LIMIT: f64 = 1e5;
 
 /// `1 / n!` for the odd `n` from 3 to 17 with their signs: `sin r = r + r^3 P(r^2)` on
 /// `|r| <= pi/4`, where the first omitted term is below 1e-19 of `r`.
@@ -147,8 +147,21 @@ const COS_TAYLOR: [f64; 8] = [
 
 /// `p(z)` by Horner's rule, highest coefficient last.
 #[inline(always)]
-fn horner(coefficients: &[f64; 8], z: f64) -> f64 {
-    coefficients.iter().rev().fold(0.0, |acc, c| acc * z + c)
+fn horner<V: Lane>(coefficients: &[f64; 8], z: V) -> V {
+    let mut acc = V::splat(0.0);
+    for c in coefficients.iter().rev() {
+        acc = acc * z + V::splat(*c);
+    }
+    acc
+}
+
+/// `(sin r, cos r)` of a reduced angle `|r| <= pi/4` by the Taylor polynomials.
+#[inline(always)]
+pub(crate) fn sin_cos_terms<V: Lane>(r: V) -> (V, V) {
+    let z = r * r;
+    let s = r + r * z * horner(&SIN_TAYLOR, z);
+    let c = V::splat(1.0) - V::splat(0.5) * z + z * z * horner(&COS_TAYLOR, z);
+    (s, c)
 }
 
 /// `(sin x, cos x)` of six angles, within 1 unit in the last place of libm's (tested), without
@@ -168,9 +181,7 @@ pub(crate) fn sin_cos6(x: &[f64; 6]) -> ([f64; 6], [f64; 6]) {
         // call on the baseline x86-64 target).
         let k = (x[j] * std::f64::consts::FRAC_2_PI + ROUNDING_SHIFT) - ROUNDING_SHIFT;
         let r = ((x[j] - k * HALF_PI_PARTS[0]) - k * HALF_PI_PARTS[1]) - k * HALF_PI_PARTS[2];
-        let z = r * r;
-        let s = r + r * z * horner(&SIN_TAYLOR, z);
-        let c = 1.0 - 0.5 * z + z * z * horner(&COS_TAYLOR, z);
+        let (s, c) = sin_cos_terms(r);
         // The quadrant: sin and cos of x are (s, c), (c, -s), (-s, -c), (-c, s).
         let quadrant = (k as i64) & 3;
         let (swap, negate_sin, negate_cos) = (
@@ -351,6 +362,12 @@ impl<const W: usize> Neg for Lanes<W> {
 pub(crate) struct LaneMask<const W: usize>(pub [i64; W]);
 
 impl<const W: usize> LaneMask<W> {
+    /// Lane `l` set to `f(l)`.
+    #[inline(always)]
+    pub fn from_fn(f: impl Fn(usize) -> bool) -> Self {
+        LaneMask(std::array::from_fn(|l| -i64::from(f(l))))
+    }
+
     /// Lane `l`.
     #[inline(always)]
     pub fn get(&self, l: usize) -> bool {

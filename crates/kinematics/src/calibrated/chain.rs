@@ -30,10 +30,10 @@ use crate::pose::validate_isometry;
 pub struct JointChain {
     origins: [Isometry3<f64>; 6],
     flange: Isometry3<f64>,
-    signs: [f64; 6],
+    pub(super) signs: [f64; 6],
     /// The seven fixed transforms as matrices, the form the products use.
-    rotations: [Matrix3<f64>; 7],
-    translations: [Vector3<f64>; 7],
+    pub(super) rotations: [Matrix3<f64>; 7],
+    pub(super) translations: [Vector3<f64>; 7],
 }
 
 /// The frames of one evaluation: each joint's axis and a point on it, and the flange.

@@ -11,6 +11,7 @@
 
 pub(crate) mod chain;
 pub mod compare;
+mod lanes;
 pub(crate) mod refine;
 
 use std::sync::Arc;

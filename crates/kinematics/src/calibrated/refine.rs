@@ -12,6 +12,7 @@ use nalgebra::Vector6;
 use crate::angles::same_configuration;
 use crate::calibrated::Calibration;
 use crate::calibrated::chain::{JointChain, pose_error};
+use crate::calibrated::lanes;
 use crate::fk::{FlangeFrame, Joints, flange_closed_form};
 use crate::ik::kernel::{self, SlotSource};
 use crate::ik::steps::{Consts, Target};
@@ -48,12 +49,12 @@ const SEED_HANDOVER: f64 = 1e-7;
 
 /// Largest change of any joint (rad) in one Newton step; longer steps are shortened, so a step
 /// near a singularity cannot throw the configuration far.
-const MAX_STEP: f64 = 0.25;
+pub(crate) const MAX_STEP: f64 = 0.25;
 
 /// A configuration that reaches the target, with the chain's singular factors there
 /// ([`crate::calibrated::chain::ChainFrames::singular_factors`]), evaluated once on the frames
 /// of the last Newton step.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub(crate) struct Root {
     pub q: Joints,
     pub factors: (f64, f64, f64),
@@ -127,7 +128,7 @@ pub(crate) fn newton(chain: &JointChain, target: &FlangeFrame, q: Joints) -> Opt
 
 /// Newton's method with a step budget: the fall-backs near a singularity, where it converges
 /// only linearly, get [`FALLBACK_NEWTON_STEPS`].
-fn newton_steps(
+pub(crate) fn newton_steps(
     chain: &JointChain,
     target: &FlangeFrame,
     mut q: Joints,
@@ -171,25 +172,19 @@ fn newton_steps(
     None
 }
 
-/// Takes `first` (the analytic slot at the target, with its flags) towards the target: seed
-/// corrections, then Newton's method. `Err` holds the status of a slot that got no angles.
+/// Where Newton's method starts for a slot whose seed `first` (the analytic slot at the
+/// target, with its flags) is not enough: the seed after its corrections. `Err` holds the
+/// status of a slot that got no angles.
 #[inline(always)]
-fn candidate_from(
+fn corrected_start(
     model: &RobotModel,
     chain: &JointChain,
     k: &Consts,
     target: &FlangeFrame,
     slot: usize,
     first: (Joints, SlotStatus),
-) -> Result<Root, SlotStatus> {
+) -> Result<Joints, SlotStatus> {
     let (mut q, mut status) = first;
-    let nominal_factors =
-        |q: &Joints| crate::jacobian::singular_factors(model.dh(), &model.dh_angles(q));
-    if status == SlotStatus::Valid && near_surfaces(model, nominal_factors(&q)).0 == 0 {
-        // Far from every singular surface Newton's method goes from the seed itself to the root
-        // of its branch; the corrections are for seeds near one, where it may not.
-        return newton(chain, target, q).ok_or(SlotStatus::NotConverged);
-    }
     let target_pose = target.to_isometry();
     for round in 0..SEED_ROUNDS {
         if !q.iter().all(|v| v.is_finite()) {
@@ -211,7 +206,39 @@ fn candidate_from(
     if status != SlotStatus::Valid {
         return Err(status);
     }
-    newton(chain, target, q).ok_or(SlotStatus::NotConverged)
+    Ok(q)
+}
+
+/// Each slot's start taken to the target by Newton's method, the starts run four at a time in
+/// SIMD lanes ([`lanes::newton_group`]).
+#[inline(always)]
+fn refine_all(
+    chain: &JointChain,
+    target: &FlangeFrame,
+    starts: &[Result<Joints, SlotStatus>; SLOT_COUNT],
+) -> [Result<Root, SlotStatus>; SLOT_COUNT] {
+    let mut slots = [0; SLOT_COUNT];
+    let mut queued = [[0.0; 6]; SLOT_COUNT];
+    let mut n = 0;
+    for (i, start) in starts.iter().enumerate() {
+        if let Ok(q) = start {
+            slots[n] = i;
+            queued[n] = *q;
+            n += 1;
+        }
+    }
+    let mut roots = [None; SLOT_COUNT];
+    let mut first = 0;
+    while first < n {
+        let end = (first + lanes::WIDTH).min(n);
+        lanes::newton_group(chain, target, &queued[first..end], &mut roots[first..end]);
+        first = end;
+    }
+    let mut results = starts.map(|start| start.map(|_| Root::default()));
+    for (root, &slot) in roots[..n].iter().zip(&slots) {
+        results[slot] = root.ok_or(SlotStatus::NotConverged);
+    }
+    results
 }
 
 /// A singular factor (`|s3|`, `|s5|`, or the shoulder's relative to the arm's size) within which
@@ -435,18 +462,67 @@ pub(crate) fn solve_calibrated(
     // where the table's branch does not reach) is within the calibration's reach of it.
     let mut plausible = [false; SLOT_COUNT];
     let mut retry = [false; SLOT_COUNT];
-    for (i, seed) in seeds.iter().enumerate() {
-        match candidate_from(model, chain, &k, target, i, *seed) {
+    // A loop, not `array::from_fn`: its closure would be compiled outside the FMA dispatch.
+    let mut starts = [Err(SlotStatus::NotConverged); SLOT_COUNT];
+    let mut near = [None; SLOT_COUNT];
+    for (i, start) in starts.iter_mut().enumerate() {
+        let (q, status) = seeds[i];
+        *start = if status == SlotStatus::Valid {
+            Ok(q)
+        } else if near_target(&q) {
+            near[i] = Some(true);
+            corrected_start(model, chain, &k, target, i, seeds[i])
+        } else {
+            // A seed clamped far from the target belongs to a branch whose chain cannot reach
+            // it either.
+            near[i] = Some(false);
+            Err(status)
+        };
+    }
+    let mut refined = refine_all(chain, target, &starts);
+    // Newton's method from a valid seed near a singular surface may land on the neighbouring
+    // branch's root (kept, for placing); that slot starts again from its corrected seed, which
+    // stays an exact solution of its own branch on the way.
+    let mut strays = [None; SLOT_COUNT];
+    let mut again = [Err(SlotStatus::NotConverged); SLOT_COUNT];
+    let mut redone = [false; SLOT_COUNT];
+    for i in 0..SLOT_COUNT {
+        let (q, status) = seeds[i];
+        let landed_home = matches!(refined[i], Ok(root) if root.slot() == i);
+        if status != SlotStatus::Valid || landed_home {
+            continue;
+        }
+        let nominal = crate::jacobian::singular_factors(model.dh(), &model.dh_angles(&q));
+        if near_surfaces(model, nominal).0 == 0 {
+            continue;
+        }
+        strays[i] = refined[i].ok();
+        again[i] = corrected_start(model, chain, &k, target, i, seeds[i]);
+        redone[i] = true;
+    }
+    if redone.contains(&true) {
+        let second = refine_all(chain, target, &again);
+        for i in 0..SLOT_COUNT {
+            if redone[i] {
+                refined[i] = second[i];
+            }
+        }
+    }
+    for (i, (seed, result)) in seeds.iter().zip(refined).enumerate() {
+        match result {
             Ok(root) => {
                 plausible[i] = true;
                 place(model, root, &mut found);
             }
             Err(status) => {
                 failed[i] = status;
-                retry[i] = near_target(&seed.0);
+                retry[i] = near[i].unwrap_or_else(|| near_target(&seed.0));
                 plausible[i] = retry[i] || seed.1 == SlotStatus::Valid;
             }
         }
+    }
+    for stray in strays.into_iter().flatten() {
+        place(model, stray, &mut found);
     }
     for i in 0..SLOT_COUNT {
         if retry[i]

@@ -1,0 +1,365 @@
+//! Newton's method for four slots at once, one slot per SIMD lane: the same steps as
+//! [`super::refine::newton`] (the chain's product, the pose error, elimination with partial
+//! pivoting, the step shortened to [`MAX_STEP`]), each lane stopping where its own slot
+//! converges or fails. Most of a calibrated IK is these iterations, and the eight slots' are
+//! independent (docs/calibrated-arms.md).
+
+use nalgebra::Vector3;
+
+use crate::calibrated::chain::{ChainFrames, JointChain};
+use crate::calibrated::refine::{MAX_NEWTON_STEPS, MAX_STEP, REFINE_TOLERANCE, Root};
+use crate::fastmath::{HALF_PI_PARTS, Lane, LaneMask, Lanes, ROUNDING_SHIFT, sin_cos_terms};
+use crate::fk::{FlangeFrame, Joints};
+
+/// Slots per group.
+pub(crate) const WIDTH: usize = 4;
+
+type V = Lanes<WIDTH>;
+type Mask = LaneMask<WIDTH>;
+type Vec3 = [V; 3];
+
+/// One evaluation of the chain in every lane: each joint's axis (times its sign) and a point
+/// on it, and the flange.
+struct Frames {
+    axes: [Vec3; 6],
+    points: [Vec3; 6],
+    /// Row-major: `rotation[row][column]`.
+    rotation: [Vec3; 3],
+    position: Vec3,
+}
+
+#[inline(always)]
+fn splat3(v: &Vector3<f64>) -> Vec3 {
+    [V::splat(v.x), V::splat(v.y), V::splat(v.z)]
+}
+
+#[inline(always)]
+fn cross(a: &Vec3, b: &Vec3) -> Vec3 {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+#[inline(always)]
+fn norm(a: &Vec3) -> V {
+    (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt()
+}
+
+/// `(sin x, cos x)` lane by lane, the bits of [`crate::fastmath::sin_cos6`] for the same angle
+/// (`|x|` below its reduction limit, which the caller checks).
+#[inline(always)]
+fn sin_cos(x: V) -> (V, V) {
+    const SHIFT: f64 = ROUNDING_SHIFT;
+    let k = (x * V::splat(std::f64::consts::FRAC_2_PI) + V::splat(SHIFT)) - V::splat(SHIFT);
+    let r = ((x - k * V::splat(HALF_PI_PARTS[0])) - k * V::splat(HALF_PI_PARTS[1]))
+        - k * V::splat(HALF_PI_PARTS[2]);
+    let (s, c) = sin_cos_terms(r);
+    // k mod 4 as -2..=2 (k - 4 round(k / 4)), then the quadrant's swaps and signs.
+    let m = k - V::splat(4.0) * ((k * V::splat(0.25) + V::splat(SHIFT)) - V::splat(SHIFT));
+    let odd = m.abs().eq(V::splat(1.0));
+    let (sin, cos) = (V::select(odd, c, s), V::select(odd, s, c));
+    let (one, two, minus_one) = (V::splat(1.0), V::splat(2.0), V::splat(-1.0));
+    let far = m.abs().eq(two);
+    let negate_sin = far | m.eq(minus_one);
+    let negate_cos = far | m.eq(one);
+    (
+        V::select(negate_sin, -sin, sin),
+        V::select(negate_cos, -cos, cos),
+    )
+}
+
+impl JointChain {
+    /// [`JointChain::frames`] in every lane.
+    #[inline(always)]
+    fn lane_frames(&self, q: &[V; 6]) -> Frames {
+        let m = &self.rotations[0];
+        let mut r: [Vec3; 3] =
+            std::array::from_fn(|i| std::array::from_fn(|j| V::splat(m[(i, j)])));
+        let mut p = splat3(&self.translations[0]);
+        let mut axes = [[V::splat(0.0); 3]; 6];
+        let mut points = [[V::splat(0.0); 3]; 6];
+        for i in 0..6 {
+            points[i] = p;
+            let sign = V::splat(self.signs[i]);
+            axes[i] = [r[0][2] * sign, r[1][2] * sign, r[2][2] * sign];
+            let (s, c) = sin_cos(sign * q[i]);
+            for row in &mut r {
+                let (x, y) = (row[0], row[1]);
+                row[0] = x * c + y * s;
+                row[1] = y * c - x * s;
+            }
+            let t = &self.translations[i + 1];
+            for (k, row) in r.iter().enumerate() {
+                p[k] = p[k]
+                    + (row[0] * V::splat(t.x) + row[1] * V::splat(t.y) + row[2] * V::splat(t.z));
+            }
+            let next = &self.rotations[i + 1];
+            for row in &mut r {
+                let old = *row;
+                *row = std::array::from_fn(|j| {
+                    old[0] * V::splat(next[(0, j)])
+                        + old[1] * V::splat(next[(1, j)])
+                        + old[2] * V::splat(next[(2, j)])
+                });
+            }
+        }
+        Frames {
+            axes,
+            points,
+            rotation: r,
+            position: p,
+        }
+    }
+}
+
+impl Frames {
+    /// [`crate::calibrated::chain::pose_error`] in every lane.
+    #[inline(always)]
+    fn error_to(&self, target: &FlangeFrame) -> [V; 6] {
+        let t = &target.rotation;
+        let e = |i: usize, j: usize| {
+            V::splat(t[(i, 0)]) * self.rotation[j][0]
+                + V::splat(t[(i, 1)]) * self.rotation[j][1]
+                + V::splat(t[(i, 2)]) * self.rotation[j][2]
+        };
+        let half = V::splat(0.5);
+        [
+            V::splat(target.position.x) - self.position[0],
+            V::splat(target.position.y) - self.position[1],
+            V::splat(target.position.z) - self.position[2],
+            half * (e(2, 1) - e(1, 2)),
+            half * (e(0, 2) - e(2, 0)),
+            half * (e(1, 0) - e(0, 1)),
+        ]
+    }
+
+    /// [`ChainFrames::newton_step`] in every lane; the mask marks the lanes whose Jacobian was
+    /// exactly singular or whose step is not finite.
+    #[inline(always)]
+    fn newton_step(&self, error: &[V; 6]) -> ([V; 6], Mask) {
+        let mut rows = [[V::splat(0.0); 7]; 6];
+        for (i, (z, point)) in self.axes.iter().zip(&self.points).enumerate() {
+            let arm = [
+                self.position[0] - point[0],
+                self.position[1] - point[1],
+                self.position[2] - point[2],
+            ];
+            let linear = cross(z, &arm);
+            for k in 0..3 {
+                rows[k][i] = linear[k];
+                rows[k + 3][i] = z[k];
+            }
+        }
+        for (row, e) in rows.iter_mut().zip(error) {
+            row[6] = *e;
+        }
+        let zero = V::splat(0.0);
+        let mut failed = V::mask_splat(false);
+        for column in 0..6 {
+            // Partial pivoting lane by lane: each larger candidate is swapped up in turn.
+            for candidate in column + 1..6 {
+                let larger = rows[candidate][column].abs().gt(rows[column][column].abs());
+                let (upper, lower) = rows.split_at_mut(candidate);
+                for (a, b) in upper[column][column..]
+                    .iter_mut()
+                    .zip(&mut lower[0][column..])
+                {
+                    (*a, *b) = (V::select(larger, *b, *a), V::select(larger, *a, *b));
+                }
+            }
+            let head = rows[column];
+            failed = failed | head[column].eq(zero);
+            let inverse = V::splat(1.0) / head[column];
+            for row in rows.iter_mut().skip(column + 1) {
+                let factor = row[column] * inverse;
+                for k in column..7 {
+                    row[k] = row[k] - factor * head[k];
+                }
+            }
+        }
+        let mut step = [zero; 6];
+        for column in (0..6).rev() {
+            let row = &rows[column];
+            let mut known = zero;
+            for k in column + 1..6 {
+                known = known + row[k] * step[k];
+            }
+            step[column] = (row[6] - known) / row[column];
+        }
+        for s in &step {
+            failed = failed | !s.abs().lt(V::splat(f64::INFINITY));
+        }
+        (step, failed)
+    }
+
+    /// Lane `l` as the scalar frames, for the singular factors of a converged slot.
+    fn lane(&self, l: usize) -> ChainFrames {
+        let vector = |v: &Vec3| Vector3::new(v[0].0[l], v[1].0[l], v[2].0[l]);
+        let rotation = nalgebra::Matrix3::from_fn(|i, j| self.rotation[i][j].0[l]);
+        ChainFrames {
+            axes: self.axes.each_ref().map(vector),
+            points: self.points.each_ref().map(vector),
+            flange: FlangeFrame {
+                rotation,
+                position: vector(&self.position),
+            },
+        }
+    }
+}
+
+/// Newton's method from each start, four at a time; each result is what
+/// [`super::refine::newton`] gives from that start up to rounding (no stall test: within its
+/// few steps plain Newton gives up by its step budget alone).
+#[inline(always)]
+pub(crate) fn newton_group(
+    chain: &JointChain,
+    target: &FlangeFrame,
+    starts: &[Joints],
+    out: &mut [Option<Root>],
+) {
+    debug_assert!(starts.len() <= WIDTH && out.len() == starts.len());
+    let n = starts.len();
+    if n == 0 {
+        return;
+    }
+    let mut q: [V; 6] =
+        std::array::from_fn(|j| Lanes(std::array::from_fn(|l| starts[l.min(n - 1)][j])));
+    let mut running: [bool; WIDTH] = std::array::from_fn(|l| l < n);
+    for o in out.iter_mut() {
+        *o = None;
+    }
+    for _ in 0..=MAX_NEWTON_STEPS {
+        let reducible = q.iter().all(|v| {
+            v.0.iter()
+                .all(|x| x.abs() < crate::fastmath::REDUCTION_LIMIT)
+        });
+        if !reducible {
+            // Huge or non-finite angles: the scalar iteration handles them (libm's reduction).
+            for l in 0..n {
+                if running[l] {
+                    let start: Joints = std::array::from_fn(|j| q[j].0[l]);
+                    out[l] = super::refine::newton_steps(chain, target, start, MAX_NEWTON_STEPS);
+                }
+            }
+            return;
+        }
+        let frames = chain.lane_frames(&q);
+        let error = frames.error_to(target);
+        let position = norm(&[error[0], error[1], error[2]]);
+        let rotation = norm(&[error[3], error[4], error[5]]);
+        for l in 0..n {
+            if !running[l] {
+                continue;
+            }
+            let r = position.0[l].max(rotation.0[l]);
+            if r <= REFINE_TOLERANCE {
+                let q_l: Joints = std::array::from_fn(|j| q[j].0[l]);
+                let factors = frames.lane(l).singular_factors(chain.signs());
+                out[l] = Some(Root { q: q_l, factors });
+                running[l] = false;
+            } else if !r.is_finite() {
+                running[l] = false;
+            }
+        }
+        if !running.iter().any(|r| *r) {
+            return;
+        }
+        let (mut step, failed) = frames.newton_step(&error);
+        for (l, running) in running.iter_mut().enumerate() {
+            *running &= !failed.get(l);
+        }
+        let mut longest = step[0].abs();
+        for s in &step[1..] {
+            let a = s.abs();
+            longest = V::select(a.gt(longest), a, longest);
+        }
+        let max_step = V::splat(MAX_STEP);
+        let scale = V::select(longest.gt(max_step), max_step / longest, V::splat(1.0));
+        let moving = Mask::from_fn(|l| running[l]);
+        for (v, s) in q.iter_mut().zip(step.iter_mut()) {
+            *s = V::select(longest.gt(max_step), *s * scale, *s);
+            *v = V::select(moving, *v + *s, *v);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::RobotModel;
+    use nalgebra::Isometry3;
+    use rand::{RngExt, SeedableRng};
+
+    #[test]
+    fn lane_sin_cos_has_the_bits_of_the_scalar_one() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        for _ in 0..20_000 {
+            let x: [f64; 6] = std::array::from_fn(|_| rng.random_range(-40.0..40.0));
+            let (sines, cosines) = crate::fastmath::sin_cos6(&x);
+            for group in [[0, 1, 2, 3], [2, 3, 4, 5]] {
+                let (s, c) = sin_cos(Lanes(group.map(|j| x[j])));
+                for (l, &j) in group.iter().enumerate() {
+                    assert_eq!(s.0[l].to_bits(), sines[j].to_bits(), "sin {}", x[j]);
+                    assert_eq!(c.0[l].to_bits(), cosines[j].to_bits(), "cos {}", x[j]);
+                }
+            }
+        }
+        // Whole quadrants, where the reduction's rounding decides the quadrant.
+        for k in -64..=64 {
+            let x = f64::from(k) * std::f64::consts::FRAC_PI_2;
+            let (sines, cosines) = crate::fastmath::sin_cos6(&[x; 6]);
+            let (s, c) = sin_cos(V::splat(x));
+            assert_eq!(
+                (s.0[0], c.0[0]),
+                (sines[0], cosines[0]),
+                "{k} quarter turns"
+            );
+        }
+    }
+
+    /// A perturbed UR5e chain: lane Newton from random starts near random roots finds what the
+    /// scalar iteration finds, lane by lane, including groups of fewer than four.
+    #[test]
+    fn a_group_of_lanes_converges_where_the_scalar_iteration_does() {
+        let nominal = RobotModel::preset("ur5e").unwrap();
+        let exact = JointChain::of_dh(nominal.dh(), nominal.joint_map());
+        let origins = exact.origins().map(|o| {
+            o * Isometry3::new(
+                nalgebra::Vector3::new(0.002, -0.001, 0.0015),
+                nalgebra::Vector3::new(0.003, 0.002, -0.004),
+            )
+        });
+        let chain = JointChain::new(origins, *exact.flange_offset(), *exact.signs()).unwrap();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let mut converged = 0;
+        for trial in 0..500 {
+            let q: Joints = std::array::from_fn(|_| rng.random_range(-3.0..3.0));
+            let target = chain.flange(&q);
+            let n = 1 + trial % WIDTH;
+            let starts: Vec<Joints> = (0..n)
+                .map(|_| q.map(|v| v + rng.random_range(-0.02..0.02)))
+                .collect();
+            let mut lanes = vec![None; n];
+            newton_group(&chain, &target, &starts, &mut lanes);
+            for (start, lane) in starts.iter().zip(&lanes) {
+                let scalar = crate::calibrated::refine::newton(&chain, &target, *start);
+                assert_eq!(
+                    lane.is_some(),
+                    scalar.is_some(),
+                    "trial {trial} from {start:?}"
+                );
+                if let (Some(a), Some(b)) = (lane, scalar) {
+                    assert!(crate::angles::same_configuration(&a.q, &b.q, 1e-9));
+                    assert!((a.factors.0 - b.factors.0).abs() < 1e-9);
+                    assert!((a.factors.1 - b.factors.1).abs() < 1e-9);
+                    let back = chain.flange(&a.q);
+                    assert!((back.position - target.position).norm() <= REFINE_TOLERANCE);
+                    converged += 1;
+                }
+            }
+        }
+        assert!(converged > 1000, "only {converged} lanes converged");
+    }
+}
