@@ -6,10 +6,14 @@
 
 use nalgebra::Vector3;
 
+use crate::angles::same_configuration;
 use crate::calibrated::chain::{ChainFrames, JointChain};
-use crate::calibrated::refine::{MAX_NEWTON_STEPS, MAX_STEP, REFINE_TOLERANCE, Root};
+use crate::calibrated::refine::{
+    FALLBACK_NEWTON_STEPS, MAX_NEWTON_STEPS, MAX_STEP, REFINE_TOLERANCE, Root,
+};
 use crate::fastmath::{HALF_PI_PARTS, Lane, LaneMask, Lanes, ROUNDING_SHIFT, sin_cos_terms};
 use crate::fk::{FlangeFrame, Joints};
+use crate::ik::DUPLICATE_TOLERANCE;
 
 /// Slots per group.
 pub(crate) const WIDTH: usize = 4;
@@ -137,6 +141,8 @@ impl Frames {
 
     /// [`ChainFrames::newton_step`] in every lane; the mask marks the lanes whose Jacobian was
     /// exactly singular or whose step is not finite.
+    // Indexed loops: the iterator forms compiled to lane-by-lane branches here.
+    #[allow(clippy::needless_range_loop)]
     #[inline(always)]
     fn newton_step(&self, error: &[V; 6]) -> ([V; 6], Mask) {
         let mut rows = [[V::splat(0.0); 7]; 6];
@@ -161,12 +167,10 @@ impl Frames {
             // Partial pivoting lane by lane: each larger candidate is swapped up in turn.
             for candidate in column + 1..6 {
                 let larger = rows[candidate][column].abs().gt(rows[column][column].abs());
-                let (upper, lower) = rows.split_at_mut(candidate);
-                for (a, b) in upper[column][column..]
-                    .iter_mut()
-                    .zip(&mut lower[0][column..])
-                {
-                    (*a, *b) = (V::select(larger, *b, *a), V::select(larger, *a, *b));
+                for k in column..7 {
+                    let (a, b) = (rows[column][k], rows[candidate][k]);
+                    rows[column][k] = V::select(larger, b, a);
+                    rows[candidate][k] = V::select(larger, a, b);
                 }
             }
             let head = rows[column];
@@ -219,6 +223,99 @@ pub(crate) fn newton_group(
     starts: &[Joints],
     out: &mut [Option<Root>],
 ) {
+    iterate::<MAX_NEWTON_STEPS>(chain, target, starts, &[], out);
+}
+
+/// Newton's method deflated at the roots `known`, from each start, four at a time: what
+/// [`super::refine::deflated_newton`] gives from that start up to rounding. A lane that
+/// converges to a known root gives `None`.
+#[inline(always)]
+pub(crate) fn deflated_group(
+    chain: &JointChain,
+    target: &FlangeFrame,
+    starts: &[Joints],
+    known: &[Joints],
+    out: &mut [Option<Root>],
+) {
+    iterate::<FALLBACK_NEWTON_STEPS>(chain, target, starts, known, out);
+}
+
+/// `d` moved by whole turns into `[-pi, pi]` (to rounding), lane by lane.
+#[inline(always)]
+fn wrapped(d: V) -> V {
+    let tau = V::splat(std::f64::consts::TAU);
+    let turns = (d / tau + V::splat(ROUNDING_SHIFT)) - V::splat(ROUNDING_SHIFT);
+    V::select(
+        d.abs().le(V::splat(std::f64::consts::PI)),
+        d,
+        d - turns * tau,
+    )
+}
+
+/// The deflated step: the plain one divided by `1 - (grad log m) . step`, `m = prod (1 / |q -
+/// k|^2 + 1)` (see [`super::refine::deflated_newton`]); the mask marks lanes standing on a
+/// known root.
+#[inline(always)]
+fn deflate(q: &[V; 6], known: &[Joints], step: &mut [V; 6]) -> Mask {
+    let zero = V::splat(0.0);
+    let mut dot = zero;
+    let mut on_root = V::mask_splat(false);
+    for k in known {
+        let d: [V; 6] = std::array::from_fn(|j| wrapped(q[j] - V::splat(k[j])));
+        let mut n2 = zero;
+        let mut d_step = zero;
+        for j in 0..6 {
+            n2 = n2 + d[j] * d[j];
+            d_step = d_step + d[j] * step[j];
+        }
+        on_root = on_root | n2.eq(zero);
+        dot = dot - d_step * (V::splat(2.0) / (n2 * (V::splat(1.0) + n2)));
+    }
+    let divisor = V::splat(1.0) - dot;
+    for s in step.iter_mut() {
+        *s = *s / divisor;
+    }
+    on_root
+}
+
+/// The iteration of [`newton_group`] and [`deflated_group`], compiled on its own for AVX2 and
+/// FMA where the CPU has them: inlined into its callers it was too large for the compiler to
+/// keep its lanes in registers.
+fn iterate<const STEPS: usize>(
+    chain: &JointChain,
+    target: &FlangeFrame,
+    starts: &[Joints],
+    known: &[Joints],
+    out: &mut [Option<Root>],
+) {
+    #[cfg(target_arch = "x86_64")]
+    if crate::fastmath::has_avx2_fma() {
+        // SAFETY: the CPU supports AVX2 and FMA, checked just above.
+        return unsafe { iterate_avx2::<STEPS>(chain, target, starts, known, out) };
+    }
+    iterate_generic::<STEPS>(chain, target, starts, known, out)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn iterate_avx2<const STEPS: usize>(
+    chain: &JointChain,
+    target: &FlangeFrame,
+    starts: &[Joints],
+    known: &[Joints],
+    out: &mut [Option<Root>],
+) {
+    iterate_generic::<STEPS>(chain, target, starts, known, out)
+}
+
+#[inline(always)]
+fn iterate_generic<const STEPS: usize>(
+    chain: &JointChain,
+    target: &FlangeFrame,
+    starts: &[Joints],
+    known: &[Joints],
+    out: &mut [Option<Root>],
+) {
     debug_assert!(starts.len() <= WIDTH && out.len() == starts.len());
     let n = starts.len();
     if n == 0 {
@@ -230,7 +327,7 @@ pub(crate) fn newton_group(
     for o in out.iter_mut() {
         *o = None;
     }
-    for _ in 0..=MAX_NEWTON_STEPS {
+    for _ in 0..=STEPS {
         let reducible = q.iter().all(|v| {
             v.0.iter()
                 .all(|x| x.abs() < crate::fastmath::REDUCTION_LIMIT)
@@ -240,7 +337,11 @@ pub(crate) fn newton_group(
             for l in 0..n {
                 if running[l] {
                     let start: Joints = std::array::from_fn(|j| q[j].0[l]);
-                    out[l] = super::refine::newton_steps(chain, target, start, MAX_NEWTON_STEPS);
+                    out[l] = if known.is_empty() {
+                        super::refine::newton_steps(chain, target, start, STEPS)
+                    } else {
+                        super::refine::deflated_newton(chain, target, start, known)
+                    };
                 }
             }
             return;
@@ -256,8 +357,13 @@ pub(crate) fn newton_group(
             let r = position.0[l].max(rotation.0[l]);
             if r <= REFINE_TOLERANCE {
                 let q_l: Joints = std::array::from_fn(|j| q[j].0[l]);
-                let factors = frames.lane(l).singular_factors(chain.signs());
-                out[l] = Some(Root { q: q_l, factors });
+                let new = !known
+                    .iter()
+                    .any(|k| same_configuration(k, &q_l, DUPLICATE_TOLERANCE));
+                if new {
+                    let factors = frames.lane(l).singular_factors(chain.signs());
+                    out[l] = Some(Root { q: q_l, factors });
+                }
                 running[l] = false;
             } else if !r.is_finite() {
                 running[l] = false;
@@ -266,7 +372,10 @@ pub(crate) fn newton_group(
         if !running.iter().any(|r| *r) {
             return;
         }
-        let (mut step, failed) = frames.newton_step(&error);
+        let (mut step, mut failed) = frames.newton_step(&error);
+        if !known.is_empty() {
+            failed = failed | deflate(&q, known, &mut step);
+        }
         for (l, running) in running.iter_mut().enumerate() {
             *running &= !failed.get(l);
         }

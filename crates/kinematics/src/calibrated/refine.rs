@@ -38,7 +38,7 @@ const STALL_RATIO: f64 = 0.95;
 const STALL_STEPS: usize = 8;
 
 /// Newton steps of the fall-backs near a singular surface.
-const FALLBACK_NEWTON_STEPS: usize = 40;
+pub(crate) const FALLBACK_NEWTON_STEPS: usize = 40;
 
 /// Seed-target corrections before Newton's method takes over. Each divides the error by about
 /// the calibration's relative size (1e-2 for the largest tested), so three leave micrometres.
@@ -327,7 +327,7 @@ fn place(model: &RobotModel, root: Root, found: &mut [Option<Root>; SLOT_COUNT])
 /// Newton's method deflated at the configurations `known` (the deflation of Farrell, Birkisson
 /// and Funke, shift 1, power 2): each step is Newton's on `F(q) prod (1 / |q - k|^2 + 1)`, which
 /// pushes it away from the roots already found towards another one.
-fn deflated_newton(
+pub(crate) fn deflated_newton(
     chain: &JointChain,
     target: &FlangeFrame,
     mut q: Joints,
@@ -407,12 +407,18 @@ fn search_twins(
                 known[n] = root.q;
                 n += 1;
             }
-            for start in &starts[first..] {
-                if let Some(root) = deflated_newton(chain, target, *start, &known[..n]) {
-                    known[n] = root.q;
-                    n += 1;
-                    place(model, root, found);
-                }
+            // The starts run side by side, each deflated at the roots known before the search.
+            let mut roots = [None; 3];
+            let starts = &starts[first..];
+            lanes::deflated_group(
+                chain,
+                target,
+                starts,
+                &known[..n],
+                &mut roots[..starts.len()],
+            );
+            for root in roots.into_iter().flatten() {
+                place(model, root, found);
             }
         }
     }
