@@ -1,11 +1,12 @@
 //! The IK of a calibrated chain, slot by slot, from the analytic solution of its nearby UR-type
 //! table (docs/calibrated-arms.md).
 //!
-//! Each slot is solved in two stages. First the *seed target* is corrected: the analytic branch
-//! is solved for a target moved by the calibration's error at the last answer, so that the
-//! answer's chain pose approaches the real target while it stays an exact analytic solution of
-//! the slot's branch (its sign pattern cannot change). Then Newton's method on the chain's full
-//! 6-DOF pose error takes it to [`REFINE_TOLERANCE`].
+//! Each slot's seed goes to the target by Newton's method on the chain's full 6-DOF pose error,
+//! the slots four at a time in SIMD lanes ([`lanes`]). Near a singular surface, where that may
+//! land on the neighbouring branch's root, the slot starts again from a corrected seed: the
+//! analytic branch solved for a target moved by the calibration's error at the last answer, so
+//! that the answer's chain pose approaches the real target while it stays an exact analytic
+//! solution of the slot's branch (its sign pattern cannot change).
 
 use nalgebra::Vector6;
 
@@ -426,8 +427,8 @@ fn search_twins(
 
 /// All eight slots of a calibrated model's IK at a flange target, written into `out`.
 ///
-/// Every slot's seed is taken to the target (seed corrections, then Newton's method); a slot
-/// whose seed does not get there is tried again by damped Newton from its uncorrected seed.
+/// Every slot's seed is taken to the target (Newton's method, and seed corrections where it
+/// strays near a singular surface); a slot whose seed does not get there is tried again by damped Newton from its uncorrected seed.
 /// Each configuration found goes into the slot of its branch on the chain's own singular
 /// factors ([`place`]): near a singular surface, where the calibrated arm's branches are split a
 /// little away from the nearby table's, a seed may land on its neighbour's branch, and the twin
