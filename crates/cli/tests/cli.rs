@@ -429,6 +429,42 @@ fn plan_reports_and_exports_every_format() {
     )
     .unwrap();
     assert_refused(&["plan", broken.to_str().unwrap()], "no segments");
+    // The jerk limit: reported per joint, off with "none", bad values refused with exit 2.
+    let limit = report["max_jerk"].as_array().unwrap();
+    let fraction = numbers(&report["peak_jerk_fraction"]);
+    assert_eq!((limit.len(), fraction.len()), (6, 6));
+    assert!(fraction.iter().all(|f| *f <= 1.0 + 1e-6) && fraction.iter().any(|f| *f > 0.9));
+    let markdown = String::from_utf8(urkin(&["plan", &clean]).stdout).unwrap();
+    assert!(markdown.contains("peak jerk / limit"), "{markdown}");
+    let text = std::fs::read_to_string(&clean).unwrap();
+    let with_jerk = |value: &str| {
+        let file = dir.join("jerk.toml");
+        std::fs::write(&file, format!("{text}\n[limits]\nmax_jerk = {value}\n")).unwrap();
+        file
+    };
+    let none = json(&["plan", with_jerk("\"none\"").to_str().unwrap(), "--json"]);
+    assert!(none["max_jerk"].is_null() && none["peak_jerk_fraction"].is_null());
+    assert!(numbers(&none["peak_jerk"]).iter().any(|j| *j > 1000.0));
+    assert!(none["duration_s"].as_f64() < report["duration_s"].as_f64());
+    for (value, needle) in [
+        ("[300, 300, -1, 300, 300, 300]", "max_jerk of joint 3"),
+        ("[300, 300, 0, 300, 300, 300]", "max_jerk of joint 3"),
+        ("[300, 300, 300, nan, 300, 300]", "not finite"),
+        ("\"off\"", "max_jerk"),
+        ("[1e-6, 300, 300, 300, 300, 300]", "too small"),
+    ] {
+        let out = dir.join("jerk.csv");
+        assert_refused(
+            &[
+                "plan",
+                with_jerk(value).to_str().unwrap(),
+                "--out",
+                out.to_str().unwrap(),
+            ],
+            needle,
+        );
+        assert!(!out.exists());
+    }
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

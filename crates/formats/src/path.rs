@@ -17,6 +17,7 @@
 //!
 //! [limits]                            # optional
 //! max_acceleration = [...]            # rad/s^2 per joint; default: see PlanSettings
+//! max_jerk = [...]                    # rad/s^3 per joint, or "none"; default: see PlanSettings
 //! jump_limit = [...]                  # rad per joint and step; default: from speeds and sampling
 //! midpoint_tolerance = 0.0005         # m
 //! orientation_tolerance = 0.005       # rad
@@ -88,9 +89,39 @@ struct SamplingSpec {
 #[serde(deny_unknown_fields)]
 struct LimitsSpec {
     max_acceleration: Option<Vec<f64>>,
+    max_jerk: Option<JerkSpec>,
     jump_limit: Option<Vec<f64>>,
     midpoint_tolerance: Option<f64>,
     orientation_tolerance: Option<f64>,
+}
+
+/// `max_jerk`: six limits, or a word (only `"none"` is accepted).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(untagged)]
+enum JerkSpec {
+    Limits(Vec<f64>),
+    Word(String),
+}
+
+/// The jerk limits of `max_jerk`: `None` for `"none"`; each must be positive and finite.
+fn jerk(spec: &JerkSpec) -> Result<Option<[f64; 6]>, PathFileError> {
+    match spec {
+        JerkSpec::Word(word) if word == "none" => Ok(None),
+        JerkSpec::Word(word) => Err(PathFileError::Definition(format!(
+            "max_jerk = {word:?}: give six limits in rad/s^3 or \"none\""
+        ))),
+        JerkSpec::Limits(values) => {
+            let limits = fixed::<6>("max_jerk", values)?;
+            if let Some((j, v)) = limits.iter().enumerate().find(|(_, v)| **v <= 0.0) {
+                return Err(PathFileError::Definition(format!(
+                    "max_jerk of joint {} = {v} rad/s^3 must be positive (\"none\" turns the \
+                     jerk limit off)",
+                    j + 1
+                )));
+            }
+            Ok(Some(limits))
+        }
+    }
 }
 
 #[derive(Debug, Deserialize)]
@@ -251,6 +282,10 @@ pub fn parse_path_file(
             "max_acceleration",
             &limits.and_then(|l| l.max_acceleration.clone()),
         )?,
+        max_jerk: limits
+            .and_then(|l| l.max_jerk.as_ref())
+            .map(jerk)
+            .transpose()?,
         jump_limit: six("jump_limit", &limits.and_then(|l| l.jump_limit.clone()))?,
         midpoint_tolerance: positive(
             "midpoint_tolerance",

@@ -50,4 +50,4 @@ pub use path::{PathDefinition, PathFileSettings, PtpTarget, Segment, SegmentKind
 pub use plan::{PathPoint, Plan, plan};
 pub use report::{BranchChange, Jump, JumpCause, MinimumMargin, PlanReport};
 pub use settings::PlanSettings;
-pub use trajectory::{TimedSample, Trajectory};
+pub use trajectory::{TimedSample, Trajectory, finite_difference_jerk};

@@ -104,6 +104,9 @@ pub struct PathFileSettings {
     pub controller_rate: Option<f64>,
     /// `[limits] max_acceleration` (rad/s^2).
     pub max_acceleration: Option<Joints>,
+    /// `[limits] max_jerk` (rad/s^3): `Some(None)` for `"none"`, the acceleration-limited
+    /// optimum.
+    pub max_jerk: Option<Option<Joints>>,
     /// `[limits] jump_limit` (rad).
     pub jump_limit: Option<Joints>,
     /// `[limits] midpoint_tolerance` (m).

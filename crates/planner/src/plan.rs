@@ -25,6 +25,11 @@ pub const DEVIATION_ROUNDS: usize = 8;
 /// (the optimal search keeps up to 512 candidates per sample in memory).
 pub const MAX_SEGMENT_SAMPLES: usize = 100_000;
 
+/// Most controller periods the averaging window of a jerk limit may take (the time the limit
+/// adds to a motion, `max_j 2 a_j / J_j`); a smaller jerk limit is refused as a mistake (at
+/// 500 Hz this allows a UR5e base limit down to 0.063 rad/s^3, a 200 s ramp).
+pub const MAX_JERK_WINDOW_SAMPLES: usize = 100_000;
+
 /// Margins below this inside an unresolvable step make its cause a singular crossing.
 pub const CROSSING_MARGIN: f64 = 1e-3;
 

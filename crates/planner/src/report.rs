@@ -200,6 +200,14 @@ pub struct PlanReport {
     pub peak_velocity_fraction: [f64; 6],
     /// Peak |qdd| as a fraction of each joint's acceleration limit.
     pub peak_acceleration_fraction: [f64; 6],
+    /// Peak |jerk| of each joint (rad/s^3), by finite differences of the exported positions
+    /// ([`crate::finite_difference_jerk`]).
+    pub peak_jerk: [f64; 6],
+    /// [`Self::peak_jerk`] as a fraction of each joint's jerk limit; `None` without one.
+    pub peak_jerk_fraction: Option<[f64; 6]>,
+    /// How much longer than the acceleration-limited optimum the jerk limit makes the motion
+    /// (s): the averaging window (0 without a jerk limit).
+    pub jerk_window_s: f64,
     /// Smallest factor any path step's Cartesian caps were tightened by so that they hold
     /// between the timing's grid points too (1 when they held at once); only the steps where the
     /// output was too fast are tightened (per step in `Plan::cap_scales`).
@@ -215,6 +223,8 @@ pub struct PlanReport {
     pub max_velocity: [f64; 6],
     /// Joint acceleration limits used (rad/s^2).
     pub max_acceleration: [f64; 6],
+    /// Joint jerk limits used (rad/s^3); `None` for the acceleration-limited optimum.
+    pub max_jerk: Option<[f64; 6]>,
 }
 
 fn list(values: &[f64], digits: usize) -> String {
@@ -274,6 +284,21 @@ impl PlanReport {
                 "peak acceleration / limit",
                 list(&self.peak_acceleration_fraction, 3),
             ),
+            match &self.peak_jerk_fraction {
+                Some(fraction) => row(
+                    "peak jerk / limit",
+                    format!(
+                        "{} (limits {} rad/s^3; {:.3} s longer than without)",
+                        list(fraction, 3),
+                        list(self.max_jerk.as_ref().unwrap_or(&[0.0; 6]), 1),
+                        self.jerk_window_s
+                    ),
+                ),
+                None => row(
+                    "peak jerk (no limit)",
+                    format!("{} rad/s^3", list(&self.peak_jerk, 1)),
+                ),
+            },
         ]
     }
 }

@@ -31,6 +31,9 @@ pub struct PlanSettings {
     pub controller_period: f64,
     /// Joint acceleration limits (rad/s^2).
     pub max_acceleration: Joints,
+    /// Joint jerk limits (rad/s^3), kept at every exported sample by finite differences;
+    /// `None` (`max_jerk = "none"` in a path file) for the acceleration-limited optimum.
+    pub max_jerk: Option<Joints>,
     /// Per-joint change between consecutive samples beyond which a step is a jump candidate
     /// (rad); `None` derives it per segment from the speed limits and the sampling.
     pub jump_limit: Option<Joints>,
@@ -113,9 +116,25 @@ pub fn default_acceleration(model: &RobotModel) -> Joints {
     model.limits().max_velocity.map(|v| 2.0 * v)
 }
 
+/// Default jerk limit per unit of joint speed limit (1/s^2): [`default_jerk`].
+pub const DEFAULT_JERK_PER_SPEED: f64 = 100.0;
+
+/// Default joint jerk limits: [`DEFAULT_JERK_PER_SPEED`] x each joint's speed limit (314
+/// rad/s^3 for each joint of a UR5e), so that with [`default_acceleration`] a joint's
+/// acceleration ramps from 0 to its limit in 20 ms. Universal Robots publishes no jerk limits.
+/// 20 ms is 10 cycles of an e-Series controller and 2.5 of a CB3 one, so a swing of the
+/// acceleration is spread over many `servoj` steps instead of one, for 40 ms more per motion
+/// (the averaging window); longer ramps round corners more (`docs/planning.md`).
+pub fn default_jerk(model: &RobotModel) -> Joints {
+    model
+        .limits()
+        .max_velocity
+        .map(|v| DEFAULT_JERK_PER_SPEED * v)
+}
+
 impl PlanSettings {
     /// Defaults for a model: optimal strategy, 5 mm / 0.02 rad sampling, the model's controller
-    /// rate, [`default_acceleration`], derived jump limits, 0.5 mm mid-point tolerance,
+    /// rate, [`default_acceleration`], [`default_jerk`], derived jump limits, 0.5 mm mid-point tolerance,
     /// [`DEFAULT_ORIENTATION_TOLERANCE`], unit weights, the solver's default thresholds.
     pub fn defaults_for(model: &RobotModel) -> PlanSettings {
         PlanSettings {
@@ -124,6 +143,7 @@ impl PlanSettings {
             max_angular_step: 0.02,
             controller_period: if is_cb3(model) { 0.008 } else { 0.002 },
             max_acceleration: default_acceleration(model),
+            max_jerk: Some(default_jerk(model)),
             jump_limit: None,
             midpoint_tolerance: 5e-4,
             orientation_tolerance: DEFAULT_ORIENTATION_TOLERANCE,
@@ -150,6 +170,9 @@ impl PlanSettings {
         }
         if let Some(v) = file.max_acceleration {
             s.max_acceleration = v;
+        }
+        if let Some(v) = file.max_jerk {
+            s.max_jerk = v;
         }
         s.jump_limit = file.jump_limit.or(s.jump_limit);
         if let Some(v) = file.midpoint_tolerance {

@@ -35,3 +35,38 @@ impl Trajectory {
         self.samples.last().map_or(0.0, |s| s.t)
     }
 }
+
+/// The jerk of every joint by finite differences of the positions of `samples`, `period`
+/// apart, as an independent checker measures it: the third difference of every four
+/// consecutive positions over `period^3`, `(q[k+1] - 3 q[k] + 3 q[k-1] - q[k-2]) / period^3`,
+/// with the arm held at rest on the first sample before it and on the last after it (as it is
+/// before and after a replay). Value `k` (for `k = 0 ..= n`, `n + 1 = samples.len()`, so
+/// `n + 2` values) spans samples `k - 2 ..= k + 1` and belongs to time `(k - 1/2) period`;
+/// every other window of four is at rest. Empty for no samples.
+pub fn finite_difference_jerk(samples: &[TimedSample], period: f64) -> Vec<Joints> {
+    let Some(last) = samples.len().checked_sub(1) else {
+        return Vec::new();
+    };
+    let at = |i: isize| samples[i.clamp(0, last as isize) as usize].q;
+    let scale = 1.0 / (period * period * period);
+    (0..=last as isize + 1)
+        .map(|k| {
+            let (a, b, c, d) = (at(k + 1), at(k), at(k - 1), at(k - 2));
+            std::array::from_fn(|j| (a[j] - 3.0 * b[j] + 3.0 * c[j] - d[j]) * scale)
+        })
+        .collect()
+}
+
+impl Trajectory {
+    /// [`finite_difference_jerk`] of the samples at the trajectory's period.
+    pub fn jerk(&self) -> Vec<Joints> {
+        finite_difference_jerk(&self.samples, self.period)
+    }
+
+    /// The largest finite-difference jerk of each joint ([`Self::jerk`]) in rad/s^3.
+    pub fn peak_jerk(&self) -> Joints {
+        self.jerk().iter().fold([0.0; 6], |peak, j| {
+            std::array::from_fn(|i| f64::max(peak[i], j[i].abs()))
+        })
+    }
+}

@@ -471,9 +471,12 @@ fn optimal_never_travels_more_than_the_greedy_strategies_on_random_lin_paths() {
     );
 }
 
+/// On the acceleration-limited timing (`max_jerk = "none"`): the jerk limit's averaging
+/// lengthens the motion by its window, and the certificate is the profile's before it.
 #[test]
 fn the_timing_is_time_optimal_at_every_sample_of_a_plan() {
-    let (def, settings) = experiment("plan-clean.toml");
+    let (def, mut settings) = experiment("plan-clean.toml");
+    settings.max_jerk = None;
     let plan = plan(&def, &settings).unwrap();
     let q: Vec<Joints> = plan.path.iter().map(|p| p.q).collect();
     let tcp: Vec<Isometry3<f64>> = q.iter().map(|q| plan.model.forward(q).unwrap()).collect();
@@ -491,6 +494,7 @@ fn the_timing_is_time_optimal_at_every_sample_of_a_plan() {
         caps: &caps,
         max_velocity: plan.model.limits().max_velocity,
         max_acceleration: settings.max_acceleration,
+        max_jerk: None,
     })
     .unwrap();
     // The caps were tightened a little so that they hold between grid points too.
@@ -1538,10 +1542,13 @@ const TURNING_CORNERS: &str = "robot = \"ur5e\"\nstart = [-0.62222323, -2.467094
     0.54296058, 1.90778355, 1.28786893, 1.99092278]\n";
 
 /// With a 1 mrad tolerance, the steps next to the corners of [`TURNING_CORNERS`] are halved until
-/// every exported orientation is within it of the commanded ones.
+/// every exported orientation is within it of the commanded ones. On the acceleration-limited
+/// timing, where the spline's bowing alone exceeds the tolerance (with the jerk limit the
+/// averaging adds to it, and the slowdowns that mend that are checked by the random corners).
 #[test]
 fn corners_stay_within_the_orientation_tolerance() {
-    let (def, settings) = parse(TURNING_CORNERS);
+    let (def, mut settings) = parse(TURNING_CORNERS);
+    settings.max_jerk = None;
     assert_eq!(settings.orientation_tolerance, 5e-3);
     let within = |tolerance: f64| {
         let settings = PlanSettings {
@@ -1923,9 +1930,12 @@ fn the_cap_of_a_lin_holds_up_to_its_end_before_a_ptp() {
 /// Only the path steps where the output ran faster than a cap have their caps tightened. With one
 /// scale for the whole path, the one fast tick at the slow LIN's end (the test above) slowed the
 /// whole LIN to at most 0.88 of its cap, and the plan took 42.3 s instead of 22.3 s.
+/// On the acceleration-limited timing; with the jerk limit the fast tick is mended by capping
+/// the PTP steps the averaging window reaches instead (the test above holds the cap).
 #[test]
 fn caps_are_tightened_only_on_the_steps_that_ran_too_fast() {
-    let (def, settings) = parse(SLOW_LIN_INTO_PTP);
+    let (def, mut settings) = parse(SLOW_LIN_INTO_PTP);
+    settings.max_jerk = None;
     let plan = plan(&def, &settings).unwrap();
     assert_eq!(plan.cap_scales.len(), plan.path.len() - 1);
     assert!(plan.report.cap_scale < 0.9, "{}", plan.report.cap_scale);

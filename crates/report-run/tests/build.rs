@@ -160,6 +160,7 @@ fn tiny_report_is_complete_and_rebuilds_from_its_data() {
         "path-q.png",
         "path-qd.png",
         "path-qdd.png",
+        "path-jerk.png",
         "path-tcp.png",
         "data/tiny-ur5e/z0.4.parquet",
         "data/tiny-ur5e/paths.parquet",

@@ -67,6 +67,7 @@ pub(super) fn assemble(
         period: settings.controller_period,
         samples,
     };
+    check_jerk(&mut report, &trajectory)?;
     report.duration_s = trajectory.duration();
     report.trajectory_samples = trajectory.samples.len();
     Ok(Plan {
@@ -90,6 +91,34 @@ fn peak_fractions(report: &mut PlanReport, samples: &[TimedSample]) {
         }
     }
 }
+
+/// The peak jerk of the exported samples by finite differences, against the limits: the
+/// averaging keeps it within them by construction, so a violation means something upstream is
+/// broken, and the plan is refused rather than exported.
+fn check_jerk(report: &mut PlanReport, trajectory: &Trajectory) -> Result<(), PlanError> {
+    report.peak_jerk = trajectory.peak_jerk();
+    let Some(limits) = report.max_jerk else {
+        return Ok(());
+    };
+    report.jerk_window_s = crate::timing::jerk_window(&report.max_acceleration, &limits);
+    let fraction: [f64; 6] = std::array::from_fn(|j| report.peak_jerk[j] / limits[j]);
+    report.peak_jerk_fraction = Some(fraction);
+    if let Some(j) = (0..6).find(|&j| fraction[j] > 1.0 + JERK_ROUNDING) {
+        return Err(PlanError::Timing(format!(
+            "joint {} reaches a jerk of {} rad/s^3 by finite differences, above its max_jerk \
+             of {} rad/s^3",
+            j + 1,
+            report.peak_jerk[j],
+            limits[j]
+        )));
+    }
+    Ok(())
+}
+
+/// Relative excess of a finite-difference jerk over its limit that is rounding: the third
+/// difference of positions of order 1 rad over a period of 2 ms cubed amplifies their rounding
+/// (1e-16 rad) to about 1e-7 rad/s^3, far below this fraction of any accepted limit.
+const JERK_ROUNDING: f64 = 1e-6;
 
 /// The exported trajectory between the path samples: its smallest margin, and crossings the
 /// samples did not see (a singular factor changing sign between two ticks while the path samples

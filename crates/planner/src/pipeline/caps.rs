@@ -6,7 +6,7 @@ use urkin_kinematics::{Joints, RobotModel};
 
 use crate::error::PlanError;
 use crate::settings::PlanSettings;
-use crate::timing::{CartesianCaps, ResampledState, TimingProblem, parameterize};
+use crate::timing::{CartesianCaps, ResampledState, TimingProblem, jerk_window, parameterize};
 
 /// Resampled states, the TCP pose (FK) of each, and the cap scale used on each path step.
 pub(super) type TimedStates = (Vec<ResampledState>, Vec<Isometry3<f64>>, Vec<f64>);
@@ -20,6 +20,8 @@ const CAP_ITERATIONS: usize = 8;
 /// and the joint-space spline between them can carry the TCP slightly faster, so the caps of the
 /// path steps where it does are tightened by the measured excess until the output complies. The
 /// other steps keep their caps: one global scale would slow the whole path for one fast tick.
+/// `slow` holds further caps per step that are applied but not checked: the slowdowns that keep
+/// a jerk-limited motion on the path ([`super::time`]).
 /// Returns the states, their TCP poses (kept for the output) and each path step's cap scale (1
 /// where no tightening was needed).
 pub(super) fn time_within_caps(
@@ -28,15 +30,28 @@ pub(super) fn time_within_caps(
     q: &[Joints],
     tcp: &[Isometry3<f64>],
     caps: &[CartesianCaps],
+    slow: &[CartesianCaps],
 ) -> Result<TimedStates, PlanError> {
     let mut scales = vec![1.0; caps.len()];
+    // With a jerk limit, the caps of the steps an averaging window spans from a too fast tick
+    // of a capped step: the window also averages the speeds of its neighbours.
+    let mut spread = vec![CartesianCaps::default(); caps.len()];
+    let reach = settings.max_jerk.map(|jerk| {
+        (0.5 * jerk_window(&settings.max_acceleration, &jerk) / settings.controller_period).ceil()
+            as usize
+            + 1
+    });
     for _ in 0..CAP_ITERATIONS {
         let scaled: Vec<CartesianCaps> = caps
             .iter()
             .zip(&scales)
-            .map(|(c, &scale)| CartesianCaps {
-                linear: c.linear.map(|v| v * scale),
-                angular: c.angular.map(|w| w * scale),
+            .zip(spread.iter().zip(slow))
+            .map(|((c, &scale), (spread, slow))| {
+                let own = CartesianCaps {
+                    linear: c.linear.map(|v| v * scale),
+                    angular: c.angular.map(|w| w * scale),
+                };
+                tighter(&tighter(&own, spread), slow)
             })
             .collect();
         let problem = TimingProblem {
@@ -45,6 +60,7 @@ pub(super) fn time_within_caps(
             caps: &scaled,
             max_velocity: model.limits().max_velocity,
             max_acceleration: settings.max_acceleration,
+            max_jerk: settings.max_jerk,
         };
         let timed = parameterize(&problem).map_err(|e| PlanError::Timing(e.to_string()))?;
         let states = timed
@@ -54,16 +70,47 @@ pub(super) fn time_within_caps(
             .iter()
             .map(|s| model.forward(&s.q))
             .collect::<Result<Vec<_>, _>>()?;
-        let excess = excess(&states, &poses, caps);
+        let (excess, fast) = excess(&states, &poses, caps);
         if excess.iter().all(|&e| e <= 1.0) {
             return Ok((states, poses, scales));
         }
-        for (scale, &e) in scales.iter_mut().zip(&excess) {
-            if e > 1.0 {
+        // With a jerk limit a tick is also too fast where the window reaches into a faster
+        // neighbour: the neighbours get the step's cap, and the step's own cap is only
+        // tightened where its neighbours already had it.
+        let last = caps.len().saturating_sub(1);
+        let states = &states;
+        let window = |k: usize, reach: usize| {
+            (k.saturating_sub(reach)..(k + reach + 2).min(states.len()))
+                .map(move |tick| states[tick].interval.min(last))
+        };
+        let scaled = |i: usize, scales: &[f64]| CartesianCaps {
+            linear: caps[i].linear.map(|v| v * scales[i]),
+            angular: caps[i].angular.map(|w| w * scales[i]),
+        };
+        let mut spreading = vec![false; caps.len()];
+        if let Some(reach) = reach {
+            for &(k, i) in &fast {
+                let cap = scaled(i, &scales);
+                spreading[i] |= window(k, reach).any(|step| {
+                    let now = tighter(&scaled(step, &scales), &spread[step]);
+                    tighter(&now, &cap) != now
+                });
+            }
+        }
+        for (i, &e) in excess.iter().enumerate() {
+            if e > 1.0 && !spreading[i] {
                 // The excess is not proportional to the scale (it comes from the spline between
                 // grid points, partly in phases that no cap binds), so over-correct to converge
                 // in few rounds; only the steps that were too fast pay for it.
-                *scale /= e * e * (1.0 + 1e-3);
+                scales[i] /= e * e * (1.0 + 1e-3);
+            }
+        }
+        if let Some(reach) = reach {
+            for &(k, i) in &fast {
+                let cap = scaled(i, &scales);
+                for step in window(k, reach).filter(|&step| step != i) {
+                    spread[step] = tighter(&spread[step], &cap);
+                }
             }
         }
     }
@@ -73,10 +120,17 @@ pub(super) fn time_within_caps(
 }
 
 /// Per path step, the largest ratio of a tick's speed (by finite differences of the TCP poses
-/// `poses` of `states`) to the step's own caps; 1 where no cap is exceeded.
-fn excess(states: &[ResampledState], poses: &[Isometry3<f64>], caps: &[CartesianCaps]) -> Vec<f64> {
+/// `poses` of `states`) to the step's own caps, 1 where no cap is exceeded; and every tick step
+/// `k` (from `states[k]` to `states[k + 1]`) that exceeds the caps of a path step `i`, as
+/// `(k, i)`.
+fn excess(
+    states: &[ResampledState],
+    poses: &[Isometry3<f64>],
+    caps: &[CartesianCaps],
+) -> (Vec<f64>, Vec<(usize, usize)>) {
     let last = caps.len().saturating_sub(1);
     let mut excess = vec![1.0_f64; caps.len()];
+    let mut fast = Vec::new();
     for (k, pair) in states.windows(2).enumerate() {
         let dt = pair[1].t - pair[0].t;
         if dt <= 0.0 {
@@ -94,9 +148,24 @@ fn excess(states: &[ResampledState], poses: &[Isometry3<f64>], caps: &[Cartesian
             for (speed, limit) in [(v, cap.linear), (w, cap.angular)] {
                 if let Some(limit) = limit {
                     excess[step] = excess[step].max(speed / limit);
+                    if speed > limit {
+                        fast.push((k, step));
+                    }
                 }
             }
         }
     }
-    excess
+    (excess, fast)
+}
+
+/// The tighter of two sets of caps, per cap.
+pub(super) fn tighter(a: &CartesianCaps, b: &CartesianCaps) -> CartesianCaps {
+    let min = |x: Option<f64>, y: Option<f64>| match (x, y) {
+        (Some(x), Some(y)) => Some(x.min(y)),
+        (x, y) => x.or(y),
+    };
+    CartesianCaps {
+        linear: min(a.linear, b.linear),
+        angular: min(a.angular, b.angular),
+    }
 }

@@ -33,9 +33,13 @@ pub(super) fn path_report(ctx: &Context, path: &PathSamples) -> Result<PlanRepor
         largest_joint_step_rad,
         peak_velocity_fraction: [0.0; 6],
         peak_acceleration_fraction: [0.0; 6],
+        peak_jerk: [0.0; 6],
+        peak_jerk_fraction: None,
+        jerk_window_s: 0.0,
         cap_scale: 1.0,
         max_velocity: model.limits().max_velocity,
         max_acceleration: settings.max_acceleration,
+        max_jerk: settings.max_jerk,
         max_path_deviation_m: 0.0,
         max_orientation_deviation_rad: 0.0,
     })

@@ -1,7 +1,10 @@
 //! Stage 4: the path timed within the limits and caps ([`super::caps`]). Where the timed
 //! trajectory leaves a Cartesian segment's path, or turns from its orientation, by more than the
 //! tolerances (the spline bowing out next to a corner between two moves, whose samples all lie on
-//! the path), the steps there are halved and the path timed again.
+//! the path), the steps there are halved and the path timed again. With a jerk limit the
+//! averaged motion also cuts where the path bends, by an amount that shrinks with the square of
+//! the speed there rather than with the steps, so those steps, and the steps the averaging
+//! window reaches from them, are slowed down as well.
 
 use nalgebra::Isometry3;
 use urkin_kinematics::Joints;
@@ -29,6 +32,8 @@ pub(super) struct Timed {
 pub(super) fn time(ctx: &Context, path: &mut PathSamples) -> Result<Timed, PlanError> {
     let (model, settings) = (ctx.solver.model, ctx.settings);
     let mut rounds = 0;
+    // Per path step, the speeds it is slowed to for the jerk limit's averaging (none at first).
+    let mut slow = vec![CartesianCaps::default(); path.points.len().saturating_sub(1)];
     loop {
         let q: Vec<Joints> = path.points.iter().map(|p| p.q).collect();
         let tcp = path
@@ -40,7 +45,8 @@ pub(super) fn time(ctx: &Context, path: &mut PathSamples) -> Result<Timed, PlanE
             .iter()
             .map(|p| path.segments[p.segment].caps)
             .collect();
-        let (states, poses, cap_scales) = time_within_caps(model, settings, &q, &tcp, &caps)?;
+        let (states, poses, cap_scales) =
+            time_within_caps(model, settings, &q, &tcp, &caps, &slow)?;
         let tolerance = settings.midpoint_tolerance;
         let deviation = PathDeviation::of(path, &states, &poses, tolerance);
         let over = deviation.steps_beyond(tolerance, settings.orientation_tolerance);
@@ -53,11 +59,17 @@ pub(super) fn time(ctx: &Context, path: &mut PathSamples) -> Result<Timed, PlanE
                 rounds,
             });
         }
+        let slowed =
+            rounds < DEVIATION_ROUNDS && slow_down(ctx, &states, &poses, &deviation, &mut slow);
         let added = if rounds < DEVIATION_ROUNDS {
-            halve(ctx, &over, path)
+            halve(ctx, &over, path, &mut slow)
         } else {
             0
         };
+        if slowed && added == 0 {
+            rounds += 1;
+            continue;
+        }
         if added == 0 {
             return Err(refusal(ctx, path, &states, &deviation, rounds));
         }
@@ -102,7 +114,12 @@ fn refusal(
 /// increasing), on the branch of one of the step's ends and at its windings, where both halves
 /// are smooth; moves the jumps' sample indices along. The first half keeps the step's kind (and
 /// its jump), the second follows the path. Returns how many were inserted.
-fn halve(ctx: &Context, over: &[usize], path: &mut PathSamples) -> usize {
+fn halve(
+    ctx: &Context,
+    over: &[usize],
+    path: &mut PathSamples,
+    slow: &mut Vec<CartesianCaps>,
+) -> usize {
     let mut added = 0;
     for &i in over.iter().rev() {
         let (a, b) = (path.points[i], path.points[i + 1]);
@@ -134,6 +151,7 @@ fn halve(ctx: &Context, over: &[usize], path: &mut PathSamples) -> usize {
         };
         path.points.insert(i + 1, point);
         path.steps.insert(i + 1, StepKind::Cartesian);
+        slow.insert(i + 1, slow[i]);
         for jump in path.jumps.iter_mut().filter(|j| j.sample > i) {
             jump.sample += 1;
             jump.end_sample += 1;
@@ -142,3 +160,69 @@ fn halve(ctx: &Context, over: &[usize], path: &mut PathSamples) -> usize {
     }
     added
 }
+
+/// With a jerk limit, caps the TCP speeds of the path steps the averaging window reaches from
+/// each exported sample beyond a tolerance ([`PathDeviation`]) to a fraction of the speeds
+/// measured on them: the averaging's cut grows with the square of the speed, so the fraction is
+/// the square root of the tolerance over the excursion, with a margin. Whether anything changed
+/// (nothing without a jerk limit).
+fn slow_down(
+    ctx: &Context,
+    states: &[ResampledState],
+    poses: &[Isometry3<f64>],
+    deviation: &PathDeviation,
+    slow: &mut [CartesianCaps],
+) -> bool {
+    let settings = ctx.settings;
+    let Some(jerk) = settings.max_jerk else {
+        return false;
+    };
+    let reach = (0.5 * crate::timing::jerk_window(&settings.max_acceleration, &jerk)
+        / settings.controller_period)
+        .ceil() as usize
+        + 1;
+    let last = slow.len().saturating_sub(1);
+    let step = |k: usize| states[k].interval.min(last);
+    // The fastest tick pair touching each step.
+    let mut speeds = vec![(0.0_f64, 0.0_f64); slow.len()];
+    for k in 0..states.len().saturating_sub(1) {
+        let dt = states[k + 1].t - states[k].t;
+        let (a, b) = (&poses[k], &poses[k + 1]);
+        let v = (b.translation.vector - a.translation.vector).norm() / dt;
+        let w = urkin_kinematics::pose_distance(a, b).1 / dt;
+        let (from, to) = (step(k), step(k + 1));
+        for s in &mut speeds[from.min(to)..=from.max(to)] {
+            *s = (s.0.max(v), s.1.max(w));
+        }
+    }
+    // The largest excursion over its tolerance the window reaches each step from.
+    let mut excess = vec![0.0_f64; slow.len()];
+    for (k, &(d, a)) in deviation.deviations.iter().enumerate() {
+        let ratio = (d / settings.midpoint_tolerance).max(a / settings.orientation_tolerance);
+        if ratio <= 1.0 {
+            continue;
+        }
+        let window = k.saturating_sub(reach)..(k + reach + 1).min(states.len());
+        for i in window {
+            let e = &mut excess[step(i)];
+            *e = e.max(ratio);
+        }
+    }
+    let mut changed = false;
+    for ((cap, &ratio), &(v, w)) in slow.iter_mut().zip(&excess).zip(&speeds) {
+        if ratio <= 1.0 {
+            continue;
+        }
+        let f = (SLOW_MARGIN / ratio).sqrt().clamp(0.3, SLOW_MARGIN);
+        for (limit, speed) in [(&mut cap.linear, v), (&mut cap.angular, w)] {
+            if speed > 0.0 {
+                *limit = Some(limit.map_or(f * speed, |l| l.min(f * speed)));
+                changed = true;
+            }
+        }
+    }
+    changed
+}
+
+/// Fraction of the speed that would just meet the tolerance that [`slow_down`] aims for.
+const SLOW_MARGIN: f64 = 0.9;

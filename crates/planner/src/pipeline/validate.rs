@@ -8,7 +8,7 @@ use urkin_kinematics::{IkSolutions, Joints, RobotModel, SlotStatus};
 
 use crate::error::PlanError;
 use crate::path::{PathDefinition, Segment};
-use crate::plan::MAX_SEGMENT_SAMPLES;
+use crate::plan::{MAX_JERK_WINDOW_SAMPLES, MAX_SEGMENT_SAMPLES};
 use crate::settings::{NOMINAL_ANGULAR_SPEED, NOMINAL_LINEAR_SPEED, PlanSettings};
 use crate::strategy::Solver;
 
@@ -97,6 +97,16 @@ pub(super) fn validate(
                 limit[j]
             )));
         }
+        if let Some(jerk) = s.max_jerk
+            && !(jerk[j].is_finite() && jerk[j] > 0.0)
+        {
+            return Err(PlanError::Definition(format!(
+                "max_jerk of joint {} = {} rad/s^3 must be a positive finite number (\"none\" \
+                 turns the jerk limit off)",
+                j + 1,
+                jerk[j]
+            )));
+        }
         let q = def.start[j];
         if !model.limits().contains(j, q) {
             return Err(PlanError::Definition(format!(
@@ -106,6 +116,30 @@ pub(super) fn validate(
                 model.limits().upper[j]
             )));
         }
+    }
+    if let Some(jerk) = s.max_jerk {
+        check_jerk_window(&s.max_acceleration, &jerk, s.controller_period)?;
+    }
+    Ok(())
+}
+
+/// Refuses jerk limits so small that ramping a joint's acceleration up and down takes more than
+/// [`MAX_JERK_WINDOW_SAMPLES`] controller periods: the trajectory could not finish within that
+/// many samples.
+fn check_jerk_window(amax: &Joints, jerk: &Joints, period: f64) -> Result<(), PlanError> {
+    let samples = crate::timing::jerk_window(amax, jerk) / period;
+    let j = (0..6)
+        .max_by(|&a, &b| (amax[a] / jerk[a]).total_cmp(&(amax[b] / jerk[b])))
+        .unwrap_or(0);
+    if samples > MAX_JERK_WINDOW_SAMPLES as f64 {
+        return Err(PlanError::Definition(format!(
+            "max_jerk of joint {} = {} rad/s^3 is too small for max_acceleration {} rad/s^2: \
+             ramping the acceleration would take {samples:.0} samples at the controller period \
+             (at most {MAX_JERK_WINDOW_SAMPLES}); raise max_jerk or set it to \"none\"",
+            j + 1,
+            jerk[j],
+            amax[j]
+        )));
     }
     Ok(())
 }

@@ -28,6 +28,10 @@
 //!    The accepted profile keeps every joint velocity, joint acceleration and TCP chord speed at
 //!    or below [`ACCEPTED_RATIO`] of its limit *at every instant*.
 //! 5. `resample` — exact evaluation of the profile at `k * period`.
+//! 6. `smooth` — with a jerk limit ([`TimingProblem::max_jerk`]), the motion of 1–5 averaged
+//!    over a sliding window of `T = max_j 2 a_j / J_j` seconds, which bounds every joint's jerk
+//!    by its limit at every instant and keeps every bound 1–5 give; the motion takes `T`
+//!    longer (see that module).
 //!
 //! Why the limits hold on the exported samples: the trajectory is C1 in time with bounded
 //! `qdd`, so a first difference `(q[k+1] - q[k]) / dt` is the mean of `qd` over the tick
@@ -47,6 +51,7 @@ mod grid;
 mod profile;
 mod refine;
 mod resample;
+mod smooth;
 mod spline;
 mod verify;
 
@@ -54,6 +59,7 @@ mod verify;
 mod tests;
 
 pub use error::TimingError;
+pub use smooth::jerk_window;
 
 use nalgebra::Isometry3;
 use urkin_kinematics::Joints;
@@ -84,6 +90,8 @@ pub struct TimingProblem<'a> {
     pub max_velocity: [f64; 6],
     /// Joint acceleration limits (rad/s^2).
     pub max_acceleration: [f64; 6],
+    /// Joint jerk limits (rad/s^3); `None` for the acceleration-limited optimum.
+    pub max_jerk: Option<[f64; 6]>,
 }
 
 /// Consecutive joint samples within this Euclidean distance (rad) of the current knot are
@@ -189,10 +197,13 @@ pub(crate) struct Motion {
     pub(crate) knot_point: Vec<usize>,
     pub(crate) q_last: Joints,
     pub(crate) last_interval: usize,
+    /// The averaging window of a jerk limit.
+    pub(crate) smooth: Option<smooth::Smoothing>,
 }
 
 /// A time-optimal timing of a joint path: the spline, the speed profile over it and its
-/// certificate. Evaluate it with [`TimedPath::resample`] or [`TimedPath::state_at`].
+/// certificate, and with a jerk limit the window the motion is averaged over. Evaluate it with
+/// [`TimedPath::resample`] or [`TimedPath::state_at`].
 #[derive(Debug, Clone)]
 pub struct TimedPath {
     motion: Option<Motion>,
@@ -206,17 +217,29 @@ pub struct TimedPath {
 impl TimedPath {
     /// Duration of the motion (s), from rest to rest; 0 for a zero-length path.
     pub fn duration(&self) -> f64 {
-        self.motion.as_ref().map_or(0.0, Motion::duration)
+        self.motion.as_ref().map_or(0.0, Motion::total_duration)
     }
 
-    /// Time at which the motion passes each input sample (repeated samples share a time).
+    /// The averaging window of the jerk limit (s): how much longer than the
+    /// acceleration-limited optimum the motion takes; 0 without a jerk limit.
+    pub fn jerk_window(&self) -> f64 {
+        self.motion
+            .as_ref()
+            .and_then(|m| m.smooth.as_ref())
+            .map_or(0.0, |s| s.window)
+    }
+
+    /// Time at which the motion passes each input sample (repeated samples share a time). With
+    /// a jerk limit, the time at which the sample is the middle of the averaging window (the
+    /// averaged motion passes near it, not through it, where the path bends).
     pub fn time_at_samples(&self) -> Vec<f64> {
+        let half = 0.5 * self.jerk_window();
         match &self.motion {
             None => vec![0.0; self.sample_knot.len()],
             Some(m) => self
                 .sample_knot
                 .iter()
-                .map(|&k| m.t[m.knot_point[k]])
+                .map(|&k| m.t[m.knot_point[k]] + half)
                 .collect(),
         }
     }
@@ -235,7 +258,7 @@ impl TimedPath {
     /// arm rests on the last sample.
     pub fn state_at(&self, t: f64) -> ResampledState {
         match &self.motion {
-            Some(m) => m.state_at(t),
+            Some(m) => m.exported_at(t),
             None => self.rest(t),
         }
     }
@@ -259,7 +282,7 @@ impl TimedPath {
     }
 
     /// The optimality certificate: the tightest constraint and its ratio at every grid point of
-    /// the profile, both ends included (there the arm is at rest and the acceleration binds).
+    /// the acceleration-limited profile (before any averaging for a jerk limit), both ends included (there the arm is at rest and the acceleration binds).
     /// The repair loop refines the grid until every ratio is at least 0.995 for all but
     /// pathological inputs (rounds and grid growth are bounded; the limits hold regardless).
     /// Empty for a zero-length path.
@@ -280,14 +303,15 @@ impl TimedPath {
             .collect()
     }
 
-    /// Peak usage of every limit over the motion (fractions of the limits, continuous time).
+    /// Peak usage of every limit over the acceleration-limited motion (fractions of the limits,
+    /// continuous time); the averaging for a jerk limit does not raise any of them.
     pub fn peak_usage(&self) -> PeakUsage {
         self.motion
             .as_ref()
             .map_or_else(PeakUsage::default, |m| m.check.peak)
     }
 
-    /// The speed profile at its grid points.
+    /// The acceleration-limited speed profile at its grid points.
     pub fn profile(&self) -> Vec<ProfilePoint> {
         let Some(m) = &self.motion else {
             return vec![ProfilePoint {
@@ -341,7 +365,10 @@ fn validate(p: &TimingProblem<'_>) -> Result<(), TimingError> {
     for (what, limits) in [
         ("max_velocity", &p.max_velocity),
         ("max_acceleration", &p.max_acceleration),
-    ] {
+    ]
+    .into_iter()
+    .chain(p.max_jerk.as_ref().map(|j| ("max_jerk", j)))
+    {
         for (index, &value) in limits.iter().enumerate() {
             if !value.is_finite() {
                 return Err(TimingError::NonFinite { what, index });
@@ -401,7 +428,9 @@ fn rotation_angle(a: &Isometry3<f64>, b: &Isometry3<f64>) -> f64 {
 
 /// Time-parameterises the path: the time-optimal motion from rest to rest along the spline
 /// through the samples that keeps every joint velocity and acceleration and every Cartesian cap
-/// within its limit at every instant. See the [module documentation](self) for the method.
+/// within its limit at every instant; with a jerk limit, that motion averaged over a window that
+/// keeps every joint's jerk within its limit too. See the [module documentation](self) for the
+/// method.
 pub fn parameterize(problem: &TimingProblem<'_>) -> Result<TimedPath, TimingError> {
     validate(problem)?;
     let q = problem.q;
@@ -475,18 +504,24 @@ pub fn parameterize(problem: &TimingProblem<'_>) -> Result<TimedPath, TimingErro
             knot_point.push(i + 1);
         }
     }
+    let mut motion = Motion {
+        spline,
+        grid,
+        profile,
+        t,
+        check,
+        segment_interval,
+        knot_point,
+        q_last: q[last_sample],
+        last_interval: last_sample - 1,
+        smooth: None,
+    };
+    if let Some(jerk) = &problem.max_jerk {
+        let window = jerk_window(amax, jerk);
+        motion.smooth = Some(smooth::Smoothing::new(&motion, window));
+    }
     Ok(TimedPath {
-        motion: Some(Motion {
-            spline,
-            grid,
-            profile,
-            t,
-            check,
-            segment_interval,
-            knot_point,
-            q_last: q[last_sample],
-            last_interval: last_sample - 1,
-        }),
+        motion: Some(motion),
         q_first: q[0],
         sample_knot,
         knot_s,

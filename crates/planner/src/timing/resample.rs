@@ -52,8 +52,22 @@ impl Motion {
         }
     }
 
+    /// Duration of the acceleration-limited motion.
     pub(crate) fn duration(&self) -> f64 {
         self.t[self.t.len() - 1]
+    }
+
+    /// Duration of the exported motion: with a jerk limit, longer by the averaging window.
+    pub(crate) fn total_duration(&self) -> f64 {
+        self.duration() + self.smooth.as_ref().map_or(0.0, |s| s.window)
+    }
+
+    /// The exported state at `t`: the averaged one with a jerk limit.
+    pub(crate) fn exported_at(&self, t: f64) -> ResampledState {
+        match &self.smooth {
+            Some(smooth) => self.smoothed_at(smooth, t),
+            None => self.state_at(t),
+        }
     }
 
     /// The state at time `t` (clamped to `[0, duration]` for the motion; after the end the
@@ -72,7 +86,7 @@ impl Motion {
     /// the end state (a hold of less than one period if the duration is not a whole number of
     /// periods).
     pub(crate) fn resample(&self, period: f64) -> Result<Vec<ResampledState>, TimingError> {
-        let ticks = (self.duration() / period - END_SNAP).ceil().max(1.0);
+        let ticks = (self.total_duration() / period - END_SNAP).ceil().max(1.0);
         if ticks.is_nan() || ticks >= MAX_TICKS as f64 {
             return Err(TimingError::TooManySamples {
                 ticks: ticks + 1.0,
@@ -82,6 +96,11 @@ impl Motion {
         let last = ticks as usize;
         let n = self.grid.intervals();
         let mut out = Vec::with_capacity(last + 1);
+        if let Some(smooth) = &self.smooth {
+            out.extend((0..last).map(|k| self.smoothed_at(smooth, k as f64 * period)));
+            out.push(self.end_state(last as f64 * period));
+            return Ok(out);
+        }
         let mut i = 0;
         for k in 0..last {
             let t = k as f64 * period;

@@ -218,6 +218,24 @@ impl JointSpline {
         (d1, d2)
     }
 
+    /// The segment holding path parameter `s` (the first at a knot it shares with the next).
+    pub(crate) fn segment_at(&self, s: f64) -> usize {
+        self.s.partition_point(|&k| k < s).clamp(1, self.segments()) - 1
+    }
+
+    /// The smallest and the largest knot value of each joint: the curve stays between them.
+    pub(crate) fn range(&self) -> (Joints, Joints) {
+        let mut lower = self.q[0];
+        let mut upper = self.q[0];
+        for q in &self.q {
+            for j in 0..6 {
+                lower[j] = lower[j].min(q[j]);
+                upper[j] = upper[j].max(q[j]);
+            }
+        }
+        (lower, upper)
+    }
+
     /// Third derivative on segment `k` (constant there).
     pub(crate) fn third(&self, k: usize) -> Joints {
         let h = self.segment_length(k);

@@ -41,6 +41,7 @@ impl Case {
             caps: &self.caps,
             max_velocity: self.v,
             max_acceleration: self.a,
+            max_jerk: None,
         }
     }
 
@@ -848,5 +849,126 @@ fn single_joint_motion_with_others_still() {
     for s in &samples {
         assert_eq!(s.q[..5], case.q[0][..5]);
         assert!(s.qd[..5].iter().all(|&v| v == 0.0));
+    }
+}
+
+/// The largest finite-difference jerk ratio of `samples` (the third difference of four
+/// consecutive positions over `period^3`, at rest before and after) against `limit`.
+fn jerk_ratio(samples: &[ResampledState], period: f64, limit: &Joints) -> f64 {
+    let n = samples.len() as isize;
+    let q = |i: isize| samples[i.clamp(0, n - 1) as usize].q;
+    let mut worst = 0.0_f64;
+    for k in -1..=n + 1 {
+        let (a, b, c, d) = (q(k - 2), q(k - 1), q(k), q(k + 1));
+        for j in 0..6 {
+            let jerk = (d[j] - 3.0 * c[j] + 3.0 * b[j] - a[j]) / period.powi(3);
+            worst = worst.max(jerk.abs() / limit[j]);
+        }
+    }
+    worst
+}
+
+/// The jerk-limited timing of `case` with jerk limits `factor` times its accelerations per
+/// second, and the acceleration-limited one.
+fn jerk_limited(case: &Case, factor: f64) -> (TimedPath, TimedPath, Joints) {
+    let jerk = case.a.map(|a| factor * a);
+    let limited = parameterize(&TimingProblem {
+        max_jerk: Some(jerk),
+        ..case.problem()
+    })
+    .expect("parameterize");
+    (limited, case.solve(), jerk)
+}
+
+#[test]
+fn the_jerk_limit_holds_by_finite_differences_at_any_period() {
+    for case in [sinusoid_case(200), corner_case(3), random_case(11)] {
+        for factor in [10.0, 50.0] {
+            let (limited, free, jerk) = jerk_limited(&case, factor);
+            let window = limited.jerk_window();
+            assert_eq!(window, jerk_window(&case.a, &jerk));
+            assert!((window - 2.0 / factor).abs() < 1e-12);
+            // Exactly one window longer than the acceleration-limited optimum.
+            assert!((limited.duration() - free.duration() - window).abs() < 1e-12);
+            for period in [0.0005, PERIOD, 0.008] {
+                let samples = limited.resample(period).unwrap();
+                check_samples_with(&case, &samples, period, false);
+                let ratio = jerk_ratio(&samples, period, &jerk);
+                assert!(ratio <= 1.0 + 1e-6, "{factor} at {period}: {ratio}");
+                // The jerk reaches the limit where an acceleration swings by its full range
+                // within a window, half of it where by one limit; and the acceleration-limited
+                // samples break it.
+                assert!(ratio > 0.3, "{factor} at {period}: {ratio}");
+                let before = jerk_ratio(&free.resample(period).unwrap(), period, &jerk);
+                assert!(before > 1.2, "{factor} at {period}: {before}");
+            }
+        }
+    }
+}
+
+#[test]
+fn the_averaged_motion_has_the_derivatives_it_reports() {
+    let case = sinusoid_case(120);
+    let (limited, _, _) = jerk_limited(&case, 50.0);
+    let h = 1e-5;
+    for k in 1..40 {
+        let t = limited.duration() * k as f64 / 40.0;
+        let (a, b, c) = (
+            limited.state_at(t - h),
+            limited.state_at(t),
+            limited.state_at(t + h),
+        );
+        for j in 0..6 {
+            let qd = (c.q[j] - a.q[j]) / (2.0 * h);
+            let qdd = (c.qd[j] - a.qd[j]) / (2.0 * h);
+            assert!(
+                (qd - b.qd[j]).abs() < 1e-6,
+                "qd at {t}: {qd} vs {}",
+                b.qd[j]
+            );
+            assert!(
+                (qdd - b.qdd[j]).abs() < 1e-4 * case.a[j],
+                "qdd at {t}: {qdd} vs {}",
+                b.qdd[j]
+            );
+        }
+    }
+    let times = limited.time_at_samples();
+    assert!(times.windows(2).all(|w| w[1] >= w[0]));
+    assert_eq!(limited.state_at(-1.0).q, case.q[0]);
+    assert_eq!(
+        limited.state_at(limited.duration() + 1e-9).q,
+        case.q[case.q.len() - 1]
+    );
+}
+
+#[test]
+fn bad_jerk_limits_are_typed_errors() {
+    let case = sinusoid_case(20);
+    for (value, nonpositive) in [
+        (0.0, true),
+        (-3.0, true),
+        (f64::NAN, false),
+        (f64::INFINITY, false),
+    ] {
+        let mut jerk = [100.0; 6];
+        jerk[2] = value;
+        let error = parameterize(&TimingProblem {
+            max_jerk: Some(jerk),
+            ..case.problem()
+        })
+        .unwrap_err();
+        match error {
+            TimingError::NonPositive {
+                what: "max_jerk",
+                index: 2,
+                ..
+            } if nonpositive => {}
+            TimingError::NonFinite {
+                what: "max_jerk",
+                index: 2,
+            } if !nonpositive => {}
+            other => panic!("{value}: {other:?}"),
+        }
     }
 }

@@ -1,7 +1,7 @@
 //! The example trajectory: the set's path file planned with its own settings, exported as CSV,
 //! MCAP and (for a Universal Robots arm, whose joint map is the identity) URScript into
-//! `trajectory/`, with joint position, velocity and acceleration against their limits over time
-//! and the TCP path.
+//! `trajectory/`, with joint position, velocity, acceleration and jerk against their limits over
+//! time and the TCP path.
 
 use urkin_export::{Format, check_format, write_plan};
 use urkin_planner::{PlanSettings, plan};
@@ -63,12 +63,17 @@ pub(crate) fn section(ctx: &mut Ctx, t: &SetTrajectory) -> Result<()> {
     let r = &planned.report;
     ctx.doc.heading(2, "Example trajectory");
     ctx.doc.paragraph(format!(
-        "{} planned on {} with strategy {} (start q = {} rad) into a time-optimal trajectory at \
-         the controller period of {} s, then exported.",
+        "{} planned on {} with strategy {} (start q = {} rad) into a {} trajectory at the \
+         controller period of {} s, then exported.",
         t.file,
         r.robot,
         r.strategy,
         fmt_q(&t.definition.start, 4),
+        if r.max_jerk.is_some() {
+            "jerk-limited, near time-optimal"
+        } else {
+            "time-optimal (acceleration-limited)"
+        },
         r.controller_period_s
     ));
     ctx.doc.table(
@@ -94,7 +99,9 @@ pub(crate) fn section(ctx: &mut Ctx, t: &SetTrajectory) -> Result<()> {
     let names = model.joint_names().clone();
     let limits = model.limits();
     let stem = super::stem_part(&t.stem);
-    let panels: [(&str, &str, String, String); 3] = [
+    // Value i spans samples i - 2 ..= i + 1 (half a period before sample i's time).
+    let jerk = planned.trajectory.jerk();
+    let panels: [(&str, &str, String, String); 4] = [
         (
             "q",
             "position (rad)",
@@ -118,8 +125,23 @@ pub(crate) fn section(ctx: &mut Ctx, t: &SetTrajectory) -> Result<()> {
             "acceleration (rad/s^2)",
             "joint accelerations".to_string(),
             "Joint accelerations over time against the acceleration limits the plan was timed \
-             with (dashed red); the profile is bang-coast-bang per segment."
+             with (dashed red)."
                 .to_string(),
+        ),
+        (
+            "jerk",
+            "jerk (rad/s^3)",
+            "joint jerk".to_string(),
+            format!(
+                "Joint jerk over time by finite differences of the exported positions (the third \
+                 difference of four consecutive samples over the period cubed, at rest before \
+                 and after){}.",
+                if r.max_jerk.is_some() {
+                    " against the jerk limits the plan was timed with (dashed red)"
+                } else {
+                    "; the plan was timed without a jerk limit"
+                }
+            ),
         ),
     ];
     for (k, (what, unit, title, caption)) in panels.iter().enumerate() {
@@ -130,16 +152,27 @@ pub(crate) fn section(ctx: &mut Ctx, t: &SetTrajectory) -> Result<()> {
                     .map(|&i| match k {
                         0 => samples[i].q[j],
                         1 => samples[i].qd[j],
-                        _ => samples[i].qdd[j],
+                        2 => samples[i].qdd[j],
+                        _ => jerk[i][j],
                     })
                     .collect();
                 let lim = match k {
                     0 => (limits.lower[j], limits.upper[j]),
                     1 => (-r.max_velocity[j], r.max_velocity[j]),
-                    _ => (-r.max_acceleration[j], r.max_acceleration[j]),
+                    2 => (-r.max_acceleration[j], r.max_acceleration[j]),
+                    _ => match &r.max_jerk {
+                        Some(limit) => (-limit[j], limit[j]),
+                        None => (f64::NAN, f64::NAN),
+                    },
                 };
                 let name = format!("joint {} ({})", j + 1, names[j]);
-                if k == 0 && off_scale(&values, lim) {
+                if k == 3 && r.max_jerk.is_none() {
+                    JointSeries {
+                        name,
+                        values,
+                        limits: None,
+                    }
+                } else if k == 0 && off_scale(&values, lim) {
                     JointSeries {
                         name: format!("{name}, limits [{:.2}, {:.2}] rad off scale", lim.0, lim.1),
                         values,
