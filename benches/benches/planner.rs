@@ -1,4 +1,5 @@
-//! Criterion benchmark of the planner on a 1000-sample LIN path, per strategy.
+//! Criterion benchmark of the planner on a 1000-sample LIN path, per strategy, with the default
+//! jerk limit and without one.
 
 use std::f64::consts::FRAC_PI_2;
 use std::hint::black_box;
@@ -45,6 +46,16 @@ fn benches(c: &mut Criterion) {
         group.bench_function(format!("lin_1000_samples_{}", strategy.name()), |b| {
             b.iter(|| plan(black_box(&definition), &settings).expect("plannable"))
         });
+        // The acceleration-limited timing (`max_jerk = "none"`), the timing before the jerk
+        // limit existed, so both are measured in one run.
+        let none = PlanSettings {
+            max_jerk: None,
+            ..settings.clone()
+        };
+        group.bench_function(
+            format!("lin_1000_samples_{}_no_jerk_limit", strategy.name()),
+            |b| b.iter(|| plan(black_box(&definition), &none).expect("plannable")),
+        );
     }
     group.finish();
 }

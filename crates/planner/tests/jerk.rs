@@ -67,17 +67,14 @@ fn assert_limits_by_finite_differences(plan: &Plan, what: &str) {
         }
     }
     for w in s.windows(3) {
-        for j in 0..6 {
+        for (j, amax) in amax.iter().enumerate() {
             let v = (w[2].q[j] - w[1].q[j]) / dt;
             let a = (w[2].q[j] - 2.0 * w[1].q[j] + w[0].q[j]) / (dt * dt);
             assert!(
                 v.abs() <= limits.max_velocity[j] * (1.0 + 1e-9),
                 "{what}: speed {v}"
             );
-            assert!(
-                a.abs() <= amax[j] * (1.0 + 1e-6),
-                "{what}: acceleration {a}"
-            );
+            assert!(a.abs() <= amax * (1.0 + 1e-6), "{what}: acceleration {a}");
         }
     }
     let jerk = measured_jerk(plan);
