@@ -90,22 +90,39 @@ pub fn least_motion(
 
 impl RobotModel {
     /// Runs Algorithm 1 on a TCP pose in the world frame with the paper's criterion (unit
-    /// weights); [`algorithm1`] takes any [`JointCost`].
+    /// weights); [`RobotModel::select_algorithm1_by`] takes any [`JointCost`].
     pub fn select_algorithm1(
         &self,
         tcp_in_world: &nalgebra::Isometry3<f64>,
         previous: &Joints,
         settings: &SolverSettings,
     ) -> Result<Selection> {
+        self.select_algorithm1_by(tcp_in_world, previous, settings, &WeightedDistance::UNIT)
+    }
+
+    /// Runs Algorithm 1 on a TCP pose in the world frame with the criterion `cost` (for
+    /// instance per-joint weights, [`WeightedDistance`]), after the same checks of the settings,
+    /// the previous configuration and the pose as [`RobotModel::select_algorithm1`].
+    ///
+    /// ```
+    /// use urkin_kinematics::{RobotModel, SolverSettings, WeightedDistance};
+    /// let robot = RobotModel::preset("ur5e").unwrap();
+    /// let q = [0.3, -1.2, 1.4, -0.9, 1.1, 0.2];
+    /// let pose = robot.forward(&q).unwrap();
+    /// let settings = SolverSettings::DEFAULT;
+    /// let unit = robot.select_algorithm1_by(&pose, &q, &settings, &WeightedDistance::UNIT).unwrap();
+    /// assert_eq!(unit, robot.select_algorithm1(&pose, &q, &settings).unwrap());
+    /// ```
+    pub fn select_algorithm1_by(
+        &self,
+        tcp_in_world: &nalgebra::Isometry3<f64>,
+        previous: &Joints,
+        settings: &SolverSettings,
+        cost: &dyn JointCost,
+    ) -> Result<Selection> {
         settings.validate()?;
         validate_previous(previous)?;
         let target = self.flange_target(tcp_in_world)?;
-        Ok(algorithm1(
-            self,
-            &target,
-            previous,
-            settings,
-            &WeightedDistance::UNIT,
-        ))
+        Ok(algorithm1(self, &target, previous, settings, cost))
     }
 }
