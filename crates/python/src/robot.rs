@@ -138,14 +138,14 @@ impl Robot {
     #[getter]
     fn limits<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let limits = self.model.limits();
-        let dict = PyDict::new(py);
-        dict.set_item("lower", output(py, &[], &[6], limits.lower.to_vec())?)?;
-        dict.set_item("upper", output(py, &[], &[6], limits.upper.to_vec())?)?;
-        dict.set_item(
-            "max_velocity",
-            output(py, &[], &[6], limits.max_velocity.to_vec())?,
-        )?;
-        Ok(dict)
+        six_vectors(
+            py,
+            [
+                ("lower", limits.lower),
+                ("upper", limits.upper),
+                ("max_velocity", limits.max_velocity),
+            ],
+        )
     }
 
     /// The controller's joint names, base to flange.
@@ -159,10 +159,7 @@ impl Robot {
     #[getter]
     fn joint_map<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let map = self.model.joint_map();
-        let dict = PyDict::new(py);
-        dict.set_item("signs", output(py, &[], &[6], map.signs.to_vec())?)?;
-        dict.set_item("offsets", output(py, &[], &[6], map.offsets.to_vec())?)?;
-        Ok(dict)
+        six_vectors(py, [("signs", map.signs), ("offsets", map.offsets)])
     }
 
     /// The flange-to-TCP transform, (4, 4), metres.
@@ -343,6 +340,18 @@ impl Robot {
             self.model.geometry().name()
         )
     }
+}
+
+/// A dict of named (6,) arrays, one value per joint.
+fn six_vectors<'py, const N: usize>(
+    py: Python<'py>,
+    entries: [(&str, [f64; 6]); N],
+) -> PyResult<Bound<'py, PyDict>> {
+    let dict = PyDict::new(py);
+    for (name, values) in entries {
+        dict.set_item(name, output(py, &[], &[6], values.to_vec())?)?;
+    }
+    Ok(dict)
 }
 
 /// A joint vector after the core's finiteness check, with its message.
