@@ -1005,8 +1005,8 @@ fn robots_and_fk_name_the_geometry_and_the_calibration() {
     );
 }
 
-/// A path planned on a calibrated arm: the exported joints put that arm's TCP on the path (and
-/// the nominal arm's a millimetre off it).
+/// A path planned on a calibrated arm: the exported joints keep that arm's TCP within the
+/// reported deviation of the path, and the nominal arm's several times further off.
 #[test]
 fn a_path_planned_on_a_calibrated_arm_is_exact_for_that_arm() {
     let dir = tempfile::tempdir().unwrap();
@@ -1037,20 +1037,42 @@ fn a_path_planned_on_a_calibrated_arm_is_exact_for_that_arm() {
         .unwrap()
         .with_tool(tool)
         .unwrap();
-    let corner = nalgebra::Vector3::new(-0.45, -0.133, 0.30);
-    let (mut nearest_calibrated, mut nearest_nominal) = (f64::INFINITY, f64::INFINITY);
+    // Near the first corner the path is two straight legs; the jerk limit's averaging cuts the
+    // corner by at most the deviation the report states, measured on the calibrated arm.
+    let start = [0.0, -1.9, 1.9, -1.5708, -1.5708, 0.0];
+    let legs = [
+        calibrated.forward(&start).unwrap().translation.vector,
+        nalgebra::Vector3::new(-0.45, -0.133, 0.30),
+        nalgebra::Vector3::new(-0.45, 0.05, 0.30),
+    ];
+    let off_path = |p: nalgebra::Vector3<f64>| {
+        legs.windows(2)
+            .map(|leg| {
+                let along = leg[1] - leg[0];
+                let u = ((p - leg[0]).dot(&along) / along.norm_squared()).clamp(0.0, 1.0);
+                (p - leg[0] - u * along).norm()
+            })
+            .fold(f64::INFINITY, f64::min)
+    };
+    let (mut worst_calibrated, mut worst_nominal) = (0.0_f64, 0.0_f64);
     for line in std::fs::read_to_string(&csv).unwrap().lines().skip(1) {
         let v: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
         let q: [f64; 6] = std::array::from_fn(|j| v[1 + j]);
         let exported = nalgebra::Vector3::new(v[19], v[20], v[21]);
         let tcp = calibrated.forward(&q).unwrap().translation.vector;
         assert!((tcp - exported).norm() < 1e-9, "{tcp} vs {exported}");
-        nearest_calibrated = nearest_calibrated.min((tcp - corner).norm());
-        let off = nominal.forward(&q).unwrap().translation.vector;
-        nearest_nominal = nearest_nominal.min((off - corner).norm());
+        if (tcp - legs[1]).norm() < 0.05 {
+            worst_calibrated = worst_calibrated.max(off_path(tcp));
+            let off = nominal.forward(&q).unwrap().translation.vector;
+            worst_nominal = worst_nominal.max(off_path(off));
+        }
     }
-    assert!(nearest_calibrated < 1e-6, "{nearest_calibrated}");
-    assert!(nearest_nominal > 2e-4, "{nearest_nominal}");
+    let deviation = report["max_path_deviation_m"].as_f64().unwrap();
+    assert!(
+        worst_calibrated <= deviation + 1e-9,
+        "{worst_calibrated} > {deviation}"
+    );
+    assert!(worst_nominal > worst_calibrated + 2e-4, "{worst_nominal}");
 }
 
 #[test]
