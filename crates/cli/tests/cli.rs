@@ -1018,7 +1018,7 @@ fn a_path_planned_on_a_calibrated_arm_is_exact_for_that_arm() {
             1,
         );
     let path = dir.path().join("p.toml");
-    std::fs::write(&path, text).unwrap();
+    std::fs::write(&path, &text).unwrap();
     let csv = dir.path().join("t.csv");
     let report = json(&[
         "plan",
@@ -1039,7 +1039,8 @@ fn a_path_planned_on_a_calibrated_arm_is_exact_for_that_arm() {
         .unwrap();
     // Near the first corner the path is two straight legs; the jerk limit's averaging cuts the
     // corner by at most the deviation the report states, measured on the calibrated arm.
-    let start = [0.0, -1.9, 1.9, -1.5708, -1.5708, 0.0];
+    let start_line = text.lines().find(|l| l.starts_with("start = ")).unwrap();
+    let start: [f64; 6] = serde_json::from_str(&start_line["start = ".len()..]).unwrap();
     let legs = [
         calibrated.forward(&start).unwrap().translation.vector,
         nalgebra::Vector3::new(-0.45, -0.133, 0.30),
