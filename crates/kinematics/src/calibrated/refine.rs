@@ -564,7 +564,11 @@ pub(crate) fn solve_calibrated(
             SlotStatus::ElbowSingular
         } else if shoulder.abs() <= thresholds.shoulder_m {
             SlotStatus::ShoulderSingular
-        } else if policy.place_all(&q, &q, model.limits()).is_some() {
+        } else if (0..6).all(|j| model.limits().contains(j, q[j]))
+            || policy.place_all(&q, &q, model.limits()).is_some()
+        {
+            // Canonical angles inside the limits place under every policy; only others need
+            // the windings looked at (as in the analytic kernel).
             SlotStatus::Valid
         } else {
             SlotStatus::OutsideLimits
