@@ -124,10 +124,21 @@ pub fn windings(angle: f64, lower: f64, upper: f64) -> impl Iterator<Item = f64>
         .filter(move |v| *v >= lower && *v <= upper)
 }
 
+/// How much nearer than half a turn the canonical candidate must be for
+/// [`nearest_winding`] to take it without the scan: the candidates' rounding is about 1e-15 rad.
+const WINDING_MARGIN: f64 = 1e-9;
+
 /// The value `angle + 2 pi k` inside `[lower, upper]` nearest `previous` (the lower one on a tie):
 /// the nearest of [`windings`], scanned in a plain loop, which the compiler inlines into the
 /// placement of every joint (3 to 4 % off Algorithm 1 against the iterator chain).
 pub fn nearest_winding(angle: f64, previous: f64, lower: f64, upper: f64) -> Option<f64> {
+    // The scan's k = 0 candidate (`angle + 2 pi 0`, so -0 comes out as +0, as there): inside
+    // the limits and within half a turn of `previous`, less a margin far above the rounding of
+    // the other candidates, it is strictly the nearest, and the divisions are not needed.
+    let own = angle + 0.0;
+    if own >= lower && own <= upper && (own - previous).abs() <= PI - WINDING_MARGIN {
+        return Some(own);
+    }
     let (k_low, k_high) = winding_turns(angle, lower, upper);
     let mut best: Option<(f64, f64)> = None;
     let mut k = k_low;
@@ -184,6 +195,14 @@ mod tests {
         assert!((w[0] - (1.0 - TAU)).abs() < 1e-15 && (w[1] - 1.0).abs() < 1e-15);
         assert_eq!(windings(1.0, -0.5, 0.5).count(), 0);
         assert_eq!(windings(PI, -TAU, TAU).count(), 2);
+    }
+
+    #[test]
+    fn nearest_winding_of_minus_zero_is_the_scans_plus_zero() {
+        let scanned = windings(-0.0, -TAU, TAU).find(|v| *v == 0.0).unwrap();
+        let placed = nearest_winding(-0.0, 0.1, -TAU, TAU).unwrap();
+        assert_eq!(placed.to_bits(), scanned.to_bits());
+        assert_eq!(placed.to_bits(), 0.0f64.to_bits());
     }
 
     #[test]
@@ -257,8 +276,12 @@ mod tests {
             width in -1.0f64..25.0, snap in 0u8..4
         ) {
             // A quarter of the previous values halfway between two windings, where the tie rule
-            // decides.
-            let prev = if snap == 0 { a + PI } else { prev };
+            // decides, and a quarter at the edge of the shortcut for the angle itself.
+            let prev = match snap {
+                0 => a + PI,
+                1 => a - (PI - WINDING_MARGIN),
+                _ => prev,
+            };
             let upper = lower + width;
             let mut scan: Option<(f64, f64)> = None;
             for v in windings(a, lower, upper) {
