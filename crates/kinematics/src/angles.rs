@@ -2,6 +2,7 @@
 
 use std::f64::consts::{PI, TAU};
 
+use crate::fastmath::ROUNDING_SHIFT;
 use crate::model::JointLimits;
 
 /// Wraps an angle into `(-pi, pi]`. Angles already there are returned unchanged (bit for bit).
@@ -124,20 +125,27 @@ pub fn windings(angle: f64, lower: f64, upper: f64) -> impl Iterator<Item = f64>
         .filter(move |v| *v >= lower && *v <= upper)
 }
 
-/// How much nearer than half a turn the canonical candidate must be for
-/// [`nearest_winding`] to take it without the scan: the candidates' rounding is about 1e-15 rad.
+/// How far inside the limits, and how much nearer than half a turn, the unconstrained nearest
+/// winding must be for [`nearest_winding`] to take it without the scan: the candidates'
+/// rounding is about 1e-15 rad.
 const WINDING_MARGIN: f64 = 1e-9;
 
 /// The value `angle + 2 pi k` inside `[lower, upper]` nearest `previous` (the lower one on a tie):
 /// the nearest of [`windings`], scanned in a plain loop, which the compiler inlines into the
 /// placement of every joint (3 to 4 % off Algorithm 1 against the iterator chain).
 pub fn nearest_winding(angle: f64, previous: f64, lower: f64, upper: f64) -> Option<f64> {
-    // The scan's k = 0 candidate (`angle + 2 pi 0`, so -0 comes out as +0, as there): inside
-    // the limits and within half a turn of `previous`, less a margin far above the rounding of
-    // the other candidates, it is strictly the nearest, and the divisions are not needed.
-    let own = angle + 0.0;
-    if own >= lower && own <= upper && (own - previous).abs() <= PI - WINDING_MARGIN {
-        return Some(own);
+    // The winding nearest `previous` with no limits, `angle + 2 pi k` for the k the scan would
+    // compute it with (so -0 comes out as +0, as there): inside the limits and within half a
+    // turn of `previous`, each by a margin far above the rounding of the candidates and of the
+    // scan's divisions, it is strictly the nearest the scan finds. A k estimated wrongly (at a
+    // half turn, or from huge or non-finite input) fails the test and goes to the scan.
+    let turns = ((previous - angle) * (1.0 / TAU) + ROUNDING_SHIFT) - ROUNDING_SHIFT;
+    let nearest = angle + TAU * turns;
+    if nearest >= lower + WINDING_MARGIN
+        && nearest <= upper - WINDING_MARGIN
+        && (nearest - previous).abs() <= PI - WINDING_MARGIN
+    {
+        return Some(nearest);
     }
     let (k_low, k_high) = winding_turns(angle, lower, upper);
     let mut best: Option<(f64, f64)> = None;
@@ -282,6 +290,10 @@ mod tests {
                 1 => a - (PI - WINDING_MARGIN),
                 _ => prev,
             };
+            // And a quarter of the limits at the edge of the shortcut's margin around the
+            // unconstrained nearest winding.
+            let k = ((prev - a) / TAU).round();
+            let lower = if snap == 2 { a + TAU * k - WINDING_MARGIN } else { lower };
             let upper = lower + width;
             let mut scan: Option<(f64, f64)> = None;
             for v in windings(a, lower, upper) {
