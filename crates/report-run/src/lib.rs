@@ -14,6 +14,7 @@
 #![warn(missing_docs)]
 
 pub mod build;
+pub mod calibration_rows;
 pub mod set;
 
 pub use build::{BuildOptions, BuildOutcome, StageTime, build_report};

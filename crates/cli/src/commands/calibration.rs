@@ -13,6 +13,7 @@ use crate::args::CalibrationArgs;
 use crate::commands::{geometry_label, to_json};
 use crate::inputs::{CliError, resolve_robot};
 use crate::markdown::table;
+use urkin_report_run::calibration_rows::{axis_rows, mm, mrad, spread_rows};
 
 #[derive(Serialize)]
 struct CalibrationView<'a> {
@@ -33,14 +34,6 @@ fn nearest_preset(model: &RobotModel) -> Result<RobotModel, CliError> {
         .min_by(|a, b| dh_distance(&a.dh, model.dh()).total_cmp(&dh_distance(&b.dh, model.dh())))
         .ok_or_else(|| CliError::Input("no preset has this model's joint map".into()))?;
     Ok(RobotModel::preset(spec.name)?)
-}
-
-fn mm(m: f64) -> String {
-    format!("{:.3}", m * 1e3)
-}
-
-fn mrad(rad: f64) -> String {
-    format!("{:.3}", rad * 1e3)
 }
 
 pub fn run(args: &CalibrationArgs) -> Result<String, CliError> {
@@ -90,12 +83,7 @@ fn markdown(view: &CalibrationView, geometry: &str) -> String {
         geometry_label(geometry, view.calibration_hash),
         view.against
     );
-    let rows: Vec<Vec<String>> = c
-        .axes
-        .iter()
-        .enumerate()
-        .map(|(j, a)| vec![format!("{}", j + 1), mrad(a.tilt_rad), mm(a.shift_m)])
-        .collect();
+    let rows = axis_rows(c);
     let _ = writeln!(
         out,
         "Joint axes at zero angles, against the nominal ones:\n\n{}",
@@ -107,32 +95,7 @@ fn markdown(view: &CalibrationView, geometry: &str) -> String {
         mm(c.zero_pose_offset_m),
         mrad(c.zero_pose_rotation_rad)
     );
-    let spread_row = |what: &str, p: &urkin_kinematics::Spread, r: &urkin_kinematics::Spread| {
-        vec![
-            what.to_owned(),
-            mm(p.median),
-            mm(p.max),
-            mrad(r.median),
-            mrad(r.max),
-        ]
-    };
-    let rows = vec![
-        spread_row(
-            "nominal TCP vs calibrated TCP, same joints",
-            &c.same_joints_position_m,
-            &c.same_joints_rotation_rad,
-        ),
-        spread_row(
-            "nominal IK's joints sent to the calibrated arm: miss",
-            &c.nominal_ik_miss_position_m,
-            &c.nominal_ik_miss_rotation_rad,
-        ),
-        spread_row(
-            "calibrated IK's joints: miss",
-            &c.calibrated_ik_miss_position_m,
-            &c.calibrated_ik_miss_rotation_rad,
-        ),
-    ];
+    let rows = spread_rows(c);
     let _ = writeln!(
         out,
         "Over {} configurations (seed {}; the nominal IK solved {} of their targets):\n\n{}",

@@ -5,11 +5,12 @@
 
 use std::fmt::Write;
 
+use urkin_kinematics::compare_with_nominal;
 use urkin_kinematics::pose_distance;
 use urkin_kinematics::{RobotModel, SolverSettings, WeightedDistance, least_motion};
-use urkin_kinematics::{Spread, compare_with_nominal};
 
 use super::{Ctx, stage_err};
+use crate::calibration_rows::{axis_rows, spread_rows};
 use crate::set::SetCalibration;
 use urkin_report::error::Result;
 use urkin_report::grid::Grid2;
@@ -23,14 +24,6 @@ const SAME_JOINTS_STEM: &str = "calibration-same-joints";
 const NOMINAL_IK_STEM: &str = "calibration-nominal-ik";
 /// The maps' data.
 const DATA_FILE: &str = "calibration-slice.csv";
-
-fn mm(m: f64) -> String {
-    format!("{:.3}", m * 1e3)
-}
-
-fn mrad(rad: f64) -> String {
-    format!("{:.3}", rad * 1e3)
-}
 
 /// The two errors at one configuration, in metres: the nominal TCP against the calibrated one
 /// for the same joints, and the calibrated TCP for the nominal IK's joints (Algorithm 1 from
@@ -87,25 +80,11 @@ pub(crate) fn section(ctx: &mut Ctx, c: &SetCalibration) -> Result<()> {
         c.file,
         c.against.name()
     ));
-    let rows = comparison
-        .axes
-        .iter()
-        .enumerate()
-        .map(|(j, a)| vec![format!("{}", j + 1), mrad(a.tilt_rad), mm(a.shift_m)])
-        .collect::<Vec<_>>();
+    let rows = axis_rows(&comparison);
     ctx.doc
         .paragraph("Joint axes at zero angles, against the nominal ones:");
     ctx.doc
         .table(["joint", "tilt (mrad)", "shift (mm)"], rows)?;
-    let row = |what: &str, p: &Spread, r: &Spread| {
-        vec![
-            what.to_owned(),
-            mm(p.median),
-            mm(p.max),
-            mrad(r.median),
-            mrad(r.max),
-        ]
-    };
     ctx.doc.paragraph(format!(
         "Over {} configurations drawn inside the limits (seed {}; the nominal IK solved {} of \
          their targets):",
@@ -119,23 +98,7 @@ pub(crate) fn section(ctx: &mut Ctx, c: &SetCalibration) -> Result<()> {
             "rotation median (mrad)",
             "rotation max (mrad)",
         ],
-        vec![
-            row(
-                "nominal TCP vs calibrated TCP, same joints",
-                &comparison.same_joints_position_m,
-                &comparison.same_joints_rotation_rad,
-            ),
-            row(
-                "nominal IK's joints sent to the calibrated arm: miss",
-                &comparison.nominal_ik_miss_position_m,
-                &comparison.nominal_ik_miss_rotation_rad,
-            ),
-            row(
-                "calibrated IK's joints: miss",
-                &comparison.calibrated_ik_miss_position_m,
-                &comparison.calibrated_ik_miss_rotation_rad,
-            ),
-        ],
+        spread_rows(&comparison),
     )?;
 
     let provenance = Provenance {
