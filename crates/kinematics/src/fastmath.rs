@@ -16,6 +16,9 @@
 // number reads as the per-lane arithmetic it is, and LLVM vectorises it.
 #![allow(clippy::needless_range_loop)]
 
+#[cfg(target_arch = "x86_64")]
+pub(crate) mod avx;
+
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
 use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
 
@@ -305,6 +308,38 @@ impl Lane for f64 {
     #[inline(always)]
     fn mask_splat(value: bool) -> bool {
         value
+    }
+}
+
+/// Four lanes that can be loaded from and stored to an array: [`Lanes<4>`], and on x86-64 the
+/// register form [`avx::F64x4`], which gives the same bits.
+pub(crate) trait Lanes4: Lane {
+    /// The lanes `values`.
+    fn from_array(values: [f64; 4]) -> Self;
+    /// The lanes as an array.
+    fn to_array(self) -> [f64; 4];
+    /// Bit `l` set where lane `l` of `mask` is.
+    fn mask_bits(mask: Self::Mask) -> u32;
+    /// Lane `l` set where bit `l` of `bits` is.
+    fn mask_from_bits(bits: u32) -> Self::Mask;
+}
+
+impl Lanes4 for Lanes<4> {
+    #[inline(always)]
+    fn from_array(values: [f64; 4]) -> Self {
+        Lanes(values)
+    }
+    #[inline(always)]
+    fn to_array(self) -> [f64; 4] {
+        self.0
+    }
+    #[inline(always)]
+    fn mask_bits(mask: LaneMask<4>) -> u32 {
+        (0..4).fold(0, |bits, l| bits | u32::from(mask.get(l)) << l)
+    }
+    #[inline(always)]
+    fn mask_from_bits(bits: u32) -> LaneMask<4> {
+        LaneMask::from_fn(|l| bits >> l & 1 == 1)
     }
 }
 

@@ -11,34 +11,32 @@ use crate::calibrated::chain::{ChainFrames, JointChain};
 use crate::calibrated::refine::{
     FALLBACK_NEWTON_STEPS, MAX_NEWTON_STEPS, MAX_STEP, REFINE_TOLERANCE, Root,
 };
-use crate::fastmath::{HALF_PI_PARTS, Lane, LaneMask, Lanes, ROUNDING_SHIFT, sin_cos_terms};
+use crate::fastmath::{HALF_PI_PARTS, Lane, Lanes, Lanes4, ROUNDING_SHIFT, sin_cos_terms};
 use crate::fk::{FlangeFrame, Joints};
 use crate::ik::DUPLICATE_TOLERANCE;
 
 /// Slots per group.
 pub(crate) const WIDTH: usize = 4;
 
-type V = Lanes<WIDTH>;
-type Mask = LaneMask<WIDTH>;
-type Vec3 = [V; 3];
+type Vec3<V> = [V; 3];
 
 /// One evaluation of the chain in every lane: each joint's axis (times its sign) and a point
 /// on it, and the flange.
-struct Frames {
-    axes: [Vec3; 6],
-    points: [Vec3; 6],
+struct Frames<V> {
+    axes: [Vec3<V>; 6],
+    points: [Vec3<V>; 6],
     /// Row-major: `rotation[row][column]`.
-    rotation: [Vec3; 3],
-    position: Vec3,
+    rotation: [Vec3<V>; 3],
+    position: Vec3<V>,
 }
 
 #[inline(always)]
-fn splat3(v: &Vector3<f64>) -> Vec3 {
+fn splat3<V: Lane>(v: &Vector3<f64>) -> Vec3<V> {
     [V::splat(v.x), V::splat(v.y), V::splat(v.z)]
 }
 
 #[inline(always)]
-fn cross(a: &Vec3, b: &Vec3) -> Vec3 {
+fn cross<V: Lane>(a: &Vec3<V>, b: &Vec3<V>) -> Vec3<V> {
     [
         a[1] * b[2] - a[2] * b[1],
         a[2] * b[0] - a[0] * b[2],
@@ -47,14 +45,14 @@ fn cross(a: &Vec3, b: &Vec3) -> Vec3 {
 }
 
 #[inline(always)]
-fn norm(a: &Vec3) -> V {
+fn norm<V: Lane>(a: &Vec3<V>) -> V {
     (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt()
 }
 
 /// `(sin x, cos x)` lane by lane, the bits of [`crate::fastmath::sin_cos6`] for the same angle
 /// (`|x|` below its reduction limit, which the caller checks).
 #[inline(always)]
-fn sin_cos(x: V) -> (V, V) {
+fn sin_cos<V: Lane>(x: V) -> (V, V) {
     const SHIFT: f64 = ROUNDING_SHIFT;
     let k = (x * V::splat(std::f64::consts::FRAC_2_PI) + V::splat(SHIFT)) - V::splat(SHIFT);
     let r = ((x - k * V::splat(HALF_PI_PARTS[0])) - k * V::splat(HALF_PI_PARTS[1]))
@@ -77,10 +75,14 @@ fn sin_cos(x: V) -> (V, V) {
 impl JointChain {
     /// [`JointChain::frames`] in every lane.
     #[inline(always)]
-    fn lane_frames(&self, q: &[V; 6]) -> Frames {
+    fn lane_frames<V: Lane>(&self, q: &[V; 6]) -> Frames<V> {
         let m = &self.rotations[0];
-        let mut r: [Vec3; 3] =
-            std::array::from_fn(|i| std::array::from_fn(|j| V::splat(m[(i, j)])));
+        let mut r = [[V::splat(0.0); 3]; 3];
+        for (i, row) in r.iter_mut().enumerate() {
+            for (j, v) in row.iter_mut().enumerate() {
+                *v = V::splat(m[(i, j)]);
+            }
+        }
         let mut p = splat3(&self.translations[0]);
         let mut axes = [[V::splat(0.0); 3]; 6];
         let mut points = [[V::splat(0.0); 3]; 6];
@@ -102,11 +104,11 @@ impl JointChain {
             let next = &self.rotations[i + 1];
             for row in &mut r {
                 let old = *row;
-                *row = std::array::from_fn(|j| {
-                    old[0] * V::splat(next[(0, j)])
+                for (j, v) in row.iter_mut().enumerate() {
+                    *v = old[0] * V::splat(next[(0, j)])
                         + old[1] * V::splat(next[(1, j)])
-                        + old[2] * V::splat(next[(2, j)])
-                });
+                        + old[2] * V::splat(next[(2, j)]);
+                }
             }
         }
         Frames {
@@ -118,7 +120,7 @@ impl JointChain {
     }
 }
 
-impl Frames {
+impl<V: Lanes4> Frames<V> {
     /// [`crate::calibrated::chain::pose_error`] in every lane.
     #[inline(always)]
     fn error_to(&self, target: &FlangeFrame) -> [V; 6] {
@@ -144,7 +146,7 @@ impl Frames {
     // Indexed loops: the iterator forms compiled to lane-by-lane branches here.
     #[allow(clippy::needless_range_loop)]
     #[inline(always)]
-    fn newton_step(&self, error: &[V; 6]) -> ([V; 6], Mask) {
+    fn newton_step(&self, error: &[V; 6]) -> ([V; 6], V::Mask) {
         let mut rows = [[V::splat(0.0); 7]; 6];
         for (i, (z, point)) in self.axes.iter().zip(&self.points).enumerate() {
             let arm = [
@@ -163,35 +165,21 @@ impl Frames {
         }
         let zero = V::splat(0.0);
         let mut failed = V::mask_splat(false);
-        for column in 0..6 {
-            // Partial pivoting lane by lane: each larger candidate is swapped up in turn.
-            for candidate in column + 1..6 {
-                let larger = rows[candidate][column].abs().gt(rows[column][column].abs());
-                for k in column..7 {
-                    let (a, b) = (rows[column][k], rows[candidate][k]);
-                    rows[column][k] = V::select(larger, b, a);
-                    rows[candidate][k] = V::select(larger, a, b);
-                }
-            }
-            let head = rows[column];
-            failed = failed | head[column].eq(zero);
-            let inverse = V::splat(1.0) / head[column];
-            for row in rows.iter_mut().skip(column + 1) {
-                let factor = row[column] * inverse;
-                for k in column..7 {
-                    row[k] = row[k] - factor * head[k];
-                }
-            }
-        }
+        // One call per column, so that every loop below has constant bounds and unrolls into
+        // straight-line vector code.
+        eliminate::<V, 0>(&mut rows, &mut failed);
+        eliminate::<V, 1>(&mut rows, &mut failed);
+        eliminate::<V, 2>(&mut rows, &mut failed);
+        eliminate::<V, 3>(&mut rows, &mut failed);
+        eliminate::<V, 4>(&mut rows, &mut failed);
+        eliminate::<V, 5>(&mut rows, &mut failed);
         let mut step = [zero; 6];
-        for column in (0..6).rev() {
-            let row = &rows[column];
-            let mut known = zero;
-            for k in column + 1..6 {
-                known = known + row[k] * step[k];
-            }
-            step[column] = (row[6] - known) / row[column];
-        }
+        substitute::<V, 5>(&rows, &mut step);
+        substitute::<V, 4>(&rows, &mut step);
+        substitute::<V, 3>(&rows, &mut step);
+        substitute::<V, 2>(&rows, &mut step);
+        substitute::<V, 1>(&rows, &mut step);
+        substitute::<V, 0>(&rows, &mut step);
         for s in &step {
             failed = failed | !s.abs().lt(V::splat(f64::INFINITY));
         }
@@ -199,18 +187,67 @@ impl Frames {
     }
 
     /// Lane `l` as the scalar frames, for the singular factors of a converged slot.
+    #[inline(always)]
     fn lane(&self, l: usize) -> ChainFrames {
-        let vector = |v: &Vec3| Vector3::new(v[0].0[l], v[1].0[l], v[2].0[l]);
-        let rotation = nalgebra::Matrix3::from_fn(|i, j| self.rotation[i][j].0[l]);
+        let vector =
+            |v: &Vec3<V>| Vector3::new(v[0].to_array()[l], v[1].to_array()[l], v[2].to_array()[l]);
+        let mut axes = [Vector3::zeros(); 6];
+        let mut points = [Vector3::zeros(); 6];
+        for i in 0..6 {
+            axes[i] = vector(&self.axes[i]);
+            points[i] = vector(&self.points[i]);
+        }
+        let mut rotation = nalgebra::Matrix3::zeros();
+        for i in 0..3 {
+            for j in 0..3 {
+                rotation[(i, j)] = self.rotation[i][j].to_array()[l];
+            }
+        }
         ChainFrames {
-            axes: self.axes.each_ref().map(vector),
-            points: self.points.each_ref().map(vector),
+            axes,
+            points,
             flange: FlangeFrame {
                 rotation,
                 position: vector(&self.position),
             },
         }
     }
+}
+
+/// Column `C` of the elimination of [`Frames::newton_step`]: partial pivoting lane by lane
+/// (each larger candidate swapped up in turn), then the rows below cleared; `failed` gains the
+/// lanes whose pivot is zero.
+#[allow(clippy::needless_range_loop)]
+#[inline(always)]
+fn eliminate<V: Lane, const C: usize>(rows: &mut [[V; 7]; 6], failed: &mut V::Mask) {
+    for candidate in C + 1..6 {
+        let larger = rows[candidate][C].abs().gt(rows[C][C].abs());
+        for k in C..7 {
+            let (a, b) = (rows[C][k], rows[candidate][k]);
+            rows[C][k] = V::select(larger, b, a);
+            rows[candidate][k] = V::select(larger, a, b);
+        }
+    }
+    let head = rows[C];
+    *failed = *failed | head[C].eq(V::splat(0.0));
+    let inverse = V::splat(1.0) / head[C];
+    for row in C + 1..6 {
+        let factor = rows[row][C] * inverse;
+        for k in C..7 {
+            rows[row][k] = rows[row][k] - factor * head[k];
+        }
+    }
+}
+
+/// Unknown `C` of the back substitution of [`Frames::newton_step`], the later ones known.
+#[inline(always)]
+fn substitute<V: Lane, const C: usize>(rows: &[[V; 7]; 6], step: &mut [V; 6]) {
+    let row = &rows[C];
+    let mut known = V::splat(0.0);
+    for k in C + 1..6 {
+        known = known + row[k] * step[k];
+    }
+    step[C] = (row[6] - known) / row[C];
 }
 
 /// Newton's method from each start, four at a time; each result is what
@@ -242,7 +279,7 @@ pub(crate) fn deflated_group(
 
 /// `d` moved by whole turns into `[-pi, pi]` (to rounding), lane by lane.
 #[inline(always)]
-fn wrapped(d: V) -> V {
+fn wrapped<V: Lane>(d: V) -> V {
     let tau = V::splat(std::f64::consts::TAU);
     let turns = (d / tau + V::splat(ROUNDING_SHIFT)) - V::splat(ROUNDING_SHIFT);
     V::select(
@@ -256,12 +293,15 @@ fn wrapped(d: V) -> V {
 /// k|^2 + 1)` (see [`super::refine::deflated_newton`]); the mask marks lanes standing on a
 /// known root.
 #[inline(always)]
-fn deflate(q: &[V; 6], known: &[Joints], step: &mut [V; 6]) -> Mask {
+fn deflate<V: Lane>(q: &[V; 6], known: &[Joints], step: &mut [V; 6]) -> V::Mask {
     let zero = V::splat(0.0);
     let mut dot = zero;
     let mut on_root = V::mask_splat(false);
     for k in known {
-        let d: [V; 6] = std::array::from_fn(|j| wrapped(q[j] - V::splat(k[j])));
+        let mut d = [zero; 6];
+        for j in 0..6 {
+            d[j] = wrapped(q[j] - V::splat(k[j]));
+        }
         let mut n2 = zero;
         let mut d_step = zero;
         for j in 0..6 {
@@ -293,7 +333,7 @@ fn iterate<const STEPS: usize>(
         // SAFETY: the CPU supports AVX2 and FMA, checked just above.
         return unsafe { iterate_avx2::<STEPS>(chain, target, starts, known, out) };
     }
-    iterate_generic::<STEPS>(chain, target, starts, known, out)
+    iterate_generic::<Lanes<WIDTH>, STEPS>(chain, target, starts, known, out)
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -305,11 +345,11 @@ fn iterate_avx2<const STEPS: usize>(
     known: &[Joints],
     out: &mut [Option<Root>],
 ) {
-    iterate_generic::<STEPS>(chain, target, starts, known, out)
+    iterate_generic::<crate::fastmath::avx::F64x4, STEPS>(chain, target, starts, known, out)
 }
 
 #[inline(always)]
-fn iterate_generic<const STEPS: usize>(
+fn iterate_generic<V: Lanes4, const STEPS: usize>(
     chain: &JointChain,
     target: &FlangeFrame,
     starts: &[Joints],
@@ -321,22 +361,29 @@ fn iterate_generic<const STEPS: usize>(
     if n == 0 {
         return;
     }
-    let mut q: [V; 6] =
-        std::array::from_fn(|j| Lanes(std::array::from_fn(|l| starts[l.min(n - 1)][j])));
+    let mut q = [V::splat(0.0); 6];
+    for (j, v) in q.iter_mut().enumerate() {
+        let mut lanes = [0.0; WIDTH];
+        for (l, x) in lanes.iter_mut().enumerate() {
+            *x = starts[l.min(n - 1)][j];
+        }
+        *v = V::from_array(lanes);
+    }
     let mut running: [bool; WIDTH] = std::array::from_fn(|l| l < n);
     for o in out.iter_mut() {
         *o = None;
     }
     for _ in 0..=STEPS {
-        let reducible = q.iter().all(|v| {
-            v.0.iter()
-                .all(|x| x.abs() < crate::fastmath::REDUCTION_LIMIT)
-        });
+        let limit = V::splat(crate::fastmath::REDUCTION_LIMIT);
+        let inside = q
+            .iter()
+            .fold(V::mask_splat(true), |m, v| m & v.abs().lt(limit));
+        let reducible = V::mask_bits(inside) == 0b1111;
         if !reducible {
             // Huge or non-finite angles: the scalar iteration handles them (libm's reduction).
             for l in 0..n {
                 if running[l] {
-                    let start: Joints = std::array::from_fn(|j| q[j].0[l]);
+                    let start: Joints = std::array::from_fn(|j| q[j].to_array()[l]);
                     out[l] = if known.is_empty() {
                         super::refine::newton_steps(chain, target, start, STEPS)
                     } else {
@@ -348,15 +395,22 @@ fn iterate_generic<const STEPS: usize>(
         }
         let frames = chain.lane_frames(&q);
         let error = frames.error_to(target);
-        let position = norm(&[error[0], error[1], error[2]]);
-        let rotation = norm(&[error[3], error[4], error[5]]);
+        let position = norm(&[error[0], error[1], error[2]]).to_array();
+        let rotation = norm(&[error[3], error[4], error[5]]).to_array();
+        let mut q_lanes = [[0.0; WIDTH]; 6];
+        for (lanes, v) in q_lanes.iter_mut().zip(&q) {
+            *lanes = v.to_array();
+        }
         for l in 0..n {
             if !running[l] {
                 continue;
             }
-            let r = position.0[l].max(rotation.0[l]);
+            let r = position[l].max(rotation[l]);
             if r <= REFINE_TOLERANCE {
-                let q_l: Joints = std::array::from_fn(|j| q[j].0[l]);
+                let mut q_l: Joints = [0.0; 6];
+                for (x, lanes) in q_l.iter_mut().zip(&q_lanes) {
+                    *x = lanes[l];
+                }
                 let new = !known
                     .iter()
                     .any(|k| same_configuration(k, &q_l, DUPLICATE_TOLERANCE));
@@ -376,8 +430,9 @@ fn iterate_generic<const STEPS: usize>(
         if !known.is_empty() {
             failed = failed | deflate(&q, known, &mut step);
         }
+        let failed = V::mask_bits(failed);
         for (l, running) in running.iter_mut().enumerate() {
-            *running &= !failed.get(l);
+            *running &= failed >> l & 1 == 0;
         }
         let mut longest = step[0].abs();
         for s in &step[1..] {
@@ -386,7 +441,8 @@ fn iterate_generic<const STEPS: usize>(
         }
         let max_step = V::splat(MAX_STEP);
         let scale = V::select(longest.gt(max_step), max_step / longest, V::splat(1.0));
-        let moving = Mask::from_fn(|l| running[l]);
+        let moving =
+            V::mask_from_bits((0..WIDTH).fold(0, |bits, l| bits | u32::from(running[l]) << l));
         for (v, s) in q.iter_mut().zip(step.iter_mut()) {
             *s = V::select(longest.gt(max_step), *s * scale, *s);
             *v = V::select(moving, *v + *s, *v);
@@ -419,13 +475,78 @@ mod tests {
         for k in -64..=64 {
             let x = f64::from(k) * std::f64::consts::FRAC_PI_2;
             let (sines, cosines) = crate::fastmath::sin_cos6(&[x; 6]);
-            let (s, c) = sin_cos(V::splat(x));
+            let (s, c) = sin_cos(Lanes::<4>::splat(x));
             assert_eq!(
                 (s.0[0], c.0[0]),
                 (sines[0], cosines[0]),
                 "{k} quarter turns"
             );
         }
+    }
+
+    /// The register lanes (AVX) and the array lanes give the same bits: Newton and deflated
+    /// Newton from random starts near random roots of a perturbed chain.
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn the_register_lanes_give_the_bits_of_the_array_lanes() {
+        if !crate::fastmath::has_avx2_fma() {
+            return;
+        }
+        let nominal = RobotModel::preset("ur10e").unwrap();
+        let exact = JointChain::of_dh(nominal.dh(), nominal.joint_map());
+        let origins = exact.origins().map(|o| {
+            o * Isometry3::new(
+                nalgebra::Vector3::new(-0.001, 0.002, 0.001),
+                nalgebra::Vector3::new(0.002, -0.003, 0.001),
+            )
+        });
+        let chain = JointChain::new(origins, *exact.flange_offset(), *exact.signs()).unwrap();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        let mut compared = 0;
+        for trial in 0..400 {
+            let q: Joints = std::array::from_fn(|_| rng.random_range(-3.0..3.0));
+            let target = chain.flange(&q);
+            let n = 1 + trial % WIDTH;
+            let spread = if trial % 3 == 0 { 0.3 } else { 0.02 };
+            let starts: Vec<Joints> = (0..n)
+                .map(|_| q.map(|v| v + rng.random_range(-spread..spread)))
+                .collect();
+            let known: Vec<Joints> = if trial % 2 == 0 { vec![] } else { vec![q] };
+            let mut registers = vec![None; n];
+            let mut arrays = vec![None; n];
+            if known.is_empty() {
+                iterate::<MAX_NEWTON_STEPS>(&chain, &target, &starts, &known, &mut registers);
+                iterate_generic::<Lanes<WIDTH>, MAX_NEWTON_STEPS>(
+                    &chain,
+                    &target,
+                    &starts,
+                    &known,
+                    &mut arrays,
+                );
+            } else {
+                iterate::<FALLBACK_NEWTON_STEPS>(&chain, &target, &starts, &known, &mut registers);
+                iterate_generic::<Lanes<WIDTH>, FALLBACK_NEWTON_STEPS>(
+                    &chain,
+                    &target,
+                    &starts,
+                    &known,
+                    &mut arrays,
+                );
+            }
+            for (a, b) in registers.iter().zip(&arrays) {
+                let bits = |r: &Option<Root>| {
+                    r.map(|r| {
+                        (
+                            r.q.map(f64::to_bits),
+                            [r.factors.0, r.factors.1, r.factors.2].map(f64::to_bits),
+                        )
+                    })
+                };
+                assert_eq!(bits(a), bits(b), "trial {trial}");
+                compared += usize::from(a.is_some());
+            }
+        }
+        assert!(compared > 300, "only {compared} roots compared");
     }
 
     /// A perturbed UR5e chain: lane Newton from random starts near random roots finds what the
