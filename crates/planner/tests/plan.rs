@@ -593,6 +593,60 @@ fn bad_path_files_are_refused_with_a_reason() {
     let far = urkin_kinematics::pose_from_rotation_vector(&[3.0, 0.0, 0.3, 0.0, PI, 0.0]).unwrap();
     let e = plan(&def(SegmentKind::Lin(far)), &settings).unwrap_err();
     assert!(matches!(e, PlanError::NoSolution { .. }), "{e}");
+    // Definitions built in code are checked as path files are: non-finite numbers and speed
+    // caps that are not positive are refused up front, naming the segment.
+    let mut nan_pose = p0;
+    nan_pose.translation.vector.z = f64::NAN;
+    let mut nan_joints = start;
+    nan_joints[2] = f64::INFINITY;
+    let capped = |linear, angular| PathDefinition {
+        segments: vec![Segment {
+            kind: SegmentKind::Lin(p0),
+            max_linear_speed: linear,
+            max_angular_speed: angular,
+        }],
+        ..def(SegmentKind::Lin(p0))
+    };
+    for (bad, needle) in [
+        (
+            def(SegmentKind::Lin(nan_pose)),
+            "segment 1: the LIN target pose holds a number that is not finite",
+        ),
+        (
+            def(SegmentKind::Circ {
+                via: p0,
+                end: nan_pose,
+            }),
+            "segment 1: the CIRC end pose holds a number that is not finite",
+        ),
+        (
+            def(SegmentKind::Ptp(urkin_planner::PtpTarget::Pose(nan_pose))),
+            "segment 1: the PTP target pose holds a number",
+        ),
+        (
+            def(SegmentKind::Ptp(urkin_planner::PtpTarget::Joints(
+                nan_joints,
+            ))),
+            "segment 1: PTP target joint 3 = inf is not finite",
+        ),
+        (
+            capped(Some(-1.5), None),
+            "segment 1: max_linear_speed = -1.5 must be a positive finite number",
+        ),
+        (
+            capped(None, Some(0.0)),
+            "segment 1: max_angular_speed = 0 must be a positive finite number",
+        ),
+        (
+            capped(Some(f64::NAN), None),
+            "segment 1: max_linear_speed = NaN must be",
+        ),
+    ] {
+        let e = plan(&bad, &settings).unwrap_err();
+        assert!(matches!(e, PlanError::Definition(_)), "{e:?}");
+        assert!(e.to_string().contains(needle), "{e}");
+    }
+    assert!(plan(&capped(Some(0.2), Some(1.0)), &settings).is_ok());
     let empty = PathDefinition {
         segments: Vec::new(),
         ..def(SegmentKind::Lin(p0))

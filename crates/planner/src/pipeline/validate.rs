@@ -7,7 +7,7 @@ use nalgebra::Isometry3;
 use urkin_kinematics::{IkSolutions, Joints, RobotModel, SlotStatus};
 
 use crate::error::PlanError;
-use crate::path::{PathDefinition, Segment};
+use crate::path::{PathDefinition, PtpTarget, Segment, SegmentKind};
 use crate::plan::{MAX_JERK_WINDOW_SAMPLES, MAX_SEGMENT_SAMPLES};
 use crate::settings::{NOMINAL_ANGULAR_SPEED, NOMINAL_LINEAR_SPEED, PlanSettings};
 use crate::strategy::Solver;
@@ -119,6 +119,61 @@ pub(super) fn validate(
     }
     if let Some(jerk) = s.max_jerk {
         check_jerk_window(&s.max_acceleration, &jerk, s.controller_period)?;
+    }
+    for (i, segment) in def.segments.iter().enumerate() {
+        check_segment(segment).map_err(|reason| in_segment(i, PlanError::Definition(reason)))?;
+    }
+    Ok(())
+}
+
+/// Refuses a segment with non-finite numbers or a speed cap that is not positive: a path file
+/// cannot hold one (its parser refuses them), a definition built in code can, and the stages
+/// would otherwise work on it at length before failing with a misleading reason.
+fn check_segment(segment: &Segment) -> Result<(), String> {
+    let finite_pose = |what: &str, pose: &Isometry3<f64>| {
+        let q = pose.rotation.coords;
+        if pose
+            .translation
+            .vector
+            .iter()
+            .chain(q.iter())
+            .all(|v| v.is_finite())
+        {
+            Ok(())
+        } else {
+            Err(format!(
+                "the {what} holds a number that is not finite (position {:?}, quaternion {:?})",
+                pose.translation.vector.as_slice(),
+                q.as_slice()
+            ))
+        }
+    };
+    match &segment.kind {
+        SegmentKind::Ptp(PtpTarget::Joints(q)) => {
+            if let Some(j) = q.iter().position(|v| !v.is_finite()) {
+                return Err(format!(
+                    "PTP target joint {} = {} is not finite",
+                    j + 1,
+                    q[j]
+                ));
+            }
+        }
+        SegmentKind::Ptp(PtpTarget::Pose(pose)) => finite_pose("PTP target pose", pose)?,
+        SegmentKind::Lin(pose) => finite_pose("LIN target pose", pose)?,
+        SegmentKind::Circ { via, end } => {
+            finite_pose("CIRC via pose", via)?;
+            finite_pose("CIRC end pose", end)?;
+        }
+    }
+    for (what, cap) in [
+        ("max_linear_speed", segment.max_linear_speed),
+        ("max_angular_speed", segment.max_angular_speed),
+    ] {
+        if let Some(v) = cap
+            && !(v.is_finite() && v > 0.0)
+        {
+            return Err(format!("{what} = {v} must be a positive finite number"));
+        }
     }
     Ok(())
 }
