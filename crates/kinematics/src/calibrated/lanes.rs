@@ -369,7 +369,8 @@ fn iterate_generic<V: Lanes4, const STEPS: usize>(
         }
         *v = V::from_array(lanes);
     }
-    let mut running: [bool; WIDTH] = std::array::from_fn(|l| l < n);
+    // Bit `l` set while lane `l` iterates: the form a lane mask is made from.
+    let mut running: u32 = (1 << n) - 1;
     for o in out.iter_mut() {
         *o = None;
     }
@@ -378,13 +379,13 @@ fn iterate_generic<V: Lanes4, const STEPS: usize>(
         let inside = q
             .iter()
             .fold(V::mask_splat(true), |m, v| m & v.abs().lt(limit));
-        let reducible = V::mask_bits(inside) == 0b1111;
+        let reducible = V::mask_bits(inside) == (1 << WIDTH) - 1;
         if !reducible {
             // Huge or non-finite angles: the scalar iteration handles them (libm's reduction).
-            for l in 0..n {
-                if running[l] {
+            for (l, slot) in out.iter_mut().enumerate() {
+                if running >> l & 1 == 1 {
                     let start: Joints = std::array::from_fn(|j| q[j].to_array()[l]);
-                    out[l] = if known.is_empty() {
+                    *slot = if known.is_empty() {
                         super::refine::newton_steps(chain, target, start, STEPS)
                     } else {
                         super::refine::deflated_newton(chain, target, start, known)
@@ -402,7 +403,7 @@ fn iterate_generic<V: Lanes4, const STEPS: usize>(
             *lanes = v.to_array();
         }
         for l in 0..n {
-            if !running[l] {
+            if running >> l & 1 == 0 {
                 continue;
             }
             let r = position[l].max(rotation[l]);
@@ -418,22 +419,19 @@ fn iterate_generic<V: Lanes4, const STEPS: usize>(
                     let factors = frames.lane(l).singular_factors(chain.signs());
                     out[l] = Some(Root { q: q_l, factors });
                 }
-                running[l] = false;
+                running &= !(1 << l);
             } else if !r.is_finite() {
-                running[l] = false;
+                running &= !(1 << l);
             }
         }
-        if !running.iter().any(|r| *r) {
+        if running == 0 {
             return;
         }
         let (mut step, mut failed) = frames.newton_step(&error);
         if !known.is_empty() {
             failed = failed | deflate(&q, known, &mut step);
         }
-        let failed = V::mask_bits(failed);
-        for (l, running) in running.iter_mut().enumerate() {
-            *running &= failed >> l & 1 == 0;
-        }
+        running &= !V::mask_bits(failed);
         let mut longest = step[0].abs();
         for s in &step[1..] {
             let a = s.abs();
@@ -441,8 +439,7 @@ fn iterate_generic<V: Lanes4, const STEPS: usize>(
         }
         let max_step = V::splat(MAX_STEP);
         let scale = V::select(longest.gt(max_step), max_step / longest, V::splat(1.0));
-        let moving =
-            V::mask_from_bits((0..WIDTH).fold(0, |bits, l| bits | u32::from(running[l]) << l));
+        let moving = V::mask_from_bits(running);
         for (v, s) in q.iter_mut().zip(step.iter_mut()) {
             *s = V::select(longest.gt(max_step), *s * scale, *s);
             *v = V::select(moving, *v + *s, *v);
@@ -456,6 +453,20 @@ mod tests {
     use crate::model::RobotModel;
     use nalgebra::Isometry3;
     use rand::{RngExt, SeedableRng};
+
+    /// `preset`'s exact chain with every joint origin moved by `offset` (m) and turned by the
+    /// rotation vector `turn` (rad).
+    fn perturbed(preset: &str, offset: [f64; 3], turn: [f64; 3]) -> JointChain {
+        let nominal = RobotModel::preset(preset).unwrap();
+        let exact = JointChain::of_dh(nominal.dh(), nominal.joint_map());
+        let origins = exact.origins().map(|o| {
+            o * Isometry3::new(
+                nalgebra::Vector3::from(offset),
+                nalgebra::Vector3::from(turn),
+            )
+        });
+        JointChain::new(origins, *exact.flange_offset(), *exact.signs()).unwrap()
+    }
 
     #[test]
     fn lane_sin_cos_has_the_bits_of_the_scalar_one() {
@@ -492,15 +503,7 @@ mod tests {
         if !crate::fastmath::has_avx2_fma() {
             return;
         }
-        let nominal = RobotModel::preset("ur10e").unwrap();
-        let exact = JointChain::of_dh(nominal.dh(), nominal.joint_map());
-        let origins = exact.origins().map(|o| {
-            o * Isometry3::new(
-                nalgebra::Vector3::new(-0.001, 0.002, 0.001),
-                nalgebra::Vector3::new(0.002, -0.003, 0.001),
-            )
-        });
-        let chain = JointChain::new(origins, *exact.flange_offset(), *exact.signs()).unwrap();
+        let chain = perturbed("ur10e", [-0.001, 0.002, 0.001], [0.002, -0.003, 0.001]);
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
         let mut compared = 0;
         for trial in 0..400 {
@@ -553,15 +556,7 @@ mod tests {
     /// scalar iteration finds, lane by lane, including groups of fewer than four.
     #[test]
     fn a_group_of_lanes_converges_where_the_scalar_iteration_does() {
-        let nominal = RobotModel::preset("ur5e").unwrap();
-        let exact = JointChain::of_dh(nominal.dh(), nominal.joint_map());
-        let origins = exact.origins().map(|o| {
-            o * Isometry3::new(
-                nalgebra::Vector3::new(0.002, -0.001, 0.0015),
-                nalgebra::Vector3::new(0.003, 0.002, -0.004),
-            )
-        });
-        let chain = JointChain::new(origins, *exact.flange_offset(), *exact.signs()).unwrap();
+        let chain = perturbed("ur5e", [0.002, -0.001, 0.0015], [0.003, 0.002, -0.004]);
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
         let mut converged = 0;
         for trial in 0..500 {
