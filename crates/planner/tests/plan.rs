@@ -610,18 +610,18 @@ fn bad_path_files_are_refused_with_a_reason() {
     for (bad, needle) in [
         (
             def(SegmentKind::Lin(nan_pose)),
-            "segment 1: the LIN target pose holds a number that is not finite",
+            "segment 1: LIN target pose translation z is not finite (NaN)",
         ),
         (
             def(SegmentKind::Circ {
                 via: p0,
                 end: nan_pose,
             }),
-            "segment 1: the CIRC end pose holds a number that is not finite",
+            "segment 1: CIRC end pose translation z is not finite (NaN)",
         ),
         (
             def(SegmentKind::Ptp(urkin_planner::PtpTarget::Pose(nan_pose))),
-            "segment 1: the PTP target pose holds a number",
+            "segment 1: PTP target pose translation z is not finite (NaN)",
         ),
         (
             def(SegmentKind::Ptp(urkin_planner::PtpTarget::Joints(

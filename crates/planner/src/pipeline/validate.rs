@@ -131,22 +131,7 @@ pub(super) fn validate(
 /// would otherwise work on it at length before failing with a misleading reason.
 fn check_segment(segment: &Segment) -> Result<(), String> {
     let finite_pose = |what: &str, pose: &Isometry3<f64>| {
-        let q = pose.rotation.coords;
-        if pose
-            .translation
-            .vector
-            .iter()
-            .chain(q.iter())
-            .all(|v| v.is_finite())
-        {
-            Ok(())
-        } else {
-            Err(format!(
-                "the {what} holds a number that is not finite (position {:?}, quaternion {:?})",
-                pose.translation.vector.as_slice(),
-                q.as_slice()
-            ))
-        }
+        urkin_kinematics::validate_isometry(pose, what).map_err(|e| e.to_string())
     };
     match &segment.kind {
         SegmentKind::Ptp(PtpTarget::Joints(q)) => {
