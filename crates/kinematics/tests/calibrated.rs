@@ -44,10 +44,10 @@ fn random_vector(rng: &mut ChaCha8Rng, max: f64) -> Vector3<f64> {
     }
 }
 
-fn perturbation(rng: &mut ChaCha8Rng, scale: f64) -> Isometry3<f64> {
+fn perturbation(rng: &mut ChaCha8Rng, offset_scale: f64, turn_scale: f64) -> Isometry3<f64> {
     Isometry3::new(
-        random_vector(rng, MAX_OFFSET_M * scale),
-        random_vector(rng, MAX_TURN_RAD * scale),
+        random_vector(rng, MAX_OFFSET_M * offset_scale),
+        random_vector(rng, MAX_TURN_RAD * turn_scale),
     )
 }
 
@@ -55,17 +55,44 @@ fn perturbation(rng: &mut ChaCha8Rng, scale: f64) -> Isometry3<f64> {
 /// rad each).
 fn perturbed_chain(nominal: &RobotModel, rng: &mut ChaCha8Rng, scale: f64) -> JointChain {
     let exact = JointChain::of_dh(nominal.dh(), nominal.joint_map());
-    let origins = exact.origins().map(|o| o * perturbation(rng, scale));
-    let flange = exact.flange_offset() * perturbation(rng, scale);
+    let origins = exact.origins().map(|o| o * perturbation(rng, scale, scale));
+    let flange = exact.flange_offset() * perturbation(rng, scale, scale);
     JointChain::new(origins, flange, *exact.signs()).unwrap()
 }
 
-fn calibrated_at(nominal: &RobotModel, seed: u64, scale: f64) -> RobotModel {
-    let chain = perturbed_chain(nominal, &mut rng(seed), scale);
+fn with_chain(nominal: &RobotModel, chain: JointChain, seed: u64) -> RobotModel {
     nominal
         .clone()
         .with_calibration(chain, Some(format!("calib_{seed}")))
         .unwrap_or_else(|e| panic!("{} seed {seed}: {e}", nominal.name()))
+}
+
+fn calibrated_at(nominal: &RobotModel, seed: u64, scale: f64) -> RobotModel {
+    with_chain(
+        nominal,
+        perturbed_chain(nominal, &mut rng(seed), scale),
+        seed,
+    )
+}
+
+/// A calibration like a real CB3 UR5's (1.4 to 2.9 mm at the TCP, wrist axes 7 to 8.5 mrad
+/// off): every origin moved by up to 1 mm and turned by up to 2 mrad, the origins of joints 5
+/// and 6 and the flange turned by up to 10 mrad. The wrist's turns move the TCP little, so the
+/// calibration's reach (and the fall-backs') is short while the table's q6 near the wrist
+/// singularity is far off.
+fn calibrated_at_the_wrist(nominal: &RobotModel, seed: u64) -> RobotModel {
+    let mut rng = rng(seed);
+    let exact = JointChain::of_dh(nominal.dh(), nominal.joint_map());
+    let mut origins = *exact.origins();
+    for (j, o) in origins.iter_mut().enumerate() {
+        *o *= perturbation(&mut rng, 0.2, if j >= 4 { 1.0 } else { 0.2 });
+    }
+    let flange = exact.flange_offset() * perturbation(&mut rng, 0.2, 1.0);
+    with_chain(
+        nominal,
+        JointChain::new(origins, flange, *exact.signs()).unwrap(),
+        seed,
+    )
 }
 
 fn calibrated(nominal: &RobotModel, seed: u64) -> RobotModel {
@@ -167,6 +194,50 @@ fn every_preset_with_a_large_calibration_solves_exactly_and_completely() {
     assert!(
         tally.recovered as f64 >= 0.999 * tally.poses as f64,
         "{tally:?}"
+    );
+}
+
+/// Near the wrist singularity the nearby table's q6 follows the calibration's error, and with it
+/// the reach of a group: poses whose own branch the table finds out of reach, but the chain
+/// reaches (docs/calibrated-arms.md, step 7), must still be solved.
+#[test]
+fn near_the_wrist_slots_out_of_the_tables_reach_are_found_on_the_chain() {
+    let settings = SolverSettings::DEFAULT;
+    let (mut poses, mut recovered) = (0, 0);
+    for (i, nominal) in all_presets().iter().enumerate() {
+        let model = calibrated_at_the_wrist(nominal, 700 + i as u64);
+        let table = model.nominal();
+        let mut rng = rng(900 + i as u64);
+        for _ in 0..400 {
+            let mut q = random_joints_within(&mut rng, &model);
+            // q5 within 0.02 rad of the wrist singularity, on either side of 0 or pi.
+            let dh_q5 = if rng.random_bool(0.5) {
+                0.0
+            } else {
+                std::f64::consts::PI
+            };
+            let controller_zero =
+                nominal.joint_map().signs[4] * (dh_q5 - nominal.joint_map().offsets[4]);
+            q[4] = urkin_kinematics::wrap_to_pi(controller_zero + rng.random_range(-0.02..0.02));
+            let pose = model.forward(&q).unwrap();
+            let own = model.branch_of(&q).slot();
+            let table_slots = table.inverse(&pose, &settings).unwrap();
+            if table_slots.slots[own].status != SlotStatus::OutOfReach {
+                continue;
+            }
+            let solutions = model.inverse(&pose, &settings).unwrap();
+            poses += 1;
+            recovered += usize::from(solutions.valid().any(|(_, s)| same_mod_2pi(&s, &q, 1e-9)));
+        }
+    }
+    eprintln!(
+        "near the wrist, own branch out of the table's reach: {recovered} of {poses} recovered"
+    );
+    assert!(poses >= 50, "only {poses} such poses");
+    // Measured: 13 of 848 lost, 29 without the search of step 7.
+    assert!(
+        (poses - recovered) as f64 <= 0.02 * poses as f64,
+        "{recovered} of {poses}"
     );
 }
 

@@ -254,6 +254,14 @@ const NEAR_SINGULAR: f64 = 0.2;
 /// at 3 and 10 times, a few poses near a singular surface lost a root.
 const FALLBACK_REACH: f64 = 30.0;
 
+/// How near the wrist singularity (`|s5|`, in multiples of the largest rotation between the
+/// chain's and the nearby table's flange) an out-of-reach group's seed must be for
+/// [`search_wrist_turns`] to look for its slots.
+const WRIST_SEARCH_REACH: f64 = 4.0;
+
+/// Starts of [`search_wrist_turns`] per slot: q6 a quarter turn apart.
+const WRIST_TURNS: usize = 4;
+
 /// Real roots a general 6R arm can have (the bound of its degree-16 polynomial).
 const MAX_ROOTS: usize = 16;
 
@@ -292,8 +300,8 @@ fn near_surfaces(model: &RobotModel, (s3, s5, shoulder): (f64, f64, f64)) -> (us
 /// Puts `root` into `found`, in the slot of its branch on the chain's own factors. Where that
 /// slot holds another root, the two are on one side of a singular surface whose factor, an
 /// approximation, puts it a little off where they meet: the one nearer the surface goes across
-/// it, the surfaces tried nearest first. A duplicate, or a root with no free slot across, is
-/// dropped.
+/// it, the surfaces within [`NEAR_SINGULAR`] tried nearest first. A duplicate, or a root with no
+/// free slot across such a surface, is dropped.
 fn place(model: &RobotModel, root: Root, found: &mut [Option<Root>; SLOT_COUNT]) {
     if found
         .iter()
@@ -312,6 +320,11 @@ fn place(model: &RobotModel, root: Root, found: &mut [Option<Root>; SLOT_COUNT])
     let mut order = [0, 1, 2];
     order.sort_by(|&a, &b| mine[a].total_cmp(&mine[b]));
     for family in order {
+        // Far from every surface, a second root of one branch is one more root than the eight
+        // slots hold, not a twin put on the wrong side.
+        if mine[family] > NEAR_SINGULAR {
+            return;
+        }
         let across = home ^ [1, 2, 4][family];
         if found[across].is_none() {
             if mine[family] <= theirs[family] {
@@ -425,6 +438,52 @@ fn search_twins(
     }
 }
 
+/// Looks for the slots of groups that the nearby table cannot reach but whose seed lies within
+/// `wrist_reach` of the wrist singularity (`|s5|`). There the table's q6, divided by `s5`, is
+/// decided by the calibration's error rather than the target, so the group's wrist point, and
+/// with it the reach, is off; the chain may reach the target on that branch all the same. Damped
+/// Newton from the clamped seed with q6 turned by quarter turns (q4 turned back so that the
+/// orientation about the parallel axes stays); every root found for an empty slot of its own
+/// branch is placed.
+fn search_wrist_turns(
+    model: &RobotModel,
+    chain: &JointChain,
+    target: &FlangeFrame,
+    seeds: &[(Joints, SlotStatus); SLOT_COUNT],
+    wrist_reach: f64,
+    found: &mut [Option<Root>; SLOT_COUNT],
+) {
+    let signs = model.joint_map().signs;
+    for (i, (seed, status)) in seeds.iter().enumerate() {
+        if found[i].is_some()
+            || *status != SlotStatus::OutOfReach
+            || !seed.iter().all(|v| v.is_finite())
+        {
+            continue;
+        }
+        let (s5, c5) = model.dh_angles(seed)[4].sin_cos();
+        if s5.abs() > wrist_reach {
+            continue;
+        }
+        for k in 0..WRIST_TURNS {
+            let turn = std::f64::consts::TAU * k as f64 / WRIST_TURNS as f64;
+            let mut start = *seed;
+            start[5] += signs[5] * turn;
+            start[3] -= signs[3] * c5.signum() * turn;
+            // Only into an empty slot of its own branch: these starts are not near the roots
+            // they find, so a root is not put across a surface as a near twin would be.
+            if let Some(root) = newton_steps(chain, target, start, FALLBACK_NEWTON_STEPS)
+                && found[root.slot()].is_none()
+            {
+                place(model, root, found);
+                if found[i].is_some() {
+                    break;
+                }
+            }
+        }
+    }
+}
+
 /// All eight slots of a calibrated model's IK at a flange target, written into `out`.
 ///
 /// Every slot's seed is taken to the target (Newton's method, and seed corrections where it
@@ -432,7 +491,8 @@ fn search_twins(
 /// Each configuration found goes into the slot of its branch on the chain's own singular
 /// factors ([`place`]): near a singular surface, where the calibrated arm's branches are split a
 /// little away from the nearby table's, a seed may land on its neighbour's branch, and the twin
-/// of a solution may be missing ([`search_twins`]). Statuses are decided on the refined angles
+/// of a solution may be missing ([`search_twins`]); near the wrist singularity a group the table
+/// cannot reach may be reached by the chain ([`search_wrist_turns`]). Statuses are decided on the refined angles
 /// as the analytic solver decides them (the factors against the settings' thresholds, then the
 /// limits); a slot left without angles takes the status its seed had (unreachable,
 /// wrist-singular, out of reach) or [`SlotStatus::NotConverged`].
@@ -540,6 +600,8 @@ pub(crate) fn solve_calibrated(
         }
     }
     search_twins(model, chain, target, &plausible, &mut found);
+    let wrist_reach = WRIST_SEARCH_REACH * check.max_seed_rotation_rad;
+    search_wrist_turns(model, chain, target, &seeds, wrist_reach, &mut found);
     let thresholds = &settings.thresholds;
     let policy = &settings.angles;
     for (i, slot) in out.slots.iter_mut().enumerate() {
