@@ -263,7 +263,18 @@ fn an_unperturbed_chain_gives_the_analytic_answers() {
                 assert_eq!(a.status, r.status, "{}", nominal.name());
                 assert_eq!(a.duplicate_of, r.duplicate_of);
                 match (a.joints, r.joints) {
-                    (Some(x), Some(y)) => assert!(same_mod_2pi(&x, &y, 1e-12), "{x:?} {y:?}"),
+                    (Some(x), Some(y)) => {
+                        // Within 0.01 of a fold the calibrated IK takes one more Newton step
+                        // (docs/calibrated-arms.md, step 8), and the angles are determined only
+                        // to about the rounding over the factor: the two solvers round apart
+                        // (measured: within 1e-11).
+                        let (s3, _, shoulder) = nominal.singular_factors(&x);
+                        let fold = s3
+                            .abs()
+                            .min(shoulder.abs() / nominal.dh().characteristic_length());
+                        let tolerance = if fold < 0.01 { 1e-11 } else { 1e-12 };
+                        assert!(same_mod_2pi(&x, &y, tolerance), "{x:?} {y:?}")
+                    }
                     (None, None) => {}
                     other => panic!("{}: {other:?}", nominal.name()),
                 }

@@ -484,6 +484,35 @@ fn search_wrist_turns(
     }
 }
 
+/// A fold factor (`|s3|`, or the shoulder term over the arm's size) below which a converged root
+/// takes one more Newton step ([`polished`]).
+const POLISH_NEAR_FOLD: f64 = 0.01;
+
+/// `root` after one more Newton step, where that does not raise the residual. Next to a fold the
+/// Jacobian's smallest singular value is small, so a residual at [`REFINE_TOLERANCE`] still
+/// leaves the angles up to about 1e-8 rad from the exact root; a step from there takes them to
+/// the rounding of the chain product (measured: at most 1e-10 rad beyond |s3| = 0.01).
+fn polished(chain: &JointChain, target: &FlangeFrame, root: Root) -> Root {
+    let frames = chain.frames(&root.q);
+    let error = frames.error_to(target);
+    let Some(step) = frames.newton_step(&error) else {
+        return root;
+    };
+    let mut q = root.q;
+    for (v, d) in q.iter_mut().zip(step.iter()) {
+        *v += d;
+    }
+    let after = chain.frames(&q);
+    if residual(&after.error_to(target)) <= residual(&error) {
+        Root {
+            q,
+            factors: after.singular_factors(chain.signs()),
+        }
+    } else {
+        root
+    }
+}
+
 /// All eight slots of a calibrated model's IK at a flange target, written into `out`.
 ///
 /// Every slot's seed is taken to the target (Newton's method, and seed corrections where it
@@ -602,6 +631,13 @@ pub(crate) fn solve_calibrated(
     search_twins(model, chain, target, &plausible, &mut found);
     let wrist_reach = WRIST_SEARCH_REACH * check.max_seed_rotation_rad;
     search_wrist_turns(model, chain, target, &seeds, wrist_reach, &mut found);
+    let fold_length = model.dh().characteristic_length();
+    for root in found.iter_mut().flatten() {
+        let (s3, _, shoulder) = root.factors;
+        if s3.abs().min(shoulder.abs() / fold_length) < POLISH_NEAR_FOLD {
+            *root = polished(chain, target, *root);
+        }
+    }
     let thresholds = &settings.thresholds;
     let policy = &settings.angles;
     for (i, slot) in out.slots.iter_mut().enumerate() {
