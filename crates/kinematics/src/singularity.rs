@@ -98,7 +98,7 @@ impl Margins {
         (Margins::from_factors(dh, s3, s5, shoulder), det)
     }
 
-    /// The margins from eq 46's factors (as [`singular_factors`] returns them).
+    /// The margins from eq 46's factors (as [`crate::jacobian::singular_factors`] returns them).
     fn from_factors(dh: &DhParameters, s3: f64, s5: f64, shoulder: f64) -> Margins {
         Margins {
             wrist: s5.abs(),

@@ -491,7 +491,7 @@ const POLISH_NEAR_FOLD: f64 = 0.01;
 /// `root` after one more Newton step, where that does not raise the residual. Next to a fold the
 /// Jacobian's smallest singular value is small, so a residual at [`REFINE_TOLERANCE`] still
 /// leaves the angles up to about 1e-8 rad from the exact root; a step from there takes them to
-/// the rounding of the chain product (measured: at most 1e-10 rad beyond |s3| = 0.01).
+/// the rounding of the chain product (docs/calibrated-arms.md, step 8).
 fn polished(chain: &JointChain, target: &FlangeFrame, root: Root) -> Root {
     let frames = chain.frames(&root.q);
     let error = frames.error_to(target);
@@ -516,15 +516,16 @@ fn polished(chain: &JointChain, target: &FlangeFrame, root: Root) -> Root {
 /// All eight slots of a calibrated model's IK at a flange target, written into `out`.
 ///
 /// Every slot's seed is taken to the target (Newton's method, and seed corrections where it
-/// strays near a singular surface); a slot whose seed does not get there is tried again by damped Newton from its uncorrected seed.
-/// Each configuration found goes into the slot of its branch on the chain's own singular
-/// factors ([`place`]): near a singular surface, where the calibrated arm's branches are split a
-/// little away from the nearby table's, a seed may land on its neighbour's branch, and the twin
-/// of a solution may be missing ([`search_twins`]); near the wrist singularity a group the table
-/// cannot reach may be reached by the chain ([`search_wrist_turns`]). Statuses are decided on the refined angles
-/// as the analytic solver decides them (the factors against the settings' thresholds, then the
-/// limits); a slot left without angles takes the status its seed had (unreachable,
-/// wrist-singular, out of reach) or [`SlotStatus::NotConverged`].
+/// strays near a singular surface); a slot whose seed does not get there is tried again by
+/// damped Newton from its uncorrected seed. Each configuration found goes into the slot of its
+/// branch on the chain's own singular factors ([`place`]): near a singular surface, where the
+/// calibrated arm's branches are split a little away from the nearby table's, a seed may land on
+/// its neighbour's branch, and the twin of a solution may be missing ([`search_twins`]); near the wrist singularity a group the table
+/// cannot reach may be reached by the chain ([`search_wrist_turns`]); a root next to a fold takes
+/// one more step ([`polished`]). Statuses are decided on the refined angles as the analytic
+/// solver decides them (the factors against the settings' thresholds, then the limits); a slot
+/// left without angles takes the status its seed had (unreachable, wrist-singular, out of reach)
+/// or [`SlotStatus::NotConverged`].
 // Inlined into the IK's dispatch so that, on a CPU with FMA, the analytic kernel's atan2 runs
 // with hardware fused multiply-adds here too (a libm call per operation otherwise).
 #[inline(always)]
