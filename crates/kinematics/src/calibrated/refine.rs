@@ -265,6 +265,13 @@ const WRIST_TURNS: usize = 4;
 /// Real roots a general 6R arm can have (the bound of its degree-16 polynomial).
 const MAX_ROOTS: usize = 16;
 
+/// How near a singular surface (its factor, in multiples of the largest rotation between the
+/// chain's and the nearby table's flange, and at most [`NEAR_SINGULAR`]) a solution must be for
+/// [`search_twins`] to look for its twin: the chain's roots split differently from the table's
+/// only within about the calibration's size of a surface, so a small calibration needs a narrow
+/// band.
+const TWIN_REACH: f64 = 20.0;
+
 /// Length of the first step along the Jacobian's null direction from a root near a fold.
 const FOLD_STEP: f64 = 1e-3;
 
@@ -380,8 +387,8 @@ pub(crate) fn deflated_newton(
     None
 }
 
-/// Searches for the twins of the solutions found that lie near a singular surface with a slot
-/// across it still empty. Near a fold (two roots about to meet, the elbow's or the shoulder's)
+/// Searches for the twins of the solutions found that lie within `twin_reach` of a singular
+/// surface with a slot across it still empty. Near a fold (two roots about to meet, the elbow's or the shoulder's)
 /// the twin lies along the Jacobian's smallest singular direction: deflated Newton from a short
 /// step that way, to both sides. Near the wrist singularity it lies across the wrist: deflated
 /// Newton from the flipped wrist first.
@@ -390,6 +397,7 @@ fn search_twins(
     chain: &JointChain,
     target: &FlangeFrame,
     plausible: &[bool; SLOT_COUNT],
+    twin_reach: f64,
     found: &mut [Option<Root>; SLOT_COUNT],
 ) {
     let mut searched: [Option<Joints>; SLOT_COUNT] = [None; SLOT_COUNT];
@@ -398,7 +406,12 @@ fn search_twins(
             let Some(Root { q: x, factors }) = found[i] else {
                 continue;
             };
-            let (near, _) = near_surfaces(model, factors);
+            let (_, distances) = near_surfaces(model, factors);
+            let near = distances
+                .iter()
+                .zip([1, 2, 4])
+                .filter(|(distance, _)| **distance <= twin_reach)
+                .fold(0, |bits, (_, bit)| bits | bit);
             let empty_across = (1..SLOT_COUNT)
                 .any(|m| m & !near == 0 && found[i ^ m].is_none() && plausible[i ^ m]);
             if !empty_across || searched[i] == Some(x) {
@@ -629,7 +642,8 @@ pub(crate) fn solve_calibrated(
             place(model, root, &mut found);
         }
     }
-    search_twins(model, chain, target, &plausible, &mut found);
+    let twin_reach = (TWIN_REACH * check.max_seed_rotation_rad).min(NEAR_SINGULAR);
+    search_twins(model, chain, target, &plausible, twin_reach, &mut found);
     let wrist_reach = WRIST_SEARCH_REACH * check.max_seed_rotation_rad;
     search_wrist_turns(model, chain, target, &seeds, wrist_reach, &mut found);
     let fold_length = model.dh().characteristic_length();
