@@ -216,8 +216,7 @@ fn near_the_wrist_slots_out_of_the_tables_reach_are_found_on_the_chain() {
             } else {
                 std::f64::consts::PI
             };
-            let controller_zero =
-                nominal.joint_map().signs[4] * (dh_q5 - nominal.joint_map().offsets[4]);
+            let controller_zero = nominal.joint_map().from_dh(4, dh_q5);
             q[4] = urkin_kinematics::wrap_to_pi(controller_zero + rng.random_range(-0.02..0.02));
             let pose = model.forward(&q).unwrap();
             let own = model.branch_of(&q).slot();

@@ -287,10 +287,14 @@ fn wrist_flipped(model: &RobotModel, q: &Joints, s5: f64) -> Joints {
     flipped
 }
 
-/// The singular surfaces (bits 1 elbow, 2 wrist, 4 shoulder, as in slot numbers) that a
-/// configuration with the chain's singular factors `(s3, s5, shoulder)` is near, and the factors
-/// as compared (`|s3|`, `|s5|`, shoulder over the arm's size).
-fn near_surfaces(model: &RobotModel, (s3, s5, shoulder): (f64, f64, f64)) -> (usize, [f64; 3]) {
+/// The singular surfaces (bits 1 elbow, 2 wrist, 4 shoulder, as in slot numbers) within `reach`
+/// of a configuration with the chain's singular factors `(s3, s5, shoulder)`, and the factors as
+/// compared (`|s3|`, `|s5|`, shoulder over the arm's size).
+fn near_surfaces(
+    model: &RobotModel,
+    (s3, s5, shoulder): (f64, f64, f64),
+    reach: f64,
+) -> (usize, [f64; 3]) {
     let factors = [
         s3.abs(),
         s5.abs(),
@@ -299,7 +303,7 @@ fn near_surfaces(model: &RobotModel, (s3, s5, shoulder): (f64, f64, f64)) -> (us
     let bits = factors
         .iter()
         .zip([1, 2, 4])
-        .filter(|(f, _)| **f <= NEAR_SINGULAR)
+        .filter(|(f, _)| **f <= reach)
         .fold(0, |bits, (_, bit)| bits | bit);
     (bits, factors)
 }
@@ -322,8 +326,8 @@ fn place(model: &RobotModel, root: Root, found: &mut [Option<Root>; SLOT_COUNT])
         found[home] = Some(root);
         return;
     };
-    let (_, mine) = near_surfaces(model, root.factors);
-    let (_, theirs) = near_surfaces(model, held.factors);
+    let (_, mine) = near_surfaces(model, root.factors, NEAR_SINGULAR);
+    let (_, theirs) = near_surfaces(model, held.factors, NEAR_SINGULAR);
     let mut order = [0, 1, 2];
     order.sort_by(|&a, &b| mine[a].total_cmp(&mine[b]));
     for family in order {
@@ -388,10 +392,10 @@ pub(crate) fn deflated_newton(
 }
 
 /// Searches for the twins of the solutions found that lie within `twin_reach` of a singular
-/// surface with a slot across it still empty. Near a fold (two roots about to meet, the elbow's or the shoulder's)
-/// the twin lies along the Jacobian's smallest singular direction: deflated Newton from a short
-/// step that way, to both sides. Near the wrist singularity it lies across the wrist: deflated
-/// Newton from the flipped wrist first.
+/// surface with a slot across it still empty. Near a fold (two roots about to meet, the elbow's
+/// or the shoulder's) the twin lies along the Jacobian's smallest singular direction: deflated
+/// Newton from a short step that way, to both sides. Near the wrist singularity it lies across
+/// the wrist: deflated Newton from the flipped wrist first.
 fn search_twins(
     model: &RobotModel,
     chain: &JointChain,
@@ -406,12 +410,7 @@ fn search_twins(
             let Some(Root { q: x, factors }) = found[i] else {
                 continue;
             };
-            let (_, distances) = near_surfaces(model, factors);
-            let near = distances
-                .iter()
-                .zip([1, 2, 4])
-                .filter(|(distance, _)| **distance <= twin_reach)
-                .fold(0, |bits, (_, bit)| bits | bit);
+            let (near, _) = near_surfaces(model, factors, twin_reach);
             let empty_across = (1..SLOT_COUNT)
                 .any(|m| m & !near == 0 && found[i ^ m].is_none() && plausible[i ^ m]);
             if !empty_across || searched[i] == Some(x) {
@@ -508,12 +507,13 @@ const POLISH_NEAR_FOLD: f64 = 0.01;
 fn polished(chain: &JointChain, target: &FlangeFrame, root: Root) -> Root {
     let frames = chain.frames(&root.q);
     let error = frames.error_to(target);
-    let Some(step) = frames.newton_step(&error) else {
-        return root;
-    };
     let mut q = root.q;
-    for (v, d) in q.iter_mut().zip(step.iter()) {
-        *v += d;
+    if frames
+        .newton_step(&error)
+        .and_then(|step| take_step(&mut q, step))
+        .is_none()
+    {
+        return root;
     }
     let after = chain.frames(&q);
     if residual(&after.error_to(target)) <= residual(&error) {
@@ -533,12 +533,12 @@ fn polished(chain: &JointChain, target: &FlangeFrame, root: Root) -> Root {
 /// damped Newton from its uncorrected seed. Each configuration found goes into the slot of its
 /// branch on the chain's own singular factors ([`place`]): near a singular surface, where the
 /// calibrated arm's branches are split a little away from the nearby table's, a seed may land on
-/// its neighbour's branch, and the twin of a solution may be missing ([`search_twins`]); near the wrist singularity a group the table
-/// cannot reach may be reached by the chain ([`search_wrist_turns`]); a root next to a fold takes
-/// one more step ([`polished`]). Statuses are decided on the refined angles as the analytic
-/// solver decides them (the factors against the settings' thresholds, then the limits); a slot
-/// left without angles takes the status its seed had (unreachable, wrist-singular, out of reach)
-/// or [`SlotStatus::NotConverged`].
+/// its neighbour's branch, and the twin of a solution may be missing ([`search_twins`]); near
+/// the wrist singularity a group the table cannot reach may be reached by the chain
+/// ([`search_wrist_turns`]); a root next to a fold takes one more step ([`polished`]). Statuses
+/// are decided on the refined angles as the analytic solver decides them (the factors against
+/// the settings' thresholds, then the limits); a slot left without angles takes the status its
+/// seed had (unreachable, wrist-singular, out of reach) or [`SlotStatus::NotConverged`].
 // Inlined into the IK's dispatch so that, on a CPU with FMA, the analytic kernel's atan2 runs
 // with hardware fused multiply-adds here too (a libm call per operation otherwise).
 #[inline(always)]
@@ -603,7 +603,7 @@ pub(crate) fn solve_calibrated(
             continue;
         }
         let nominal = crate::jacobian::singular_factors(model.dh(), &model.dh_angles(&q));
-        if near_surfaces(model, nominal).0 == 0 {
+        if near_surfaces(model, nominal, NEAR_SINGULAR).0 == 0 {
             continue;
         }
         strays[i] = refined[i].ok();
@@ -646,10 +646,9 @@ pub(crate) fn solve_calibrated(
     search_twins(model, chain, target, &plausible, twin_reach, &mut found);
     let wrist_reach = WRIST_SEARCH_REACH * check.max_seed_rotation_rad;
     search_wrist_turns(model, chain, target, &seeds, wrist_reach, &mut found);
-    let fold_length = model.dh().characteristic_length();
     for root in found.iter_mut().flatten() {
-        let (s3, _, shoulder) = root.factors;
-        if s3.abs().min(shoulder.abs() / fold_length) < POLISH_NEAR_FOLD {
+        let (_, [elbow, _, shoulder]) = near_surfaces(model, root.factors, NEAR_SINGULAR);
+        if elbow.min(shoulder) < POLISH_NEAR_FOLD {
             *root = polished(chain, target, *root);
         }
     }
