@@ -117,8 +117,19 @@ impl ChainFrames {
     /// joint frames) and equal the UR-type factors of the DH angles on an exact UR-type chain,
     /// so the calibrated arm's branches are split by its own singular surfaces.
     pub fn singular_factors(&self, signs: &[f64; 6]) -> (f64, f64, f64) {
-        let z: [Vector3<f64>; 6] = std::array::from_fn(|i| self.axes[i] * signs[i]);
-        let p = &self.points;
+        singular_factors_on_axes(&self.axes, &self.points, signs)
+    }
+}
+
+/// [`ChainFrames::singular_factors`] of the joints' axes (times their signs) and points.
+pub(crate) fn singular_factors_on_axes(
+    axes: &[Vector3<f64>; 6],
+    points: &[Vector3<f64>; 6],
+    signs: &[f64; 6],
+) -> (f64, f64, f64) {
+    {
+        let z: [Vector3<f64>; 6] = std::array::from_fn(|i| axes[i] * signs[i]);
+        let p = points;
         let s5 = z[3].cross(&z[5]).dot(&z[4]);
         let n = z[2];
         let across = |v: Vector3<f64>| v - n * v.dot(&n);

@@ -7,13 +7,22 @@
 use nalgebra::Vector3;
 
 use crate::angles::same_configuration;
-use crate::calibrated::chain::{ChainFrames, JointChain};
+use crate::calibrated::chain::{JointChain, singular_factors_on_axes};
 use crate::calibrated::refine::{
     FALLBACK_NEWTON_STEPS, MAX_NEWTON_STEPS, MAX_STEP, REFINE_TOLERANCE, Root,
 };
 use crate::fastmath::{HALF_PI_PARTS, Lane, Lanes, Lanes4, ROUNDING_SHIFT, sin_cos_terms};
 use crate::fk::{FlangeFrame, Joints};
 use crate::ik::DUPLICATE_TOLERANCE;
+
+/// Longest step (the sum of its |dq|, rad) after which a lane takes the result as its root
+/// without evaluating the chain again ([`iterate`]). The step solves the chain's linear model,
+/// and the model's error after a step of length h is at most h^2 / 2 times the chain's largest
+/// second derivative: the length of its links (seven, at most [`JointChain::MAX_OFFSET`] each)
+/// for the position, 1 for the rotation; at 1e-8 that is below 4e-15, within the tolerance. The
+/// singular factors, taken from the frames before the step, are those of the root to about
+/// 1e-8, finer than a root next to a fold is itself known.
+const FINAL_STEP: f64 = 1e-8;
 
 /// Slots per group.
 pub(crate) const WIDTH: usize = 4;
@@ -38,15 +47,21 @@ fn splat3<V: Lane>(v: &Vector3<f64>) -> Vec3<V> {
 #[inline(always)]
 fn cross<V: Lane>(a: &Vec3<V>, b: &Vec3<V>) -> Vec3<V> {
     [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
+        a[1].mul_add(b[2], -(a[2] * b[1])),
+        a[2].mul_add(b[0], -(a[0] * b[2])),
+        a[0].mul_add(b[1], -(a[1] * b[0])),
     ]
+}
+
+/// `a . b`, fused.
+#[inline(always)]
+fn dot<V: Lane>(a: &Vec3<V>, b: &Vec3<V>) -> V {
+    a[0].mul_add(b[0], a[1].mul_add(b[1], a[2] * b[2]))
 }
 
 #[inline(always)]
 fn norm<V: Lane>(a: &Vec3<V>) -> V {
-    (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt()
+    dot(a, a).sqrt()
 }
 
 /// `(sin x, cos x)` lane by lane, the bits of [`crate::fastmath::sin_cos6`] for the same angle
@@ -93,21 +108,19 @@ impl JointChain {
             let (s, c) = sin_cos(sign * q[i]);
             for row in &mut r {
                 let (x, y) = (row[0], row[1]);
-                row[0] = x * c + y * s;
-                row[1] = y * c - x * s;
+                row[0] = x.mul_add(c, y * s);
+                row[1] = y.mul_add(c, -(x * s));
             }
-            let t = &self.translations[i + 1];
+            let t = splat3(&self.translations[i + 1]);
             for (k, row) in r.iter().enumerate() {
-                p[k] = p[k]
-                    + (row[0] * V::splat(t.x) + row[1] * V::splat(t.y) + row[2] * V::splat(t.z));
+                p[k] = row[0].mul_add(t[0], row[1].mul_add(t[1], row[2].mul_add(t[2], p[k])));
             }
             let next = &self.rotations[i + 1];
             for row in &mut r {
                 let old = *row;
                 for (j, v) in row.iter_mut().enumerate() {
-                    *v = old[0] * V::splat(next[(0, j)])
-                        + old[1] * V::splat(next[(1, j)])
-                        + old[2] * V::splat(next[(2, j)]);
+                    let column = [next[(0, j)], next[(1, j)], next[(2, j)]].map(V::splat);
+                    *v = dot(&old, &column);
                 }
             }
         }
@@ -126,9 +139,10 @@ impl<V: Lanes4> Frames<V> {
     fn error_to(&self, target: &FlangeFrame) -> [V; 6] {
         let t = &target.rotation;
         let e = |i: usize, j: usize| {
-            V::splat(t[(i, 0)]) * self.rotation[j][0]
-                + V::splat(t[(i, 1)]) * self.rotation[j][1]
-                + V::splat(t[(i, 2)]) * self.rotation[j][2]
+            dot(
+                &[t[(i, 0)], t[(i, 1)], t[(i, 2)]].map(V::splat),
+                &self.rotation[j],
+            )
         };
         let half = V::splat(0.5);
         [
@@ -186,31 +200,36 @@ impl<V: Lanes4> Frames<V> {
         (step, failed)
     }
 
-    /// Lane `l` as the scalar frames, for the singular factors of a converged slot.
+    /// Stores the joints' axes and points into `out`, once for all the lanes that converge in
+    /// one step.
     #[inline(always)]
-    fn lane(&self, l: usize) -> ChainFrames {
-        let vector =
-            |v: &Vec3<V>| Vector3::new(v[0].to_array()[l], v[1].to_array()[l], v[2].to_array()[l]);
-        let mut axes = [Vector3::zeros(); 6];
-        let mut points = [Vector3::zeros(); 6];
+    fn store_axes(&self, out: &mut StoredAxes) {
         for i in 0..6 {
-            axes[i] = vector(&self.axes[i]);
-            points[i] = vector(&self.points[i]);
-        }
-        let mut rotation = nalgebra::Matrix3::zeros();
-        for i in 0..3 {
-            for j in 0..3 {
-                rotation[(i, j)] = self.rotation[i][j].to_array()[l];
+            for k in 0..3 {
+                out.axes[i][k] = self.axes[i][k].to_array();
+                out.points[i][k] = self.points[i][k].to_array();
             }
         }
-        ChainFrames {
-            axes,
-            points,
-            flange: FlangeFrame {
-                rotation,
-                position: vector(&self.position),
-            },
-        }
+    }
+}
+
+/// [`Frames`]' axes and points as arrays, lane last.
+#[derive(Default)]
+struct StoredAxes {
+    axes: [[[f64; WIDTH]; 3]; 6],
+    points: [[[f64; WIDTH]; 3]; 6],
+}
+
+impl StoredAxes {
+    /// The chain's singular factors in lane `l` ([`ChainFrames::singular_factors`]).
+    #[inline(always)]
+    fn singular_factors(&self, l: usize, signs: &[f64; 6]) -> (f64, f64, f64) {
+        let vector = |v: &[[f64; WIDTH]; 3]| Vector3::new(v[0][l], v[1][l], v[2][l]);
+        singular_factors_on_axes(
+            &self.axes.each_ref().map(vector),
+            &self.points.each_ref().map(vector),
+            signs,
+        )
     }
 }
 
@@ -232,9 +251,9 @@ fn eliminate<V: Lane, const C: usize>(rows: &mut [[V; 7]; 6], failed: &mut V::Ma
     *failed = *failed | head[C].eq(V::splat(0.0));
     let inverse = V::splat(1.0) / head[C];
     for row in C + 1..6 {
-        let factor = rows[row][C] * inverse;
+        let factor = -(rows[row][C] * inverse);
         for k in C..7 {
-            rows[row][k] = rows[row][k] - factor * head[k];
+            rows[row][k] = factor.mul_add(head[k], rows[row][k]);
         }
     }
 }
@@ -245,7 +264,7 @@ fn substitute<V: Lane, const C: usize>(rows: &[[V; 7]; 6], step: &mut [V; 6]) {
     let row = &rows[C];
     let mut known = V::splat(0.0);
     for k in C + 1..6 {
-        known = known + row[k] * step[k];
+        known = row[k].mul_add(step[k], known);
     }
     step[C] = (row[6] - known) / row[C];
 }
@@ -305,8 +324,8 @@ fn deflate<V: Lane>(q: &[V; 6], known: &[Joints], step: &mut [V; 6]) -> V::Mask 
         let mut n2 = zero;
         let mut d_step = zero;
         for j in 0..6 {
-            n2 = n2 + d[j] * d[j];
-            d_step = d_step + d[j] * step[j];
+            n2 = d[j].mul_add(d[j], n2);
+            d_step = d[j].mul_add(step[j], d_step);
         }
         on_root = on_root | n2.eq(zero);
         dot = dot - d_step * (V::splat(2.0) / (n2 * (V::splat(1.0) + n2)));
@@ -374,6 +393,7 @@ fn iterate_generic<V: Lanes4, const STEPS: usize>(
     for o in out.iter_mut() {
         *o = None;
     }
+    let mut stored = StoredAxes::default();
     for _ in 0..=STEPS {
         let limit = V::splat(crate::fastmath::REDUCTION_LIMIT);
         let inside = q
@@ -398,6 +418,7 @@ fn iterate_generic<V: Lanes4, const STEPS: usize>(
         let error = frames.error_to(target);
         let position = norm(&[error[0], error[1], error[2]]).to_array();
         let rotation = norm(&[error[3], error[4], error[5]]).to_array();
+        let mut is_stored = false;
         let mut q_lanes = [[0.0; WIDTH]; 6];
         for (lanes, v) in q_lanes.iter_mut().zip(&q) {
             *lanes = v.to_array();
@@ -416,7 +437,11 @@ fn iterate_generic<V: Lanes4, const STEPS: usize>(
                     .iter()
                     .any(|k| same_configuration(k, &q_l, DUPLICATE_TOLERANCE));
                 if new {
-                    let factors = frames.lane(l).singular_factors(chain.signs());
+                    if !is_stored {
+                        frames.store_axes(&mut stored);
+                        is_stored = true;
+                    }
+                    let factors = stored.singular_factors(l, chain.signs());
                     out[l] = Some(Root { q: q_l, factors });
                 }
                 running &= !(1 << l);
@@ -440,9 +465,34 @@ fn iterate_generic<V: Lanes4, const STEPS: usize>(
         let max_step = V::splat(MAX_STEP);
         let scale = V::select(longest.gt(max_step), max_step / longest, V::splat(1.0));
         let moving = V::mask_from_bits(running);
+        let mut length = V::splat(0.0);
         for (v, s) in q.iter_mut().zip(step.iter_mut()) {
             *s = V::select(longest.gt(max_step), *s * scale, *s);
             *v = V::select(moving, *v + *s, *v);
+            length = length + s.abs();
+        }
+        // A step this short lands within the tolerance (see FINAL_STEP).
+        let length = length.to_array();
+        for l in 0..n {
+            if running >> l & 1 == 0 || length[l] > FINAL_STEP {
+                continue;
+            }
+            let q_l: Joints = std::array::from_fn(|j| q[j].to_array()[l]);
+            let new = !known
+                .iter()
+                .any(|k| same_configuration(k, &q_l, DUPLICATE_TOLERANCE));
+            if new {
+                if !is_stored {
+                    frames.store_axes(&mut stored);
+                    is_stored = true;
+                }
+                let factors = stored.singular_factors(l, chain.signs());
+                out[l] = Some(Root { q: q_l, factors });
+            }
+            running &= !(1 << l);
+        }
+        if running == 0 {
+            return;
         }
     }
 }
@@ -577,8 +627,10 @@ mod tests {
                 );
                 if let (Some(a), Some(b)) = (lane, scalar) {
                     assert!(crate::angles::same_configuration(&a.q, &b.q, 1e-9));
-                    assert!((a.factors.0 - b.factors.0).abs() < 1e-9);
-                    assert!((a.factors.1 - b.factors.1).abs() < 1e-9);
+                    // A lane may take its factors from the frames before a final step of up
+                    // to FINAL_STEP.
+                    assert!((a.factors.0 - b.factors.0).abs() < 10.0 * FINAL_STEP);
+                    assert!((a.factors.1 - b.factors.1).abs() < 10.0 * FINAL_STEP);
                     let back = chain.flange(&a.q);
                     assert!((back.position - target.position).norm() <= REFINE_TOLERANCE);
                     converged += 1;

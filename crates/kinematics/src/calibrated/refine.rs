@@ -194,8 +194,11 @@ fn corrected_start(
                 other => other,
             });
         }
+        if round + 1 == SEED_ROUNDS {
+            break;
+        }
         let exact = chain.flange(&q);
-        if residual(&pose_error(&exact, target)) <= SEED_HANDOVER || round + 1 == SEED_ROUNDS {
+        if residual(&pose_error(&exact, target)) <= SEED_HANDOVER {
             break;
         }
         // The seed target that the chain's error at q would carry onto the real target:
@@ -634,11 +637,15 @@ pub(crate) fn solve_calibrated(
     for stray in strays.into_iter().flatten() {
         place(model, stray, &mut found);
     }
+    let mut tried = [false; SLOT_COUNT];
     for i in 0..SLOT_COUNT {
-        if retry[i]
-            && found[i].is_none()
-            && let Some(root) = newton_steps(chain, target, seeds[i].0, FALLBACK_NEWTON_STEPS)
-        {
+        // Out of reach, an elbow's two slots share the clamped seed, and the same start finds
+        // the same root.
+        if !retry[i] || found[i].is_some() || (0..i).any(|j| tried[j] && seeds[j].0 == seeds[i].0) {
+            continue;
+        }
+        tried[i] = true;
+        if let Some(root) = newton_steps(chain, target, seeds[i].0, FALLBACK_NEWTON_STEPS) {
             place(model, root, &mut found);
         }
     }
