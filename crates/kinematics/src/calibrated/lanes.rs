@@ -99,8 +99,9 @@ impl JointChain {
             }
         }
         let mut p = splat3(&self.translations[0]);
-        let mut axes = [[V::splat(0.0); 3]; 6];
-        let mut points = [[V::splat(0.0); 3]; 6];
+        // Filled joint by joint; a value other than zero keeps the compiler from calling memset.
+        let mut axes = [p; 6];
+        let mut points = [p; 6];
         for i in 0..6 {
             points[i] = p;
             let sign = V::splat(self.signs[i]);
