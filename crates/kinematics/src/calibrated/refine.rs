@@ -578,11 +578,16 @@ pub(crate) fn solve_calibrated(
     // A loop, not `array::from_fn`: its closure would be compiled outside the FMA dispatch.
     let mut starts = [Err(SlotStatus::NotConverged); SLOT_COUNT];
     let mut near = [None; SLOT_COUNT];
-    for (i, start) in starts.iter_mut().enumerate() {
+    for i in 0..SLOT_COUNT {
         let (q, status) = seeds[i];
-        *start = if status == SlotStatus::Valid {
+        // Out of reach, an elbow's two slots share the clamped seed.
+        let is_near = |q: &Joints| match (0..i).find(|&j| near[j].is_some() && seeds[j].0 == *q) {
+            Some(j) => near[j] == Some(true),
+            None => near_target(q),
+        };
+        starts[i] = if status == SlotStatus::Valid {
             Ok(q)
-        } else if near_target(&q) {
+        } else if is_near(&q) {
             near[i] = Some(true);
             corrected_start(model, chain, &k, target, i, seeds[i])
         } else {
