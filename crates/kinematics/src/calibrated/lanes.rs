@@ -7,6 +7,8 @@
 use nalgebra::Vector3;
 
 use crate::angles::same_configuration;
+#[cfg(doc)]
+use crate::calibrated::chain::ChainFrames;
 use crate::calibrated::chain::{JointChain, singular_factors_on_axes};
 use crate::calibrated::refine::{
     FALLBACK_NEWTON_STEPS, MAX_NEWTON_STEPS, MAX_STEP, REFINE_TOLERANCE, Root,
