@@ -17,13 +17,13 @@ use crate::fastmath::{HALF_PI_PARTS, Lane, Lanes, Lanes4, ROUNDING_SHIFT, sin_co
 use crate::fk::{FlangeFrame, Joints};
 use crate::ik::DUPLICATE_TOLERANCE;
 
-/// Longest step (the sum of its |dq|, rad) after which a lane takes the result as its root
-/// without evaluating the chain again ([`iterate`]). The step solves the chain's linear model,
-/// and the model's error after a step of length h is at most h^2 / 2 times the chain's largest
-/// second derivative: the length of its links (seven, at most [`JointChain::MAX_OFFSET`] each)
-/// for the position, 1 for the rotation; at 1e-8 that is below 4e-15, within the tolerance. The
-/// singular factors, taken from the frames before the step, are those of the root to about
-/// 1e-8, finer than a root next to a fold is itself known.
+/// Longest plain Newton step (the sum of its |dq|, rad) after which a lane takes the result as
+/// its root without evaluating the chain again ([`iterate`]). The step solves the chain's linear
+/// model, and the model's error after a step of length h is at most h^2 / 2 times the chain's
+/// largest second derivative: the length of its links (seven, at most
+/// [`JointChain::MAX_OFFSET`] each) for the position, 1 for the rotation; at 1e-8 that is below
+/// 4e-15, within the tolerance. The singular factors, taken from the frames before the step, are
+/// those of the root to about 1e-8, finer than a root next to a fold is itself known.
 const FINAL_STEP: f64 = 1e-8;
 
 /// Slots per group.
@@ -474,25 +474,24 @@ fn iterate_generic<V: Lanes4, const STEPS: usize>(
             *v = V::select(moving, *v + *s, *v);
             length = length + s.abs();
         }
-        // A step this short lands within the tolerance (see FINAL_STEP).
-        let length = length.to_array();
-        for l in 0..n {
-            if running >> l & 1 == 0 || length[l] > FINAL_STEP {
-                continue;
-            }
-            let q_l: Joints = std::array::from_fn(|j| q[j].to_array()[l]);
-            let new = !known
-                .iter()
-                .any(|k| same_configuration(k, &q_l, DUPLICATE_TOLERANCE));
-            if new {
+        // A plain Newton step this short lands within the tolerance (see FINAL_STEP). A deflated
+        // one does not solve the linear model (the deflation scales it, by up to twice the
+        // inverse distance to a known root), so a deflated lane evaluates its result.
+        if known.is_empty() {
+            let length = length.to_array();
+            for l in 0..n {
+                if running >> l & 1 == 0 || length[l] > FINAL_STEP {
+                    continue;
+                }
                 if !is_stored {
                     frames.store_axes(&mut stored);
                     is_stored = true;
                 }
+                let q = std::array::from_fn(|j| q[j].to_array()[l]);
                 let factors = stored.singular_factors(l, chain.signs());
-                out[l] = Some(Root { q: q_l, factors });
+                out[l] = Some(Root { q, factors });
+                running &= !(1 << l);
             }
-            running &= !(1 << l);
         }
         if running == 0 {
             return;
