@@ -127,19 +127,17 @@ pub(crate) fn singular_factors_on_axes(
     points: &[Vector3<f64>; 6],
     signs: &[f64; 6],
 ) -> (f64, f64, f64) {
-    {
-        let z: [Vector3<f64>; 6] = std::array::from_fn(|i| axes[i] * signs[i]);
-        let p = points;
-        let s5 = z[3].cross(&z[5]).dot(&z[4]);
-        let n = z[2];
-        let across = |v: Vector3<f64>| v - n * v.dot(&n);
-        let (upper, fore) = (across(p[2] - p[1]), across(p[3] - p[2]));
-        let s3 = upper.cross(&fore).dot(&n) / (upper.norm() * fore.norm());
-        let wrist_point = closest_point_on_line(p[5], z[5], p[4], z[4]);
-        let sideways = z[0].cross(&z[1]).normalize();
-        let shoulder = (wrist_point - p[0]).dot(&sideways);
-        (s3, s5, shoulder)
-    }
+    let z: [Vector3<f64>; 6] = std::array::from_fn(|i| axes[i] * signs[i]);
+    let p = points;
+    let s5 = z[3].cross(&z[5]).dot(&z[4]);
+    let n = z[2];
+    let across = |v: Vector3<f64>| v - n * v.dot(&n);
+    let (upper, fore) = (across(p[2] - p[1]), across(p[3] - p[2]));
+    let s3 = upper.cross(&fore).dot(&n) / (upper.norm() * fore.norm());
+    let wrist_point = closest_point_on_line(p[5], z[5], p[4], z[4]);
+    let sideways = z[0].cross(&z[1]).normalize();
+    let shoulder = (wrist_point - p[0]).dot(&sideways);
+    (s3, s5, shoulder)
 }
 
 /// The error `[p_target - p; omega]` that takes `from` to `target`, `omega` the rotation vector

@@ -224,9 +224,20 @@ struct StoredAxes {
 }
 
 impl StoredAxes {
-    /// The chain's singular factors in lane `l` ([`ChainFrames::singular_factors`]).
+    /// The chain's singular factors in lane `l` of `frames` ([`ChainFrames::singular_factors`]),
+    /// the axes and points stored first unless `is_stored` says they are already.
     #[inline(always)]
-    fn singular_factors(&self, l: usize, signs: &[f64; 6]) -> (f64, f64, f64) {
+    fn factors_in_lane<V: Lanes4>(
+        &mut self,
+        frames: &Frames<V>,
+        is_stored: &mut bool,
+        l: usize,
+        signs: &[f64; 6],
+    ) -> (f64, f64, f64) {
+        if !*is_stored {
+            frames.store_axes(self);
+            *is_stored = true;
+        }
         let vector = |v: &[[f64; WIDTH]; 3]| Vector3::new(v[0][l], v[1][l], v[2][l]);
         singular_factors_on_axes(
             &self.axes.each_ref().map(vector),
@@ -440,11 +451,7 @@ fn iterate_generic<V: Lanes4, const STEPS: usize>(
                     .iter()
                     .any(|k| same_configuration(k, &q_l, DUPLICATE_TOLERANCE));
                 if new {
-                    if !is_stored {
-                        frames.store_axes(&mut stored);
-                        is_stored = true;
-                    }
-                    let factors = stored.singular_factors(l, chain.signs());
+                    let factors = stored.factors_in_lane(&frames, &mut is_stored, l, chain.signs());
                     out[l] = Some(Root { q: q_l, factors });
                 }
                 running &= !(1 << l);
@@ -483,12 +490,8 @@ fn iterate_generic<V: Lanes4, const STEPS: usize>(
                 if running >> l & 1 == 0 || length[l] > FINAL_STEP {
                     continue;
                 }
-                if !is_stored {
-                    frames.store_axes(&mut stored);
-                    is_stored = true;
-                }
                 let q = std::array::from_fn(|j| q[j].to_array()[l]);
-                let factors = stored.singular_factors(l, chain.signs());
+                let factors = stored.factors_in_lane(&frames, &mut is_stored, l, chain.signs());
                 out[l] = Some(Root { q, factors });
                 running &= !(1 << l);
             }
