@@ -158,6 +158,29 @@ fn horner<V: Lane>(coefficients: &[f64; 8], z: V) -> V {
     acc
 }
 
+/// `p(z)` by Horner's rule with fused multiply-adds, highest coefficient last.
+#[inline(always)]
+fn horner_fused<V: Lane>(coefficients: &[f64; 8], z: V) -> V {
+    let mut acc = V::splat(0.0);
+    for c in coefficients.iter().rev() {
+        acc = acc.mul_add(z, V::splat(*c));
+    }
+    acc
+}
+
+/// [`sin_cos_terms`] with fused multiply-adds: fewer operations, and results that may differ
+/// from it in the last bit.
+#[inline(always)]
+pub(crate) fn sin_cos_terms_fused<V: Lane>(r: V) -> (V, V) {
+    let z = r * r;
+    let s = (r * z).mul_add(horner_fused(&SIN_TAYLOR, z), r);
+    let c = (z * z).mul_add(
+        horner_fused(&COS_TAYLOR, z),
+        V::splat(-0.5).mul_add(z, V::splat(1.0)),
+    );
+    (s, c)
+}
+
 /// `(sin r, cos r)` of a reduced angle `|r| <= pi/4` by the Taylor polynomials.
 #[inline(always)]
 pub(crate) fn sin_cos_terms<V: Lane>(r: V) -> (V, V) {

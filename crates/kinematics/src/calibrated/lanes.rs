@@ -9,11 +9,11 @@ use nalgebra::Vector3;
 use crate::angles::same_configuration;
 #[cfg(doc)]
 use crate::calibrated::chain::ChainFrames;
-use crate::calibrated::chain::{JointChain, singular_factors_on_axes};
+use crate::calibrated::chain::JointChain;
 use crate::calibrated::refine::{
     FALLBACK_NEWTON_STEPS, MAX_NEWTON_STEPS, MAX_STEP, REFINE_TOLERANCE, Root,
 };
-use crate::fastmath::{HALF_PI_PARTS, Lane, Lanes, Lanes4, ROUNDING_SHIFT, sin_cos_terms};
+use crate::fastmath::{HALF_PI_PARTS, Lane, Lanes, Lanes4, ROUNDING_SHIFT, sin_cos_terms_fused};
 use crate::fk::{FlangeFrame, Joints};
 use crate::ik::DUPLICATE_TOLERANCE;
 
@@ -55,6 +55,18 @@ fn cross<V: Lane>(a: &Vec3<V>, b: &Vec3<V>) -> Vec3<V> {
     ]
 }
 
+/// `a - b` without its component along the unit vector `n`.
+#[inline(always)]
+fn across<V: Lane>(a: &Vec3<V>, b: &Vec3<V>, n: &Vec3<V>) -> Vec3<V> {
+    let v = [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+    let along = dot(&v, n);
+    [
+        (-n[0]).mul_add(along, v[0]),
+        (-n[1]).mul_add(along, v[1]),
+        (-n[2]).mul_add(along, v[2]),
+    ]
+}
+
 /// `a . b`, fused.
 #[inline(always)]
 fn dot<V: Lane>(a: &Vec3<V>, b: &Vec3<V>) -> V {
@@ -74,7 +86,7 @@ fn sin_cos<V: Lane>(x: V) -> (V, V) {
     let k = (x * V::splat(std::f64::consts::FRAC_2_PI) + V::splat(SHIFT)) - V::splat(SHIFT);
     let r = ((x - k * V::splat(HALF_PI_PARTS[0])) - k * V::splat(HALF_PI_PARTS[1]))
         - k * V::splat(HALF_PI_PARTS[2]);
-    let (s, c) = sin_cos_terms(r);
+    let (s, c) = sin_cos_terms_fused(r);
     // k mod 4 as -2..=2 (k - 4 round(k / 4)), then the quadrant's swaps and signs.
     let m = k - V::splat(4.0) * ((k * V::splat(0.25) + V::splat(SHIFT)) - V::splat(SHIFT));
     let odd = m.abs().eq(V::splat(1.0));
@@ -203,47 +215,63 @@ impl<V: Lanes4> Frames<V> {
         (step, failed)
     }
 
-    /// Stores the joints' axes and points into `out`, once for all the lanes that converge in
-    /// one step.
+    /// [`ChainFrames::singular_factors`] in every lane, as arrays (`s3`, `s5`, the shoulder
+    /// term), lane last.
     #[inline(always)]
-    fn store_axes(&self, out: &mut StoredAxes) {
-        for i in 0..6 {
-            for k in 0..3 {
-                out.axes[i][k] = self.axes[i][k].to_array();
-                out.points[i][k] = self.points[i][k].to_array();
+    fn singular_factors(&self, signs: &[f64; 6]) -> [[f64; WIDTH]; 3] {
+        // The axes themselves, not times their signs.
+        let mut z = self.axes;
+        for (axis, sign) in z.iter_mut().zip(signs) {
+            for v in axis.iter_mut() {
+                *v = *v * V::splat(*sign);
             }
         }
+        let p = &self.points;
+        let s5 = dot(&cross(&z[3], &z[5]), &z[4]);
+        let n = &z[2];
+        let (upper, fore) = (across(&p[2], &p[1], n), across(&p[3], &p[2], n));
+        let s3 = dot(&cross(&upper, &fore), n) / (norm(&upper) * norm(&fore));
+        // The wrist point: the point of axis 6 nearest axis 5 (axis 6's own point where the
+        // two are parallel), as in `closest_point_on_line`.
+        let (u, v) = (&z[5], &z[4]);
+        let w = [p[5][0] - p[4][0], p[5][1] - p[4][1], p[5][2] - p[4][2]];
+        let (uv, uw, vw) = (dot(u, v), dot(u, &w), dot(v, &w));
+        let denominator = (-uv).mul_add(uv, V::splat(1.0));
+        let t = V::select(
+            denominator.lt(V::splat(1e-12)),
+            V::splat(0.0),
+            uv.mul_add(vw, -uw) / denominator,
+        );
+        let wrist = [
+            u[0].mul_add(t, p[5][0]),
+            u[1].mul_add(t, p[5][1]),
+            u[2].mul_add(t, p[5][2]),
+        ];
+        let sideways = cross(&z[0], &z[1]);
+        let length = norm(&sideways);
+        let arm = [wrist[0] - p[0][0], wrist[1] - p[0][1], wrist[2] - p[0][2]];
+        let shoulder = dot(&arm, &sideways) / length;
+        [s3.to_array(), s5.to_array(), shoulder.to_array()]
     }
 }
 
-/// [`Frames`]' axes and points as arrays, lane last.
-#[derive(Default)]
-struct StoredAxes {
-    axes: [[[f64; WIDTH]; 3]; 6],
-    points: [[[f64; WIDTH]; 3]; 6],
-}
+/// The singular factors of one evaluation's frames, computed for all lanes the first time a lane
+/// asks for its own.
+struct LaneFactors(Option<[[f64; WIDTH]; 3]>);
 
-impl StoredAxes {
-    /// The chain's singular factors in lane `l` of `frames` ([`ChainFrames::singular_factors`]),
-    /// the axes and points stored first unless `is_stored` says they are already.
+impl LaneFactors {
     #[inline(always)]
-    fn factors_in_lane<V: Lanes4>(
+    fn of_lane<V: Lanes4>(
         &mut self,
         frames: &Frames<V>,
-        is_stored: &mut bool,
-        l: usize,
         signs: &[f64; 6],
+        l: usize,
     ) -> (f64, f64, f64) {
-        if !*is_stored {
-            frames.store_axes(self);
-            *is_stored = true;
-        }
-        let vector = |v: &[[f64; WIDTH]; 3]| Vector3::new(v[0][l], v[1][l], v[2][l]);
-        singular_factors_on_axes(
-            &self.axes.each_ref().map(vector),
-            &self.points.each_ref().map(vector),
-            signs,
-        )
+        let f = match self.0 {
+            Some(f) => f,
+            None => *self.0.insert(frames.singular_factors(signs)),
+        };
+        (f[0][l], f[1][l], f[2][l])
     }
 }
 
@@ -407,7 +435,6 @@ fn iterate_generic<V: Lanes4, const STEPS: usize>(
     for o in out.iter_mut() {
         *o = None;
     }
-    let mut stored = StoredAxes::default();
     for _ in 0..=STEPS {
         let limit = V::splat(crate::fastmath::REDUCTION_LIMIT);
         let inside = q
@@ -432,7 +459,7 @@ fn iterate_generic<V: Lanes4, const STEPS: usize>(
         let error = frames.error_to(target);
         let position = norm(&[error[0], error[1], error[2]]).to_array();
         let rotation = norm(&[error[3], error[4], error[5]]).to_array();
-        let mut is_stored = false;
+        let mut factors = LaneFactors(None);
         let mut q_lanes = [[0.0; WIDTH]; 6];
         for (lanes, v) in q_lanes.iter_mut().zip(&q) {
             *lanes = v.to_array();
@@ -451,8 +478,10 @@ fn iterate_generic<V: Lanes4, const STEPS: usize>(
                     .iter()
                     .any(|k| same_configuration(k, &q_l, DUPLICATE_TOLERANCE));
                 if new {
-                    let factors = stored.factors_in_lane(&frames, &mut is_stored, l, chain.signs());
-                    out[l] = Some(Root { q: q_l, factors });
+                    out[l] = Some(Root {
+                        q: q_l,
+                        factors: factors.of_lane(&frames, chain.signs(), l),
+                    });
                 }
                 running &= !(1 << l);
             } else if !r.is_finite() {
@@ -491,8 +520,10 @@ fn iterate_generic<V: Lanes4, const STEPS: usize>(
                     continue;
                 }
                 let q = std::array::from_fn(|j| q[j].to_array()[l]);
-                let factors = stored.factors_in_lane(&frames, &mut is_stored, l, chain.signs());
-                out[l] = Some(Root { q, factors });
+                out[l] = Some(Root {
+                    q,
+                    factors: factors.of_lane(&frames, chain.signs(), l),
+                });
                 running &= !(1 << l);
             }
         }
@@ -523,31 +554,37 @@ mod tests {
         JointChain::new(origins, *exact.flange_offset(), *exact.signs()).unwrap()
     }
 
+    /// Units in the last place between `a` and `b`, or their difference over the machine epsilon
+    /// where that is smaller (near zero, where the ulp is tiny).
+    fn error_in_ulps(a: f64, b: f64) -> f64 {
+        let ulp = f64::EPSILON * b.abs().max(f64::MIN_POSITIVE);
+        ((a - b).abs() / ulp).min((a - b).abs() / f64::EPSILON)
+    }
+
+    /// The lanes' sine and cosine (fused multiply-adds, so not the bits of
+    /// [`crate::fastmath::sin_cos6`]) stay within one unit in the last place of libm's.
     #[test]
-    fn lane_sin_cos_has_the_bits_of_the_scalar_one() {
+    fn lane_sin_cos_is_within_one_ulp_of_libm() {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
-        for _ in 0..20_000 {
-            let x: [f64; 6] = std::array::from_fn(|_| rng.random_range(-40.0..40.0));
-            let (sines, cosines) = crate::fastmath::sin_cos6(&x);
-            for group in [[0, 1, 2, 3], [2, 3, 4, 5]] {
-                let (s, c) = sin_cos(Lanes(group.map(|j| x[j])));
-                for (l, &j) in group.iter().enumerate() {
-                    assert_eq!(s.0[l].to_bits(), sines[j].to_bits(), "sin {}", x[j]);
-                    assert_eq!(c.0[l].to_bits(), cosines[j].to_bits(), "cos {}", x[j]);
-                }
+        let mut worst = 0.0_f64;
+        for round in 0..50_000 {
+            let scale = [1e-8, 1.0, 4.0, 40.0, 9e4][round % 5];
+            let x: [f64; 4] = std::array::from_fn(|_| rng.random_range(-scale..scale));
+            let (s, c) = sin_cos(Lanes(x));
+            for l in 0..4 {
+                let (ls, lc) = x[l].sin_cos();
+                worst = worst.max(error_in_ulps(s.0[l], ls)).max(error_in_ulps(c.0[l], lc));
             }
         }
         // Whole quadrants, where the reduction's rounding decides the quadrant.
         for k in -64..=64 {
             let x = f64::from(k) * std::f64::consts::FRAC_PI_2;
-            let (sines, cosines) = crate::fastmath::sin_cos6(&[x; 6]);
             let (s, c) = sin_cos(Lanes::<4>::splat(x));
-            assert_eq!(
-                (s.0[0], c.0[0]),
-                (sines[0], cosines[0]),
-                "{k} quarter turns"
-            );
+            worst = worst
+                .max(error_in_ulps(s.0[0], x.sin()))
+                .max(error_in_ulps(c.0[0], x.cos()));
         }
+        assert!(worst <= 1.0, "worst error {worst} ulps");
     }
 
     /// The register lanes (AVX) and the array lanes give the same bits: Newton and deflated
