@@ -571,9 +571,11 @@ mod tests {
             let scale = [1e-8, 1.0, 4.0, 40.0, 9e4][round % 5];
             let x: [f64; 4] = std::array::from_fn(|_| rng.random_range(-scale..scale));
             let (s, c) = sin_cos(Lanes(x));
-            for l in 0..4 {
-                let (ls, lc) = x[l].sin_cos();
-                worst = worst.max(error_in_ulps(s.0[l], ls)).max(error_in_ulps(c.0[l], lc));
+            for (l, v) in x.iter().enumerate() {
+                let (ls, lc) = v.sin_cos();
+                worst = worst
+                    .max(error_in_ulps(s.0[l], ls))
+                    .max(error_in_ulps(c.0[l], lc));
             }
         }
         // Whole quadrants, where the reduction's rounding decides the quadrant.
