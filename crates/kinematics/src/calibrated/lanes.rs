@@ -116,11 +116,16 @@ impl JointChain {
         // Filled joint by joint; a value other than zero keeps the compiler from calling memset.
         let mut axes = [p; 6];
         let mut points = [p; 6];
+        // All six sines and cosines first, so that their constants are loaded once.
+        let mut turns = [(p[0], p[0]); 6];
+        for (turn, (angle, sign)) in turns.iter_mut().zip(q.iter().zip(&self.signs)) {
+            *turn = sin_cos(V::splat(*sign) * *angle);
+        }
         for i in 0..6 {
             points[i] = p;
             let sign = V::splat(self.signs[i]);
             axes[i] = [r[0][2] * sign, r[1][2] * sign, r[2][2] * sign];
-            let (s, c) = sin_cos(sign * q[i]);
+            let (s, c) = turns[i];
             for row in &mut r {
                 let (x, y) = (row[0], row[1]);
                 row[0] = x.mul_add(c, y * s);
