@@ -78,8 +78,9 @@ fn norm<V: Lane>(a: &Vec3<V>) -> V {
     dot(a, a).sqrt()
 }
 
-/// `(sin x, cos x)` lane by lane, the bits of [`crate::fastmath::sin_cos6`] for the same angle
-/// (`|x|` below its reduction limit, which the caller checks).
+/// `(sin x, cos x)` lane by lane: the reduction of [`crate::fastmath::sin_cos6`] and its Taylor
+/// polynomials with fused multiply-adds, within one ulp of libm's (`|x|` below the reduction
+/// limit, which the caller checks).
 #[inline(always)]
 fn sin_cos<V: Lane>(x: V) -> (V, V) {
     const SHIFT: f64 = ROUNDING_SHIFT;
