@@ -117,28 +117,22 @@ impl ChainFrames {
     /// joint frames) and equal the UR-type factors of the DH angles on an exact UR-type chain,
     /// so the calibrated arm's branches are split by its own singular surfaces.
     pub fn singular_factors(&self, signs: &[f64; 6]) -> (f64, f64, f64) {
-        singular_factors_on_axes(&self.axes, &self.points, signs)
+        let z: [Vector3<f64>; 6] = std::array::from_fn(|i| self.axes[i] * signs[i]);
+        let p = &self.points;
+        let s5 = z[3].cross(&z[5]).dot(&z[4]);
+        let n = z[2];
+        let across = |v: Vector3<f64>| v - n * v.dot(&n);
+        let (upper, fore) = (across(p[2] - p[1]), across(p[3] - p[2]));
+        let s3 = upper.cross(&fore).dot(&n) / (upper.norm() * fore.norm());
+        let wrist_point = closest_point_on_line(p[5], z[5], p[4], z[4]);
+        let sideways = z[0].cross(&z[1]).normalize();
+        let shoulder = (wrist_point - p[0]).dot(&sideways);
+        (s3, s5, shoulder)
     }
 }
 
-/// [`ChainFrames::singular_factors`] of the joints' axes (times their signs) and points.
-pub(crate) fn singular_factors_on_axes(
-    axes: &[Vector3<f64>; 6],
-    points: &[Vector3<f64>; 6],
-    signs: &[f64; 6],
-) -> (f64, f64, f64) {
-    let z: [Vector3<f64>; 6] = std::array::from_fn(|i| axes[i] * signs[i]);
-    let p = points;
-    let s5 = z[3].cross(&z[5]).dot(&z[4]);
-    let n = z[2];
-    let across = |v: Vector3<f64>| v - n * v.dot(&n);
-    let (upper, fore) = (across(p[2] - p[1]), across(p[3] - p[2]));
-    let s3 = upper.cross(&fore).dot(&n) / (upper.norm() * fore.norm());
-    let wrist_point = closest_point_on_line(p[5], z[5], p[4], z[4]);
-    let sideways = z[0].cross(&z[1]).normalize();
-    let shoulder = (wrist_point - p[0]).dot(&sideways);
-    (s3, s5, shoulder)
-}
+/// `1 - (u . v)^2` below which two unit axes count as parallel for their nearest points.
+pub(crate) const PARALLEL_AXES: f64 = 1e-12;
 
 /// The error `[p_target - p; omega]` that takes `from` to `target`, `omega` the rotation vector
 /// of `R_target R^T` to first order (exact direction, `sin` of the angle).
@@ -166,7 +160,7 @@ fn closest_point_on_line(
     let w = a - b;
     let (uv, uw, vw) = (u.dot(&v), u.dot(&w), v.dot(&w));
     let denominator = 1.0 - uv * uv;
-    if denominator < 1e-12 {
+    if denominator < PARALLEL_AXES {
         return a;
     }
     a + u * ((uv * vw - uw) / denominator)

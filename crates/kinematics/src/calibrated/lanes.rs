@@ -9,7 +9,7 @@ use nalgebra::Vector3;
 use crate::angles::same_configuration;
 #[cfg(doc)]
 use crate::calibrated::chain::ChainFrames;
-use crate::calibrated::chain::JointChain;
+use crate::calibrated::chain::{JointChain, PARALLEL_AXES};
 use crate::calibrated::refine::{
     FALLBACK_NEWTON_STEPS, MAX_NEWTON_STEPS, MAX_STEP, REFINE_TOLERANCE, Root,
 };
@@ -244,7 +244,7 @@ impl<V: Lanes4> Frames<V> {
         let (uv, uw, vw) = (dot(u, v), dot(u, &w), dot(v, &w));
         let denominator = (-uv).mul_add(uv, V::splat(1.0));
         let t = V::select(
-            denominator.lt(V::splat(1e-12)),
+            denominator.lt(V::splat(PARALLEL_AXES)),
             V::splat(0.0),
             uv.mul_add(vw, -uw) / denominator,
         );
