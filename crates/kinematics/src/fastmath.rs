@@ -549,13 +549,19 @@ impl<const W: usize> Lane for Lanes<W> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
     /// `|a - b|` in units in the last place of `b`.
     fn ulps(a: f64, b: f64) -> f64 {
         let exponent = f64::from_bits(b.abs().to_bits() & 0x7ff0_0000_0000_0000);
         (a - b).abs() / (exponent * f64::EPSILON).max(5e-324)
+    }
+
+    /// [`ulps`], or `|a - b|` over the machine epsilon where that is smaller: a sine or cosine
+    /// near zero is held to an absolute error, its ulp there being far below its argument's.
+    pub(crate) fn sin_cos_ulps(a: f64, b: f64) -> f64 {
+        ulps(a, b).min((a - b).abs() / f64::EPSILON)
     }
 
     #[test]
@@ -692,8 +698,9 @@ mod tests {
             for j in 0..6 {
                 let (ls, lc) = x[j].sin_cos();
                 worst_abs = worst_abs.max((s[j] - ls).abs()).max((c[j] - lc).abs());
-                worst = worst.max(ulps(s[j], ls).min((s[j] - ls).abs() / f64::EPSILON));
-                worst = worst.max(ulps(c[j], lc).min((c[j] - lc).abs() / f64::EPSILON));
+                worst = worst
+                    .max(sin_cos_ulps(s[j], ls))
+                    .max(sin_cos_ulps(c[j], lc));
             }
         }
         assert!(worst <= 1.0, "worst error {worst} ulps");

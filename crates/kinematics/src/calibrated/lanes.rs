@@ -1,8 +1,9 @@
-//! Newton's method for four slots at once, one slot per SIMD lane: the same steps as
+//! Newton's method for four starts at once, one per SIMD lane: the same steps as
 //! [`super::refine::newton`] (the chain's product, the pose error, elimination with partial
-//! pivoting, the step shortened to [`MAX_STEP`]), each lane stopping where its own slot
-//! converges or fails. Most of a calibrated IK is these iterations, and the eight slots' are
-//! independent (docs/calibrated-arms.md).
+//! pivoting, the step shortened to [`MAX_STEP`]), each lane stopping where its own start
+//! converges or fails; and likewise the deflated and the damped iterations of the searches.
+//! Most of a calibrated IK is these iterations, and the eight slots' are independent
+//! (docs/calibrated-arms.md).
 
 use nalgebra::Vector3;
 
@@ -11,7 +12,8 @@ use crate::angles::same_configuration;
 use crate::calibrated::chain::ChainFrames;
 use crate::calibrated::chain::{JointChain, PARALLEL_AXES};
 use crate::calibrated::refine::{
-    FALLBACK_NEWTON_STEPS, MAX_NEWTON_STEPS, MAX_STEP, REFINE_TOLERANCE, Root,
+    FALLBACK_NEWTON_STEPS, MAX_NEWTON_STEPS, MAX_STEP, REFINE_TOLERANCE, Root, STALL_RATIO,
+    STALL_STEPS,
 };
 use crate::fastmath::{HALF_PI_PARTS, Lane, Lanes, Lanes4, ROUNDING_SHIFT, sin_cos_terms_fused};
 use crate::fk::{FlangeFrame, Joints};
@@ -176,6 +178,22 @@ impl<V: Lanes4> Frames<V> {
         ]
     }
 
+    /// Each joint's Jacobian column, `[z x (p_flange - p); z]`, in every lane.
+    #[inline(always)]
+    fn jacobian_columns(&self) -> [[V; 6]; 6] {
+        let mut columns = [[V::splat(0.0); 6]; 6];
+        for (column, (z, point)) in columns.iter_mut().zip(self.axes.iter().zip(&self.points)) {
+            let arm = [
+                self.position[0] - point[0],
+                self.position[1] - point[1],
+                self.position[2] - point[2],
+            ];
+            let linear = cross(z, &arm);
+            *column = [linear[0], linear[1], linear[2], z[0], z[1], z[2]];
+        }
+        columns
+    }
+
     /// [`ChainFrames::newton_step`] in every lane; the mask marks the lanes whose Jacobian was
     /// exactly singular or whose step is not finite.
     // Indexed loops: the iterator forms compiled to lane-by-lane branches here.
@@ -198,27 +216,35 @@ impl<V: Lanes4> Frames<V> {
         for (row, e) in rows.iter_mut().zip(error) {
             row[6] = *e;
         }
+        solve(rows)
+    }
+
+    /// The damped (Levenberg-Marquardt) step of the fall-backs, `(J^T J + damping I)^-1 J^T
+    /// error`, in every lane (see [`super::refine::newton_steps`]); the mask as for
+    /// [`Frames::newton_step`].
+    #[allow(clippy::needless_range_loop)]
+    #[inline(always)]
+    fn damped_step(&self, error: &[V; 6], damping: V) -> ([V; 6], V::Mask) {
+        let columns = self.jacobian_columns();
         let zero = V::splat(0.0);
-        let mut failed = V::mask_splat(false);
-        // One call per column, so that every loop below has constant bounds and unrolls into
-        // straight-line vector code.
-        eliminate::<V, 0>(&mut rows, &mut failed);
-        eliminate::<V, 1>(&mut rows, &mut failed);
-        eliminate::<V, 2>(&mut rows, &mut failed);
-        eliminate::<V, 3>(&mut rows, &mut failed);
-        eliminate::<V, 4>(&mut rows, &mut failed);
-        eliminate::<V, 5>(&mut rows, &mut failed);
-        let mut step = [zero; 6];
-        substitute::<V, 5>(&rows, &mut step);
-        substitute::<V, 4>(&rows, &mut step);
-        substitute::<V, 3>(&rows, &mut step);
-        substitute::<V, 2>(&rows, &mut step);
-        substitute::<V, 1>(&rows, &mut step);
-        substitute::<V, 0>(&rows, &mut step);
-        for s in &step {
-            failed = failed | !s.abs().lt(V::splat(f64::INFINITY));
+        let mut rows = [[zero; 7]; 6];
+        for a in 0..6 {
+            for b in a..6 {
+                let mut entry = zero;
+                for k in 0..6 {
+                    entry = columns[a][k].mul_add(columns[b][k], entry);
+                }
+                rows[a][b] = entry;
+                rows[b][a] = entry;
+            }
+            rows[a][a] = rows[a][a] + damping;
+            let mut gradient = zero;
+            for k in 0..6 {
+                gradient = columns[a][k].mul_add(error[k], gradient);
+            }
+            rows[a][6] = gradient;
         }
-        (step, failed)
+        solve(rows)
     }
 
     /// [`ChainFrames::singular_factors`] in every lane, as arrays (`s3`, `s5`, the shoulder
@@ -281,7 +307,35 @@ impl LaneFactors {
     }
 }
 
-/// Column `C` of the elimination of [`Frames::newton_step`]: partial pivoting lane by lane
+/// The solution of the 6 x 6 system whose augmented rows are `rows`, in every lane: Gaussian
+/// elimination with partial pivoting; the mask marks the lanes with a zero pivot or a solution
+/// that is not finite.
+#[inline(always)]
+fn solve<V: Lane>(mut rows: [[V; 7]; 6]) -> ([V; 6], V::Mask) {
+    let zero = V::splat(0.0);
+    let mut failed = V::mask_splat(false);
+    // One call per column, so that every loop below has constant bounds and unrolls into
+    // straight-line vector code.
+    eliminate::<V, 0>(&mut rows, &mut failed);
+    eliminate::<V, 1>(&mut rows, &mut failed);
+    eliminate::<V, 2>(&mut rows, &mut failed);
+    eliminate::<V, 3>(&mut rows, &mut failed);
+    eliminate::<V, 4>(&mut rows, &mut failed);
+    eliminate::<V, 5>(&mut rows, &mut failed);
+    let mut step = [zero; 6];
+    substitute::<V, 5>(&rows, &mut step);
+    substitute::<V, 4>(&rows, &mut step);
+    substitute::<V, 3>(&rows, &mut step);
+    substitute::<V, 2>(&rows, &mut step);
+    substitute::<V, 1>(&rows, &mut step);
+    substitute::<V, 0>(&rows, &mut step);
+    for s in &step {
+        failed = failed | !s.abs().lt(V::splat(f64::INFINITY));
+    }
+    (step, failed)
+}
+
+/// Column `C` of the elimination of [`solve`]: partial pivoting lane by lane
 /// (each larger candidate swapped up in turn), then the rows below cleared; `failed` gains the
 /// lanes whose pivot is zero.
 #[allow(clippy::needless_range_loop)]
@@ -327,7 +381,7 @@ pub(crate) fn newton_group(
     starts: &[Joints],
     out: &mut [Option<Root>],
 ) {
-    iterate::<MAX_NEWTON_STEPS>(chain, target, starts, &[], out);
+    iterate::<MAX_NEWTON_STEPS, false>(chain, target, starts, &[], out);
 }
 
 /// Newton's method deflated at the roots `known`, from each start, four at a time: what
@@ -341,7 +395,20 @@ pub(crate) fn deflated_group(
     known: &[Joints],
     out: &mut [Option<Root>],
 ) {
-    iterate::<FALLBACK_NEWTON_STEPS>(chain, target, starts, known, out);
+    iterate::<FALLBACK_NEWTON_STEPS, false>(chain, target, starts, known, out);
+}
+
+/// The fall-backs' damped Newton from each start, four at a time: what
+/// [`super::refine::newton_steps`] with [`FALLBACK_NEWTON_STEPS`] gives from that start up to
+/// rounding (the same damping, stall test and step budget).
+#[inline(always)]
+pub(crate) fn damped_group(
+    chain: &JointChain,
+    target: &FlangeFrame,
+    starts: &[Joints],
+    out: &mut [Option<Root>],
+) {
+    iterate::<FALLBACK_NEWTON_STEPS, true>(chain, target, starts, &[], out);
 }
 
 /// `d` moved by whole turns into `[-pi, pi]` (to rounding), lane by lane.
@@ -388,7 +455,7 @@ fn deflate<V: Lane>(q: &[V; 6], known: &[Joints], step: &mut [V; 6]) -> V::Mask 
 /// The iteration of [`newton_group`] and [`deflated_group`], compiled on its own for AVX2 and
 /// FMA where the CPU has them: inlined into its callers it was too large for the compiler to
 /// keep its lanes in registers.
-fn iterate<const STEPS: usize>(
+fn iterate<const STEPS: usize, const DAMPED: bool>(
     chain: &JointChain,
     target: &FlangeFrame,
     starts: &[Joints],
@@ -398,25 +465,25 @@ fn iterate<const STEPS: usize>(
     #[cfg(target_arch = "x86_64")]
     if crate::fastmath::has_avx2_fma() {
         // SAFETY: the CPU supports AVX2 and FMA, checked just above.
-        return unsafe { iterate_avx2::<STEPS>(chain, target, starts, known, out) };
+        return unsafe { iterate_avx2::<STEPS, DAMPED>(chain, target, starts, known, out) };
     }
-    iterate_generic::<Lanes<WIDTH>, STEPS>(chain, target, starts, known, out)
+    iterate_generic::<Lanes<WIDTH>, STEPS, DAMPED>(chain, target, starts, known, out)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-fn iterate_avx2<const STEPS: usize>(
+fn iterate_avx2<const STEPS: usize, const DAMPED: bool>(
     chain: &JointChain,
     target: &FlangeFrame,
     starts: &[Joints],
     known: &[Joints],
     out: &mut [Option<Root>],
 ) {
-    iterate_generic::<crate::fastmath::avx::F64x4, STEPS>(chain, target, starts, known, out)
+    iterate_generic::<crate::fastmath::avx::F64x4, STEPS, DAMPED>(chain, target, starts, known, out)
 }
 
 #[inline(always)]
-fn iterate_generic<V: Lanes4, const STEPS: usize>(
+fn iterate_generic<V: Lanes4, const STEPS: usize, const DAMPED: bool>(
     chain: &JointChain,
     target: &FlangeFrame,
     starts: &[Joints],
@@ -441,6 +508,10 @@ fn iterate_generic<V: Lanes4, const STEPS: usize>(
     for o in out.iter_mut() {
         *o = None;
     }
+    // The damped iteration's stall test, lane by lane, as in `newton_steps`.
+    let mut best = [f64::INFINITY; WIDTH];
+    let mut stalled = [0; WIDTH];
+    let mut damping = [0.0; WIDTH];
     for _ in 0..=STEPS {
         let limit = V::splat(crate::fastmath::REDUCTION_LIMIT);
         let inside = q
@@ -492,12 +563,27 @@ fn iterate_generic<V: Lanes4, const STEPS: usize>(
                 running &= !(1 << l);
             } else if !r.is_finite() {
                 running &= !(1 << l);
+            } else if DAMPED {
+                if r > STALL_RATIO * best[l] {
+                    stalled[l] += 1;
+                    if stalled[l] == STALL_STEPS {
+                        running &= !(1 << l);
+                    }
+                } else {
+                    stalled[l] = 0;
+                }
+                best[l] = best[l].min(r);
+                damping[l] = (r * r).min(1e-6);
             }
         }
         if running == 0 {
             return;
         }
-        let (mut step, mut failed) = frames.newton_step(&error);
+        let (mut step, mut failed) = if DAMPED {
+            frames.damped_step(&error, V::from_array(damping))
+        } else {
+            frames.newton_step(&error)
+        };
         if !known.is_empty() {
             failed = failed | deflate(&q, known, &mut step);
         }
@@ -519,7 +605,7 @@ fn iterate_generic<V: Lanes4, const STEPS: usize>(
         // A plain Newton step this short lands within the tolerance (see FINAL_STEP). A deflated
         // one does not solve the linear model (the deflation scales it, by up to twice the
         // inverse distance to a known root), so a deflated lane evaluates its result.
-        if known.is_empty() {
+        if known.is_empty() && !DAMPED {
             let length = length.to_array();
             for l in 0..n {
                 if running >> l & 1 == 0 || length[l] > FINAL_STEP {
@@ -542,6 +628,7 @@ fn iterate_generic<V: Lanes4, const STEPS: usize>(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::fastmath::tests::sin_cos_ulps;
     use crate::model::RobotModel;
     use nalgebra::Isometry3;
     use rand::{RngExt, SeedableRng};
@@ -560,13 +647,6 @@ mod tests {
         JointChain::new(origins, *exact.flange_offset(), *exact.signs()).unwrap()
     }
 
-    /// Units in the last place between `a` and `b`, or their difference over the machine epsilon
-    /// where that is smaller (near zero, where the ulp is tiny).
-    fn error_in_ulps(a: f64, b: f64) -> f64 {
-        let ulp = f64::EPSILON * b.abs().max(f64::MIN_POSITIVE);
-        ((a - b).abs() / ulp).min((a - b).abs() / f64::EPSILON)
-    }
-
     /// The lanes' sine and cosine (fused multiply-adds, so not the bits of
     /// [`crate::fastmath::sin_cos6`]) stay within one unit in the last place of libm's.
     #[test]
@@ -580,8 +660,8 @@ mod tests {
             for (l, v) in x.iter().enumerate() {
                 let (ls, lc) = v.sin_cos();
                 worst = worst
-                    .max(error_in_ulps(s.0[l], ls))
-                    .max(error_in_ulps(c.0[l], lc));
+                    .max(sin_cos_ulps(s.0[l], ls))
+                    .max(sin_cos_ulps(c.0[l], lc));
             }
         }
         // Whole quadrants, where the reduction's rounding decides the quadrant.
@@ -589,8 +669,8 @@ mod tests {
             let x = f64::from(k) * std::f64::consts::FRAC_PI_2;
             let (s, c) = sin_cos(Lanes::<4>::splat(x));
             worst = worst
-                .max(error_in_ulps(s.0[0], x.sin()))
-                .max(error_in_ulps(c.0[0], x.cos()));
+                .max(sin_cos_ulps(s.0[0], x.sin()))
+                .max(sin_cos_ulps(c.0[0], x.cos()));
         }
         assert!(worst <= 1.0, "worst error {worst} ulps");
     }
@@ -610,31 +690,52 @@ mod tests {
             let q: Joints = std::array::from_fn(|_| rng.random_range(-3.0..3.0));
             let target = chain.flange(&q);
             let n = 1 + trial % WIDTH;
-            let spread = if trial % 3 == 0 { 0.3 } else { 0.02 };
+            let spread = if trial % 2 == 0 { 0.3 } else { 0.02 };
             let starts: Vec<Joints> = (0..n)
                 .map(|_| q.map(|v| v + rng.random_range(-spread..spread)))
                 .collect();
-            let known: Vec<Joints> = if trial % 2 == 0 { vec![] } else { vec![q] };
+            // Plain, deflated and damped Newton in turn.
+            let mode = trial % 3;
+            let known: Vec<Joints> = if mode == 1 { vec![q] } else { vec![] };
             let mut registers = vec![None; n];
             let mut arrays = vec![None; n];
-            if known.is_empty() {
-                iterate::<MAX_NEWTON_STEPS>(&chain, &target, &starts, &known, &mut registers);
-                iterate_generic::<Lanes<WIDTH>, MAX_NEWTON_STEPS>(
-                    &chain,
-                    &target,
-                    &starts,
-                    &known,
-                    &mut arrays,
-                );
-            } else {
-                iterate::<FALLBACK_NEWTON_STEPS>(&chain, &target, &starts, &known, &mut registers);
-                iterate_generic::<Lanes<WIDTH>, FALLBACK_NEWTON_STEPS>(
-                    &chain,
-                    &target,
-                    &starts,
-                    &known,
-                    &mut arrays,
-                );
+            match mode {
+                0 => {
+                    iterate::<MAX_NEWTON_STEPS, false>(
+                        &chain,
+                        &target,
+                        &starts,
+                        &[],
+                        &mut registers,
+                    );
+                    iterate_generic::<Lanes<WIDTH>, MAX_NEWTON_STEPS, false>(
+                        &chain,
+                        &target,
+                        &starts,
+                        &[],
+                        &mut arrays,
+                    );
+                }
+                1 => {
+                    deflated_group(&chain, &target, &starts, &known, &mut registers);
+                    iterate_generic::<Lanes<WIDTH>, FALLBACK_NEWTON_STEPS, false>(
+                        &chain,
+                        &target,
+                        &starts,
+                        &known,
+                        &mut arrays,
+                    );
+                }
+                _ => {
+                    damped_group(&chain, &target, &starts, &mut registers);
+                    iterate_generic::<Lanes<WIDTH>, FALLBACK_NEWTON_STEPS, true>(
+                        &chain,
+                        &target,
+                        &starts,
+                        &[],
+                        &mut arrays,
+                    );
+                }
             }
             for (a, b) in registers.iter().zip(&arrays) {
                 let bits = |r: &Option<Root>| {
@@ -688,5 +789,58 @@ mod tests {
             }
         }
         assert!(converged > 1000, "only {converged} lanes converged");
+    }
+
+    /// The fall-backs' damped Newton in lanes finds what the scalar damped iteration finds, lane
+    /// by lane: from starts near roots, near the elbow's fold (q3 about 0), where the steps are
+    /// damped and converge slowly, and beyond the fold's reach, where they stall.
+    #[test]
+    fn damped_lanes_converge_where_the_scalar_damped_iteration_does() {
+        let chain = perturbed("ur5e", [0.002, -0.001, 0.0015], [0.003, 0.002, -0.004]);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(13);
+        let (mut converged, mut gave_up) = (0, 0);
+        for trial in 0..300 {
+            let mut q: Joints = std::array::from_fn(|_| rng.random_range(-3.0..3.0));
+            if trial % 2 == 0 {
+                q[2] = rng.random_range(-0.02..0.02);
+            }
+            let mut target = chain.flange(&q);
+            if trial % 4 == 0 {
+                // Stretched out and 5 mm further: out of reach, where the steps stall.
+                target.position *= 1.0 + 0.005 / target.position.norm();
+            }
+            let n = 1 + trial % WIDTH;
+            let starts: Vec<Joints> = (0..n)
+                .map(|_| q.map(|v| v + rng.random_range(-0.2..0.2)))
+                .collect();
+            let mut lanes = vec![None; n];
+            damped_group(&chain, &target, &starts, &mut lanes);
+            for (start, lane) in starts.iter().zip(&lanes) {
+                let scalar = crate::calibrated::refine::newton_steps(
+                    &chain,
+                    &target,
+                    *start,
+                    FALLBACK_NEWTON_STEPS,
+                );
+                assert_eq!(
+                    lane.is_some(),
+                    scalar.is_some(),
+                    "trial {trial} from {start:?}"
+                );
+                match (lane, scalar) {
+                    (Some(a), Some(b)) => {
+                        // Next to the fold a residual of 1e-13 leaves the angles up to about
+                        // 1e-8 from the root (docs/calibrated-arms.md, step 8).
+                        assert!(crate::angles::same_configuration(&a.q, &b.q, 1e-7));
+                        let back = chain.flange(&a.q);
+                        assert!((back.position - target.position).norm() <= REFINE_TOLERANCE);
+                        converged += 1;
+                    }
+                    _ => gave_up += 1,
+                }
+            }
+        }
+        assert!(converged > 300, "only {converged} lanes converged");
+        assert!(gave_up > 50, "only {gave_up} lanes gave up");
     }
 }

@@ -33,10 +33,10 @@ pub const MAX_NEWTON_STEPS: usize = 8;
 
 /// A step that leaves the residual above this fraction of the best so far has stalled; after
 /// [`STALL_STEPS`] of them in a row the iteration is given up.
-const STALL_RATIO: f64 = 0.95;
+pub(crate) const STALL_RATIO: f64 = 0.95;
 
 /// See [`STALL_RATIO`].
-const STALL_STEPS: usize = 8;
+pub(crate) const STALL_STEPS: usize = 8;
 
 /// Newton steps of the fall-backs near a singular surface.
 pub(crate) const FALLBACK_NEWTON_STEPS: usize = 40;
@@ -186,7 +186,6 @@ fn corrected_start(
     first: (Joints, SlotStatus),
 ) -> Result<Joints, SlotStatus> {
     let (mut q, mut status) = first;
-    let target_pose = target.to_isometry();
     for round in 0..SEED_ROUNDS {
         if !q.iter().all(|v| v.is_finite()) {
             return Err(match status {
@@ -202,10 +201,14 @@ fn corrected_start(
             break;
         }
         // The seed target that the chain's error at q would carry onto the real target:
-        // T C(q)^-1 N(q).
-        let nominal = flange_closed_form(model.dh(), &model.dh_angles(&q)).to_isometry();
-        let corrected = target_pose * exact.to_isometry().inverse() * nominal;
-        (q, status) = analytic_slot(model, k, &FlangeFrame::from_isometry(&corrected), slot);
+        // T C(q)^-1 N(q), in matrices (a quaternion round trip costs more than the products).
+        let nominal = flange_closed_form(model.dh(), &model.dh_angles(&q));
+        let undo = target.rotation * exact.rotation.transpose();
+        let corrected = FlangeFrame {
+            rotation: undo * nominal.rotation,
+            position: target.position + undo * (nominal.position - exact.position),
+        };
+        (q, status) = analytic_slot(model, k, &corrected, slot);
     }
     if status != SlotStatus::Valid {
         return Err(status);
@@ -232,11 +235,11 @@ fn refine_all(
         }
     }
     let mut roots = [None; SLOT_COUNT];
-    let mut first = 0;
-    while first < n {
-        let end = (first + lanes::WIDTH).min(n);
-        lanes::newton_group(chain, target, &queued[first..end], &mut roots[first..end]);
-        first = end;
+    for (group, out) in queued[..n]
+        .chunks(lanes::WIDTH)
+        .zip(roots.chunks_mut(lanes::WIDTH))
+    {
+        lanes::newton_group(chain, target, group, &mut out[..group.len()]);
     }
     let mut results = starts.map(|start| start.map(|_| Root::default()));
     for (root, &slot) in roots[..n].iter().zip(&slots) {
@@ -262,11 +265,13 @@ const FALLBACK_REACH: f64 = 30.0;
 /// [`search_wrist_turns`] to look for its slots.
 const WRIST_SEARCH_REACH: f64 = 4.0;
 
-/// Starts of [`search_wrist_turns`] per slot: q6 a quarter turn apart.
+/// Starts of [`search_wrist_turns`] per slot: q6 a quarter turn apart, one lane group.
 const WRIST_TURNS: usize = 4;
+const _: () = assert!(WRIST_TURNS <= lanes::WIDTH);
 
-/// Real roots a general 6R arm can have (the bound of its degree-16 polynomial).
-const MAX_ROOTS: usize = 16;
+/// Starts of a twin search ([`search_twins`]): the flipped wrist, and a short step to either
+/// side along the fold's direction.
+const TWIN_STARTS: usize = 3;
 
 /// How near a singular surface (its factor, in multiples of the largest rotation between the
 /// chain's and the nearby table's flange, and at most [`NEAR_SINGULAR`]) a solution must be for
@@ -398,7 +403,9 @@ pub(crate) fn deflated_newton(
 /// surface with a slot across it still empty. Near a fold (two roots about to meet, the elbow's
 /// or the shoulder's) the twin lies along the Jacobian's smallest singular direction: deflated
 /// Newton from a short step that way, to both sides. Near the wrist singularity it lies across
-/// the wrist: deflated Newton from the flipped wrist first.
+/// the wrist: deflated Newton from the flipped wrist first. The searches of a pass run side by
+/// side, four starts at a time, each deflated at the roots known when the pass began; a second
+/// pass searches from the roots the first one placed.
 fn search_twins(
     model: &RobotModel,
     chain: &JointChain,
@@ -409,6 +416,8 @@ fn search_twins(
 ) {
     let mut searched: [Option<Joints>; SLOT_COUNT] = [None; SLOT_COUNT];
     for _ in 0..2 {
+        let mut starts = [[0.0; 6]; TWIN_STARTS * SLOT_COUNT];
+        let mut count = 0;
         for i in 0..SLOT_COUNT {
             let Some(Root { q: x, factors }) = found[i] else {
                 continue;
@@ -424,31 +433,32 @@ fn search_twins(
             let Some(v_t) = svd.v_t else { continue };
             let null = v_t.row(svd.singular_values.imin()).transpose();
             let along = |side: f64| -> Joints { std::array::from_fn(|j| x[j] + side * null[j]) };
-            let starts = [
-                wrist_flipped(model, &x, factors.1),
-                along(FOLD_STEP),
-                along(-FOLD_STEP),
-            ];
-            let first = if near & 2 != 0 { 0 } else { 1 };
-            let mut known = [[0.0; 6]; MAX_ROOTS];
-            let mut n = 0;
-            for root in found.iter().flatten() {
-                known[n] = root.q;
-                n += 1;
+            if near & 2 != 0 {
+                starts[count] = wrist_flipped(model, &x, factors.1);
+                count += 1;
             }
-            // The starts run side by side, each deflated at the roots known before the search.
-            let mut roots = [None; 3];
-            let starts = &starts[first..];
-            lanes::deflated_group(
-                chain,
-                target,
-                starts,
-                &known[..n],
-                &mut roots[..starts.len()],
-            );
-            for root in roots.into_iter().flatten() {
-                place(model, root, found);
-            }
+            starts[count] = along(FOLD_STEP);
+            starts[count + 1] = along(-FOLD_STEP);
+            count += 2;
+        }
+        if count == 0 {
+            return;
+        }
+        let mut known = [[0.0; 6]; SLOT_COUNT];
+        let mut n = 0;
+        for root in found.iter().flatten() {
+            known[n] = root.q;
+            n += 1;
+        }
+        let mut roots = [None; TWIN_STARTS * SLOT_COUNT];
+        for (group, out) in starts[..count]
+            .chunks(lanes::WIDTH)
+            .zip(roots.chunks_mut(lanes::WIDTH))
+        {
+            lanes::deflated_group(chain, target, group, &known[..n], &mut out[..group.len()]);
+        }
+        for root in roots[..count].iter().flatten() {
+            place(model, *root, found);
         }
     }
 }
@@ -480,16 +490,19 @@ fn search_wrist_turns(
         if s5.abs() > wrist_reach {
             continue;
         }
-        for k in 0..WRIST_TURNS {
+        let mut starts = [*seed; WRIST_TURNS];
+        for (k, start) in starts.iter_mut().enumerate() {
             let turn = std::f64::consts::TAU * k as f64 / WRIST_TURNS as f64;
-            let mut start = *seed;
             start[5] += signs[5] * turn;
             start[3] -= signs[3] * c5.signum() * turn;
+        }
+        // The turns side by side, their roots taken in turn order.
+        let mut roots = [None; WRIST_TURNS];
+        lanes::damped_group(chain, target, &starts, &mut roots);
+        for root in roots.into_iter().flatten() {
             // Only into an empty slot of its own branch: these starts are not near the roots
             // they find, so a root is not put across a surface as a near twin would be.
-            if let Some(root) = newton_steps(chain, target, start, FALLBACK_NEWTON_STEPS)
-                && found[root.slot()].is_none()
-            {
+            if found[root.slot()].is_none() {
                 place(model, root, found);
                 if found[i].is_some() {
                     break;
@@ -642,7 +655,10 @@ pub(crate) fn solve_calibrated(
     for stray in strays.into_iter().flatten() {
         place(model, stray, &mut found);
     }
+    // The fall-backs, side by side in lanes, placed in slot order.
     let mut tried = [false; SLOT_COUNT];
+    let mut fallbacks = [[0.0; 6]; SLOT_COUNT];
+    let mut count = 0;
     for i in 0..SLOT_COUNT {
         // Out of reach, an elbow's two slots share the clamped seed, and the same start finds
         // the same root.
@@ -650,9 +666,18 @@ pub(crate) fn solve_calibrated(
             continue;
         }
         tried[i] = true;
-        if let Some(root) = newton_steps(chain, target, seeds[i].0, FALLBACK_NEWTON_STEPS) {
-            place(model, root, &mut found);
-        }
+        fallbacks[count] = seeds[i].0;
+        count += 1;
+    }
+    let mut fallback_roots = [None; SLOT_COUNT];
+    for (group, out) in fallbacks[..count]
+        .chunks(lanes::WIDTH)
+        .zip(fallback_roots.chunks_mut(lanes::WIDTH))
+    {
+        lanes::damped_group(chain, target, group, &mut out[..group.len()]);
+    }
+    for root in fallback_roots[..count].iter().flatten() {
+        place(model, *root, &mut found);
     }
     let twin_reach = (TWIN_REACH * check.max_seed_rotation_rad).min(NEAR_SINGULAR);
     search_twins(model, chain, target, &plausible, twin_reach, &mut found);
