@@ -43,7 +43,7 @@ pub(crate) const FALLBACK_NEWTON_STEPS: usize = 40;
 
 /// Seed-target corrections before Newton's method takes over. Each divides the error by about
 /// the calibration's relative size (1e-2 for the largest tested), so three leave micrometres.
-const SEED_ROUNDS: usize = 4;
+const SEED_ROUNDS: usize = 3;
 
 /// Error (m, rad) below which the seed stage hands over to Newton's method.
 const SEED_HANDOVER: f64 = 1e-7;
@@ -186,14 +186,14 @@ fn corrected_start(
     first: (Joints, SlotStatus),
 ) -> Result<Joints, SlotStatus> {
     let (mut q, mut status) = first;
-    for round in 0..SEED_ROUNDS {
+    for round in 0..=SEED_ROUNDS {
         if !q.iter().all(|v| v.is_finite()) {
             return Err(match status {
                 SlotStatus::Valid => SlotStatus::WristSingular,
                 other => other,
             });
         }
-        if round + 1 == SEED_ROUNDS {
+        if round == SEED_ROUNDS {
             break;
         }
         let exact = chain.flange(&q);
@@ -208,7 +208,19 @@ fn corrected_start(
             rotation: undo * nominal.rotation,
             position: target.position + undo * (nominal.position - exact.position),
         };
+        let before = status;
         (q, status) = analytic_slot(model, k, &corrected, slot);
+        // A slot that two rounds leave out of the table's reach stays there: each round moves
+        // the target by about a hundredth of the round before. Not so near the wrist
+        // singularity, where the table's q6 (divided by s5) and with it its reach follow the
+        // calibration's error (step 7).
+        if round >= 1
+            && status == before
+            && status != SlotStatus::Valid
+            && model.dh_angles(&q)[4].sin().abs() > NEAR_SINGULAR
+        {
+            break;
+        }
     }
     if status != SlotStatus::Valid {
         return Err(status);
