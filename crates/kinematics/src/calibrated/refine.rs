@@ -175,7 +175,8 @@ pub(crate) fn newton_steps(
 
 /// Where Newton's method starts for a slot whose seed `first` (the analytic slot at the
 /// target, with its flags) is not enough: the seed after its corrections. `Err` holds the
-/// status of a slot that got no angles.
+/// status of a slot that got no angles. `first_flange` is the chain's flange at the seed where
+/// the caller has it.
 #[inline(always)]
 fn corrected_start(
     model: &RobotModel,
@@ -184,6 +185,7 @@ fn corrected_start(
     target: &FlangeFrame,
     slot: usize,
     first: (Joints, SlotStatus),
+    first_flange: Option<FlangeFrame>,
 ) -> Result<Joints, SlotStatus> {
     let (mut q, mut status) = first;
     for round in 0..=SEED_ROUNDS {
@@ -196,7 +198,10 @@ fn corrected_start(
         if round == SEED_ROUNDS {
             break;
         }
-        let exact = chain.flange(&q);
+        let exact = match first_flange {
+            Some(exact) if round == 0 => exact,
+            _ => chain.flange(&q),
+        };
         if residual(&pose_error(&exact, target)) <= SEED_HANDOVER {
             break;
         }
@@ -589,12 +594,9 @@ pub(crate) fn solve_calibrated(
         FALLBACK_REACH * check.max_seed_offset_m,
         FALLBACK_REACH * check.max_seed_rotation_rad,
     );
-    let near_target = |q: &Joints| {
-        q.iter().all(|v| v.is_finite()) && {
-            let error = pose_error(&chain.flange(q), target);
-            error.fixed_rows::<3>(0).norm() <= reach_m
-                && error.fixed_rows::<3>(3).norm() <= reach_rad
-        }
+    let near_target = |exact: &FlangeFrame| {
+        let error = pose_error(exact, target);
+        error.fixed_rows::<3>(0).norm() <= reach_m && error.fixed_rows::<3>(3).norm() <= reach_rad
     };
     // Slots whose branch may reach the target on the chain: the seed's did, or the seed (clamped
     // where the table's branch does not reach) is within the calibration's reach of it.
@@ -603,22 +605,39 @@ pub(crate) fn solve_calibrated(
     // A loop, not `array::from_fn`: its closure would be compiled outside the FMA dispatch.
     let mut starts = [Err(SlotStatus::NotConverged); SLOT_COUNT];
     let mut near = [None; SLOT_COUNT];
+    // The chain's flange at each seed that is not valid: the reach check's, and the first
+    // correction round's.
+    let mut seed_flanges: [Option<FlangeFrame>; SLOT_COUNT] = [None; SLOT_COUNT];
     for i in 0..SLOT_COUNT {
         let (q, status) = seeds[i];
+        if status == SlotStatus::Valid {
+            starts[i] = Ok(q);
+            continue;
+        }
+        if !q.iter().all(|v| v.is_finite()) {
+            near[i] = Some(false);
+            starts[i] = Err(status);
+            continue;
+        }
         // Out of reach, an elbow's two slots share the clamped seed.
-        let is_near = |q: &Joints| match (0..i).find(|&j| near[j].is_some() && seeds[j].0 == *q) {
-            Some(j) => near[j] == Some(true),
-            None => near_target(q),
+        let shared = (0..i).find_map(|j| match seed_flanges[j] {
+            Some(exact) if seeds[j].0 == q => Some((exact, near[j] == Some(true))),
+            _ => None,
+        });
+        let (exact, is_near) = match shared {
+            Some(known) => known,
+            None => {
+                let exact = chain.flange(&q);
+                (exact, near_target(&exact))
+            }
         };
-        starts[i] = if status == SlotStatus::Valid {
-            Ok(q)
-        } else if is_near(&q) {
-            near[i] = Some(true);
-            corrected_start(model, chain, &k, target, i, seeds[i])
+        seed_flanges[i] = Some(exact);
+        near[i] = Some(is_near);
+        starts[i] = if is_near {
+            corrected_start(model, chain, &k, target, i, seeds[i], Some(exact))
         } else {
             // A seed clamped far from the target belongs to a branch whose chain cannot reach
             // it either.
-            near[i] = Some(false);
             Err(status)
         };
     }
@@ -640,7 +659,7 @@ pub(crate) fn solve_calibrated(
             continue;
         }
         strays[i] = refined[i].ok();
-        again[i] = corrected_start(model, chain, &k, target, i, seeds[i]);
+        again[i] = corrected_start(model, chain, &k, target, i, seeds[i], None);
         redone[i] = true;
     }
     if redone.contains(&true) {
@@ -659,7 +678,9 @@ pub(crate) fn solve_calibrated(
             }
             Err(status) => {
                 failed[i] = status;
-                retry[i] = near[i].unwrap_or_else(|| near_target(&seed.0));
+                retry[i] = near[i].unwrap_or_else(|| {
+                    seed.0.iter().all(|v| v.is_finite()) && near_target(&chain.flange(&seed.0))
+                });
                 plausible[i] = retry[i] || seed.1 == SlotStatus::Valid;
             }
         }
