@@ -128,7 +128,7 @@ pub struct EncodedRowGroup {
 }
 
 /// Encodes frames of one schema into row groups, each column encoded and compressed as its own
-/// task on the current rayon pool, giving the same pages as [`configured_writer`]'s serial
+/// task on the current rayon pool, giving the same pages as `configured_writer`'s serial
 /// encoder. Encoding is a third of a sweep's work; done by the workers, it is shared by all
 /// threads instead of falling to the one thread that writes the file.
 pub struct RowGroupEncoder {
@@ -314,7 +314,7 @@ fn compress_page(page: Page, compression: CompressionOptions) -> Result<Compress
 }
 
 /// Opens a row-group-at-a-time Parquet writer with this crate's settings
-/// ([`configured_writer`]).
+/// (`configured_writer`).
 pub fn parquet_writer<W: Write>(
     sink: W,
     schema: &Schema,

@@ -1,4 +1,6 @@
 //! `urkin`: the command-line front end. Parsing and printing only; the work is in the libraries.
+// The argument docs are clap's help text, where `<name>` stands for a value, not an HTML tag.
+#![allow(rustdoc::invalid_html_tags)]
 
 mod args;
 mod commands;

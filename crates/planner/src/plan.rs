@@ -1,4 +1,5 @@
-//! The planner's output and entry point: [`plan`] runs the stages of [`crate::pipeline`].
+//! The planner's output and entry point: [`plan`] runs the stages of the pipeline
+//! (`pipeline.rs`).
 
 use nalgebra::Isometry3;
 use urkin_kinematics::{Joints, RobotModel};

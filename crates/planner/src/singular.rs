@@ -76,7 +76,8 @@ impl SignTracker {
 }
 
 /// The first singularity family (wrist, elbow, shoulder) whose factor has opposite nonzero signs
-/// at `a` and `b`: the motion from `a` to `b` crosses it (see [`SignTracker`]).
+/// at `a` and `b`: the motion from `a` to `b` crosses it (the planner tracks these signs along
+/// a path).
 pub fn factor_sign_change(model: &RobotModel, a: &Joints, b: &Joints) -> Option<Family> {
     FactorSigns::of(model, a).first_change(&FactorSigns::of(model, b))
 }
