@@ -12,8 +12,7 @@ use crate::angles::same_configuration;
 use crate::calibrated::chain::ChainFrames;
 use crate::calibrated::chain::{JointChain, PARALLEL_AXES};
 use crate::calibrated::refine::{
-    FALLBACK_NEWTON_STEPS, MAX_NEWTON_STEPS, MAX_STEP, REFINE_TOLERANCE, Root, STALL_RATIO,
-    STALL_STEPS,
+    FALLBACK_NEWTON_STEPS, MAX_NEWTON_STEPS, MAX_STEP, REFINE_TOLERANCE, Root, StallTest, damping,
 };
 use crate::fastmath::{HALF_PI_PARTS, Lane, Lanes, Lanes4, ROUNDING_SHIFT, sin_cos_terms_fused};
 use crate::fk::{FlangeFrame, Joints};
@@ -200,21 +199,13 @@ impl<V: Lanes4> Frames<V> {
     #[allow(clippy::needless_range_loop)]
     #[inline(always)]
     fn newton_step(&self, error: &[V; 6]) -> ([V; 6], V::Mask) {
+        let columns = self.jacobian_columns();
         let mut rows = [[V::splat(0.0); 7]; 6];
-        for (i, (z, point)) in self.axes.iter().zip(&self.points).enumerate() {
-            let arm = [
-                self.position[0] - point[0],
-                self.position[1] - point[1],
-                self.position[2] - point[2],
-            ];
-            let linear = cross(z, &arm);
-            for k in 0..3 {
-                rows[k][i] = linear[k];
-                rows[k + 3][i] = z[k];
+        for k in 0..6 {
+            for i in 0..6 {
+                rows[k][i] = columns[i][k];
             }
-        }
-        for (row, e) in rows.iter_mut().zip(error) {
-            row[6] = *e;
+            rows[k][6] = error[k];
         }
         solve(rows)
     }
@@ -452,9 +443,9 @@ fn deflate<V: Lane>(q: &[V; 6], known: &[Joints], step: &mut [V; 6]) -> V::Mask 
     on_root
 }
 
-/// The iteration of [`newton_group`] and [`deflated_group`], compiled on its own for AVX2 and
-/// FMA where the CPU has them: inlined into its callers it was too large for the compiler to
-/// keep its lanes in registers.
+/// The iteration of [`newton_group`], [`deflated_group`] and [`damped_group`], compiled on its
+/// own for AVX2 and FMA where the CPU has them: inlined into its callers it was too large for the
+/// compiler to keep its lanes in registers.
 fn iterate<const STEPS: usize, const DAMPED: bool>(
     chain: &JointChain,
     target: &FlangeFrame,
@@ -508,10 +499,9 @@ fn iterate_generic<V: Lanes4, const STEPS: usize, const DAMPED: bool>(
     for o in out.iter_mut() {
         *o = None;
     }
-    // The damped iteration's stall test, lane by lane, as in `newton_steps`.
-    let mut best = [f64::INFINITY; WIDTH];
-    let mut stalled = [0; WIDTH];
-    let mut damping = [0.0; WIDTH];
+    // The damped iteration's stall test and damping, lane by lane, as in `newton_steps`.
+    let mut stalls = [StallTest::NEW; WIDTH];
+    let mut dampings = [0.0; WIDTH];
     for _ in 0..=STEPS {
         let limit = V::splat(crate::fastmath::REDUCTION_LIMIT);
         let inside = q
@@ -564,23 +554,17 @@ fn iterate_generic<V: Lanes4, const STEPS: usize, const DAMPED: bool>(
             } else if !r.is_finite() {
                 running &= !(1 << l);
             } else if DAMPED {
-                if r > STALL_RATIO * best[l] {
-                    stalled[l] += 1;
-                    if stalled[l] == STALL_STEPS {
-                        running &= !(1 << l);
-                    }
-                } else {
-                    stalled[l] = 0;
+                if stalls[l].gives_up(r) {
+                    running &= !(1 << l);
                 }
-                best[l] = best[l].min(r);
-                damping[l] = (r * r).min(1e-6);
+                dampings[l] = damping(r);
             }
         }
         if running == 0 {
             return;
         }
         let (mut step, mut failed) = if DAMPED {
-            frames.damped_step(&error, V::from_array(damping))
+            frames.damped_step(&error, V::from_array(dampings))
         } else {
             frames.newton_step(&error)
         };

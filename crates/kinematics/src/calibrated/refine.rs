@@ -33,10 +33,43 @@ pub const MAX_NEWTON_STEPS: usize = 8;
 
 /// A step that leaves the residual above this fraction of the best so far has stalled; after
 /// [`STALL_STEPS`] of them in a row the iteration is given up.
-pub(crate) const STALL_RATIO: f64 = 0.95;
+const STALL_RATIO: f64 = 0.95;
 
 /// See [`STALL_RATIO`].
-pub(crate) const STALL_STEPS: usize = 8;
+const STALL_STEPS: usize = 8;
+
+/// The stall test of an iteration: near a singular surface the residual falls linearly (about
+/// halving per step); one that stops falling is at the nearest point of a branch that does not
+/// reach the target.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct StallTest {
+    best: f64,
+    stalled: usize,
+}
+
+impl StallTest {
+    pub(crate) const NEW: Self = Self {
+        best: f64::INFINITY,
+        stalled: 0,
+    };
+
+    /// Records the residual `r` of the next step; true once [`STALL_STEPS`] steps in a row have
+    /// stayed above [`STALL_RATIO`] of the best residual so far.
+    pub(crate) fn gives_up(&mut self, r: f64) -> bool {
+        if r > STALL_RATIO * self.best {
+            self.stalled += 1;
+        } else {
+            self.stalled = 0;
+        }
+        self.best = self.best.min(r);
+        self.stalled == STALL_STEPS
+    }
+}
+
+/// The damping of the fall-backs' Levenberg-Marquardt steps at residual `r`.
+pub(crate) fn damping(r: f64) -> f64 {
+    (r * r).min(1e-6)
+}
 
 /// Newton steps of the fall-backs near a singular surface.
 pub(crate) const FALLBACK_NEWTON_STEPS: usize = 40;
@@ -135,7 +168,7 @@ pub(crate) fn newton_steps(
     mut q: Joints,
     steps: usize,
 ) -> Option<Root> {
-    let (mut best, mut stalled) = (f64::INFINITY, 0);
+    let mut stall = StallTest::NEW;
     for _ in 0..=steps {
         let frames = chain.frames(&q);
         let error = frames.error_to(target);
@@ -147,23 +180,15 @@ pub(crate) fn newton_steps(
         if !r.is_finite() {
             return None;
         }
-        // Near a singular surface the residual falls linearly (about halving per step); one
-        // that stops falling is at the nearest point of a branch that does not reach the target.
-        if r > STALL_RATIO * best {
-            stalled += 1;
-            if stalled == STALL_STEPS {
-                return None;
-            }
-        } else {
-            stalled = 0;
+        if stall.gives_up(r) {
+            return None;
         }
-        best = best.min(r);
         let step: Vector6<f64> = if steps > MAX_NEWTON_STEPS {
             let jacobian = frames.jacobian();
             // Damped (Levenberg-Marquardt) steps for the fall-backs, which start near a
             // singular surface where plain Newton steps overshoot.
-            let damping = (r * r).min(1e-6);
-            let normal = jacobian.transpose() * jacobian + nalgebra::Matrix6::identity() * damping;
+            let normal =
+                jacobian.transpose() * jacobian + nalgebra::Matrix6::identity() * damping(r);
             normal.cholesky()?.solve(&(jacobian.transpose() * error))
         } else {
             frames.newton_step(&error)?
