@@ -18,6 +18,8 @@
 
 #[cfg(target_arch = "x86_64")]
 pub(crate) mod avx;
+#[cfg(target_arch = "x86_64")]
+pub(crate) mod avx512;
 
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
 use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
@@ -334,34 +336,34 @@ impl Lane for f64 {
     }
 }
 
-/// Four lanes that can be loaded from and stored to an array: [`Lanes<4>`], and on x86-64 the
-/// register form [`avx::F64x4`], which gives the same bits.
-pub(crate) trait Lanes4: Lane {
+/// `W` lanes that can be loaded from and stored to an array: [`Lanes<W>`], and on x86-64 the
+/// register forms [`avx::F64x4`] and [`avx512::F64x8`], which give the same bits.
+pub(crate) trait LaneArray<const W: usize>: Lane {
     /// The lanes `values`.
-    fn from_array(values: [f64; 4]) -> Self;
+    fn from_array(values: [f64; W]) -> Self;
     /// The lanes as an array.
-    fn to_array(self) -> [f64; 4];
+    fn to_array(self) -> [f64; W];
     /// Bit `l` set where lane `l` of `mask` is.
     fn mask_bits(mask: Self::Mask) -> u32;
     /// Lane `l` set where bit `l` of `bits` is.
     fn mask_from_bits(bits: u32) -> Self::Mask;
 }
 
-impl Lanes4 for Lanes<4> {
+impl<const W: usize> LaneArray<W> for Lanes<W> {
     #[inline(always)]
-    fn from_array(values: [f64; 4]) -> Self {
+    fn from_array(values: [f64; W]) -> Self {
         Lanes(values)
     }
     #[inline(always)]
-    fn to_array(self) -> [f64; 4] {
+    fn to_array(self) -> [f64; W] {
         self.0
     }
     #[inline(always)]
-    fn mask_bits(mask: LaneMask<4>) -> u32 {
-        (0..4).fold(0, |bits, l| bits | u32::from(mask.get(l)) << l)
+    fn mask_bits(mask: LaneMask<W>) -> u32 {
+        (0..W).fold(0, |bits, l| bits | u32::from(mask.get(l)) << l)
     }
     #[inline(always)]
-    fn mask_from_bits(bits: u32) -> LaneMask<4> {
+    fn mask_from_bits(bits: u32) -> LaneMask<W> {
         LaneMask::from_fn(|l| bits >> l & 1 == 1)
     }
 }

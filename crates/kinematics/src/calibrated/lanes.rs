@@ -1,9 +1,10 @@
-//! Newton's method for four starts at once, one per SIMD lane: the same steps as
+//! Newton's method for four or eight starts at once, one per SIMD lane: the same steps as
 //! [`super::refine::newton`] (the chain's product, the pose error, elimination with partial
 //! pivoting, the step shortened to [`MAX_STEP`]), each lane stopping where its own start
 //! converges or fails; and likewise the deflated and the damped iterations of the searches.
 //! Most of a calibrated IK is these iterations, and the eight slots' are independent
-//! (docs/calibrated-arms.md).
+//! (docs/calibrated-arms.md). Every lane's arithmetic is the same whatever the group's width and
+//! register type, so a start's result has the same bits in any group.
 
 use nalgebra::Vector3;
 
@@ -14,7 +15,7 @@ use crate::calibrated::chain::{JointChain, PARALLEL_AXES};
 use crate::calibrated::refine::{
     FALLBACK_NEWTON_STEPS, MAX_NEWTON_STEPS, MAX_STEP, REFINE_TOLERANCE, Root, StallTest, damping,
 };
-use crate::fastmath::{HALF_PI_PARTS, Lane, Lanes, Lanes4, ROUNDING_SHIFT, sin_cos_terms_fused};
+use crate::fastmath::{HALF_PI_PARTS, Lane, LaneArray, Lanes, ROUNDING_SHIFT, sin_cos_terms_fused};
 use crate::fk::{FlangeFrame, Joints};
 use crate::ik::DUPLICATE_TOLERANCE;
 
@@ -27,8 +28,13 @@ use crate::ik::DUPLICATE_TOLERANCE;
 /// those of the root to about 1e-8, finer than a root next to a fold is itself known.
 const FINAL_STEP: f64 = 1e-8;
 
-/// Slots per group.
-pub(crate) const WIDTH: usize = 4;
+/// Starts per group on a CPU without AVX-512, and for groups of at most this many on one with it
+/// (a wider register would only carry empty lanes).
+const NARROW: usize = 4;
+
+/// Starts per group where the CPU has AVX-512: all eight slots of a pose in one group.
+#[cfg(target_arch = "x86_64")]
+const WIDE: usize = 8;
 
 type Vec3<V> = [V; 3];
 
@@ -155,7 +161,7 @@ impl JointChain {
     }
 }
 
-impl<V: Lanes4> Frames<V> {
+impl<V: Lane> Frames<V> {
     /// [`crate::calibrated::chain::pose_error`] in every lane.
     #[inline(always)]
     fn error_to(&self, target: &FlangeFrame) -> [V; 6] {
@@ -241,7 +247,10 @@ impl<V: Lanes4> Frames<V> {
     /// [`ChainFrames::singular_factors`] in every lane, as arrays (`s3`, `s5`, the shoulder
     /// term), lane last.
     #[inline(always)]
-    fn singular_factors(&self, signs: &[f64; 6]) -> [[f64; WIDTH]; 3] {
+    fn singular_factors<const W: usize>(&self, signs: &[f64; 6]) -> [[f64; W]; 3]
+    where
+        V: LaneArray<W>,
+    {
         // The axes themselves, not times their signs.
         let mut z = self.axes;
         for (axis, sign) in z.iter_mut().zip(signs) {
@@ -280,11 +289,11 @@ impl<V: Lanes4> Frames<V> {
 
 /// The singular factors of one evaluation's frames, computed for all lanes the first time a lane
 /// asks for its own.
-struct LaneFactors(Option<[[f64; WIDTH]; 3]>);
+struct LaneFactors<const W: usize>(Option<[[f64; W]; 3]>);
 
-impl LaneFactors {
+impl<const W: usize> LaneFactors<W> {
     #[inline(always)]
-    fn of_lane<V: Lanes4>(
+    fn of_lane<V: LaneArray<W>>(
         &mut self,
         frames: &Frames<V>,
         signs: &[f64; 6],
@@ -362,7 +371,7 @@ fn substitute<V: Lane, const C: usize>(rows: &[[V; 7]; 6], step: &mut [V; 6]) {
     step[C] = (row[6] - known) / row[C];
 }
 
-/// Newton's method from each start, four at a time; each result is what
+/// Newton's method from each start, in groups of lanes; each result is what
 /// [`super::refine::newton`] gives from that start up to rounding (no stall test: within its
 /// few steps plain Newton gives up by its step budget alone).
 #[inline(always)]
@@ -375,7 +384,7 @@ pub(crate) fn newton_group(
     iterate::<MAX_NEWTON_STEPS, false>(chain, target, starts, &[], out);
 }
 
-/// Newton's method deflated at the roots `known`, from each start, four at a time: what
+/// Newton's method deflated at the roots `known`, from each start, in groups of lanes: what
 /// [`super::refine::deflated_newton`] gives from that start up to rounding. A lane that
 /// converges to a known root gives `None`.
 #[inline(always)]
@@ -389,7 +398,7 @@ pub(crate) fn deflated_group(
     iterate::<FALLBACK_NEWTON_STEPS, false>(chain, target, starts, known, out);
 }
 
-/// The fall-backs' damped Newton from each start, four at a time: what
+/// The fall-backs' damped Newton from each start, in groups of lanes: what
 /// [`super::refine::newton_steps`] with [`FALLBACK_NEWTON_STEPS`] gives from that start up to
 /// rounding (the same damping, stall test and step budget).
 #[inline(always)]
@@ -443,10 +452,40 @@ fn deflate<V: Lane>(q: &[V; 6], known: &[Joints], step: &mut [V; 6]) -> V::Mask 
     on_root
 }
 
-/// The iteration of [`newton_group`], [`deflated_group`] and [`damped_group`], compiled on its
-/// own for AVX2 and FMA where the CPU has them: inlined into its callers it was too large for the
+/// The iteration of [`newton_group`], [`deflated_group`] and [`damped_group`] from `starts`, one
+/// result per start in `out`: eight starts to a group where the CPU has AVX-512, four otherwise
+/// (and for the last four or fewer). Each group's iteration is compiled on its own for AVX-512,
+/// or AVX2 and FMA, where the CPU has them: inlined into its callers it was too large for the
 /// compiler to keep its lanes in registers.
 fn iterate<const STEPS: usize, const DAMPED: bool>(
+    chain: &JointChain,
+    target: &FlangeFrame,
+    starts: &[Joints],
+    known: &[Joints],
+    out: &mut [Option<Root>],
+) {
+    debug_assert_eq!(starts.len(), out.len());
+    let mut done = 0;
+    while done < starts.len() {
+        let left = starts.len() - done;
+        #[cfg(target_arch = "x86_64")]
+        if left > NARROW && crate::fastmath::has_avx512_fma() {
+            let n = left.min(WIDE);
+            let (group, results) = (&starts[done..done + n], &mut out[done..done + n]);
+            // SAFETY: the CPU supports AVX-512F and FMA, checked just above.
+            unsafe { iterate_avx512::<STEPS, DAMPED>(chain, target, group, known, results) };
+            done += n;
+            continue;
+        }
+        let n = left.min(NARROW);
+        let (group, results) = (&starts[done..done + n], &mut out[done..done + n]);
+        iterate_narrow::<STEPS, DAMPED>(chain, target, group, known, results);
+        done += n;
+    }
+}
+
+/// One group of at most [`NARROW`] starts.
+fn iterate_narrow<const STEPS: usize, const DAMPED: bool>(
     chain: &JointChain,
     target: &FlangeFrame,
     starts: &[Joints],
@@ -458,7 +497,7 @@ fn iterate<const STEPS: usize, const DAMPED: bool>(
         // SAFETY: the CPU supports AVX2 and FMA, checked just above.
         return unsafe { iterate_avx2::<STEPS, DAMPED>(chain, target, starts, known, out) };
     }
-    iterate_generic::<Lanes<WIDTH>, STEPS, DAMPED>(chain, target, starts, known, out)
+    iterate_generic::<Lanes<NARROW>, NARROW, STEPS, DAMPED>(chain, target, starts, known, out)
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -470,25 +509,41 @@ fn iterate_avx2<const STEPS: usize, const DAMPED: bool>(
     known: &[Joints],
     out: &mut [Option<Root>],
 ) {
-    iterate_generic::<crate::fastmath::avx::F64x4, STEPS, DAMPED>(chain, target, starts, known, out)
+    iterate_generic::<crate::fastmath::avx::F64x4, NARROW, STEPS, DAMPED>(
+        chain, target, starts, known, out,
+    )
 }
 
-#[inline(always)]
-fn iterate_generic<V: Lanes4, const STEPS: usize, const DAMPED: bool>(
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,fma")]
+fn iterate_avx512<const STEPS: usize, const DAMPED: bool>(
     chain: &JointChain,
     target: &FlangeFrame,
     starts: &[Joints],
     known: &[Joints],
     out: &mut [Option<Root>],
 ) {
-    debug_assert!(starts.len() <= WIDTH && out.len() == starts.len());
+    iterate_generic::<crate::fastmath::avx512::F64x8, WIDE, STEPS, DAMPED>(
+        chain, target, starts, known, out,
+    )
+}
+
+#[inline(always)]
+fn iterate_generic<V: LaneArray<W>, const W: usize, const STEPS: usize, const DAMPED: bool>(
+    chain: &JointChain,
+    target: &FlangeFrame,
+    starts: &[Joints],
+    known: &[Joints],
+    out: &mut [Option<Root>],
+) {
+    debug_assert!(starts.len() <= W && out.len() == starts.len());
     let n = starts.len();
     if n == 0 {
         return;
     }
     let mut q = [V::splat(0.0); 6];
     for (j, v) in q.iter_mut().enumerate() {
-        let mut lanes = [0.0; WIDTH];
+        let mut lanes = [0.0; W];
         for (l, x) in lanes.iter_mut().enumerate() {
             *x = starts[l.min(n - 1)][j];
         }
@@ -500,18 +555,19 @@ fn iterate_generic<V: Lanes4, const STEPS: usize, const DAMPED: bool>(
         *o = None;
     }
     // The damped iteration's stall test and damping, lane by lane, as in `newton_steps`.
-    let mut stalls = [StallTest::NEW; WIDTH];
-    let mut dampings = [0.0; WIDTH];
+    let mut stalls = [StallTest::NEW; W];
+    let mut dampings = [0.0; W];
     for _ in 0..=STEPS {
         let limit = V::splat(crate::fastmath::REDUCTION_LIMIT);
         let inside = q
             .iter()
             .fold(V::mask_splat(true), |m, v| m & v.abs().lt(limit));
-        let reducible = V::mask_bits(inside) == (1 << WIDTH) - 1;
-        if !reducible {
-            // Huge or non-finite angles: the scalar iteration handles them (libm's reduction).
+        let outside = running & !V::mask_bits(inside);
+        if outside != 0 {
+            // Huge or non-finite angles: the scalar iteration takes those lanes on (libm's
+            // reduction), the others go on here.
             for (l, slot) in out.iter_mut().enumerate() {
-                if running >> l & 1 == 1 {
+                if outside >> l & 1 == 1 {
                     let start: Joints = std::array::from_fn(|j| q[j].to_array()[l]);
                     *slot = if known.is_empty() {
                         super::refine::newton_steps(chain, target, start, STEPS)
@@ -520,14 +576,17 @@ fn iterate_generic<V: Lanes4, const STEPS: usize, const DAMPED: bool>(
                     };
                 }
             }
-            return;
+            running &= !outside;
+            if running == 0 {
+                return;
+            }
         }
         let frames = chain.lane_frames(&q);
         let error = frames.error_to(target);
         let position = norm(&[error[0], error[1], error[2]]).to_array();
         let rotation = norm(&[error[3], error[4], error[5]]).to_array();
         let mut factors = LaneFactors(None);
-        let mut q_lanes = [[0.0; WIDTH]; 6];
+        let mut q_lanes = [[0.0; W]; 6];
         for (lanes, v) in q_lanes.iter_mut().zip(&q) {
             *lanes = v.to_array();
         }
@@ -659,7 +718,8 @@ mod tests {
         assert!(worst <= 1.0, "worst error {worst} ulps");
     }
 
-    /// The register lanes (AVX) and the array lanes give the same bits: Newton and deflated
+    /// The register lanes (AVX2 in groups of up to four, AVX-512 in groups of five to eight,
+    /// where the CPU has them) and the array lanes give the same bits: plain, deflated and damped
     /// Newton from random starts near random roots of a perturbed chain.
     #[cfg(target_arch = "x86_64")]
     #[test]
@@ -673,7 +733,7 @@ mod tests {
         for trial in 0..400 {
             let q: Joints = std::array::from_fn(|_| rng.random_range(-3.0..3.0));
             let target = chain.flange(&q);
-            let n = 1 + trial % WIDTH;
+            let n = 1 + trial % 8;
             let spread = if trial % 2 == 0 { 0.3 } else { 0.02 };
             let starts: Vec<Joints> = (0..n)
                 .map(|_| q.map(|v| v + rng.random_range(-spread..spread)))
@@ -692,7 +752,7 @@ mod tests {
                         &[],
                         &mut registers,
                     );
-                    iterate_generic::<Lanes<WIDTH>, MAX_NEWTON_STEPS, false>(
+                    iterate_generic::<Lanes<8>, 8, MAX_NEWTON_STEPS, false>(
                         &chain,
                         &target,
                         &starts,
@@ -702,7 +762,7 @@ mod tests {
                 }
                 1 => {
                     deflated_group(&chain, &target, &starts, &known, &mut registers);
-                    iterate_generic::<Lanes<WIDTH>, FALLBACK_NEWTON_STEPS, false>(
+                    iterate_generic::<Lanes<8>, 8, FALLBACK_NEWTON_STEPS, false>(
                         &chain,
                         &target,
                         &starts,
@@ -712,7 +772,7 @@ mod tests {
                 }
                 _ => {
                     damped_group(&chain, &target, &starts, &mut registers);
-                    iterate_generic::<Lanes<WIDTH>, FALLBACK_NEWTON_STEPS, true>(
+                    iterate_generic::<Lanes<8>, 8, FALLBACK_NEWTON_STEPS, true>(
                         &chain,
                         &target,
                         &starts,
@@ -738,7 +798,7 @@ mod tests {
     }
 
     /// A perturbed UR5e chain: lane Newton from random starts near random roots finds what the
-    /// scalar iteration finds, lane by lane, including groups of fewer than four.
+    /// scalar iteration finds, lane by lane, in groups of one to eight.
     #[test]
     fn a_group_of_lanes_converges_where_the_scalar_iteration_does() {
         let chain = perturbed("ur5e", [0.002, -0.001, 0.0015], [0.003, 0.002, -0.004]);
@@ -747,7 +807,7 @@ mod tests {
         for trial in 0..500 {
             let q: Joints = std::array::from_fn(|_| rng.random_range(-3.0..3.0));
             let target = chain.flange(&q);
-            let n = 1 + trial % WIDTH;
+            let n = 1 + trial % 8;
             let starts: Vec<Joints> = (0..n)
                 .map(|_| q.map(|v| v + rng.random_range(-0.02..0.02)))
                 .collect();
@@ -793,7 +853,7 @@ mod tests {
                 // Stretched out and 5 mm further: out of reach, where the steps stall.
                 target.position *= 1.0 + 0.005 / target.position.norm();
             }
-            let n = 1 + trial % WIDTH;
+            let n = 1 + trial % 8;
             let starts: Vec<Joints> = (0..n)
                 .map(|_| q.map(|v| v + rng.random_range(-0.2..0.2)))
                 .collect();

@@ -2,7 +2,7 @@
 //! table (docs/calibrated-arms.md).
 //!
 //! Each slot's seed goes to the target by Newton's method on the chain's full 6-DOF pose error,
-//! the slots four at a time in SIMD lanes ([`lanes`]). Near a singular surface, where that may
+//! the slots side by side in SIMD lanes ([`lanes`]). Near a singular surface, where that may
 //! land on the neighbouring branch's root, the slot starts again from a corrected seed: the
 //! analytic branch solved for a target moved by the calibration's error at the last answer, so
 //! that the answer's chain pose approaches the real target while it stays an exact analytic
@@ -258,7 +258,7 @@ fn corrected_start(
     Ok(q)
 }
 
-/// Each slot's start taken to the target by Newton's method, the starts run four at a time in
+/// Each slot's start taken to the target by Newton's method, the starts run side by side in
 /// SIMD lanes ([`lanes::newton_group`]).
 #[inline(always)]
 fn refine_all(
@@ -277,12 +277,7 @@ fn refine_all(
         }
     }
     let mut roots = [None; SLOT_COUNT];
-    for (group, out) in queued[..n]
-        .chunks(lanes::WIDTH)
-        .zip(roots.chunks_mut(lanes::WIDTH))
-    {
-        lanes::newton_group(chain, target, group, &mut out[..group.len()]);
-    }
+    lanes::newton_group(chain, target, &queued[..n], &mut roots[..n]);
     let mut results = starts.map(|start| start.map(|_| Root::default()));
     for (root, &slot) in roots[..n].iter().zip(&slots) {
         results[slot] = root.ok_or(SlotStatus::NotConverged);
@@ -307,9 +302,8 @@ const FALLBACK_REACH: f64 = 30.0;
 /// [`search_wrist_turns`] to look for its slots.
 const WRIST_SEARCH_REACH: f64 = 4.0;
 
-/// Starts of [`search_wrist_turns`] per slot: q6 a quarter turn apart, one lane group.
+/// Starts of [`search_wrist_turns`] per slot: q6 a quarter turn apart, side by side in lanes.
 const WRIST_TURNS: usize = 4;
-const _: () = assert!(WRIST_TURNS <= lanes::WIDTH);
 
 /// Starts of a twin search ([`search_twins`]): the flipped wrist, and a short step to either
 /// side along the fold's direction.
@@ -446,8 +440,8 @@ pub(crate) fn deflated_newton(
 /// or the shoulder's) the twin lies along the Jacobian's smallest singular direction: deflated
 /// Newton from a short step that way, to both sides. Near the wrist singularity it lies across
 /// the wrist: deflated Newton from the flipped wrist first. The searches of a pass run side by
-/// side, four starts at a time, each deflated at the roots known when the pass began; a second
-/// pass searches from the roots the first one placed.
+/// side in lanes, each deflated at the roots known when the pass began; a second pass searches
+/// from the roots the first one placed.
 fn search_twins(
     model: &RobotModel,
     chain: &JointChain,
@@ -493,12 +487,13 @@ fn search_twins(
             n += 1;
         }
         let mut roots = [None; TWIN_STARTS * SLOT_COUNT];
-        for (group, out) in starts[..count]
-            .chunks(lanes::WIDTH)
-            .zip(roots.chunks_mut(lanes::WIDTH))
-        {
-            lanes::deflated_group(chain, target, group, &known[..n], &mut out[..group.len()]);
-        }
+        lanes::deflated_group(
+            chain,
+            target,
+            &starts[..count],
+            &known[..n],
+            &mut roots[..count],
+        );
         for root in roots[..count].iter().flatten() {
             place(model, *root, found);
         }
@@ -728,12 +723,12 @@ pub(crate) fn solve_calibrated(
         count += 1;
     }
     let mut fallback_roots = [None; SLOT_COUNT];
-    for (group, out) in fallbacks[..count]
-        .chunks(lanes::WIDTH)
-        .zip(fallback_roots.chunks_mut(lanes::WIDTH))
-    {
-        lanes::damped_group(chain, target, group, &mut out[..group.len()]);
-    }
+    lanes::damped_group(
+        chain,
+        target,
+        &fallbacks[..count],
+        &mut fallback_roots[..count],
+    );
     for root in fallback_roots[..count].iter().flatten() {
         place(model, *root, &mut found);
     }

@@ -20,7 +20,7 @@ use std::arch::x86_64::{
 };
 use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
 
-use super::{Lane, Lanes4};
+use super::{Lane, LaneArray};
 
 /// Four lanes in a 256-bit register.
 #[derive(Debug, Clone, Copy)]
@@ -146,7 +146,7 @@ impl Lane for F64x4 {
     }
 }
 
-impl Lanes4 for F64x4 {
+impl LaneArray<4> for F64x4 {
     #[inline(always)]
     fn from_array(values: [f64; 4]) -> Self {
         // SAFETY: see the module's documentation; the load reads the four values of the array.
@@ -175,7 +175,7 @@ impl Lanes4 for F64x4 {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::fastmath::Lanes;
     use rand::{RngExt, SeedableRng};
@@ -193,13 +193,17 @@ mod tests {
         1e300,
     ];
 
-    /// Every operation of both lane types on `a` and `b`, as bits.
-    fn results<V: Lanes4>(a: [f64; 4], b: [f64; 4], c: [f64; 4]) -> Vec<[u64; 4]> {
+    /// Every operation of a lane type on `a`, `b` and `c`, as bits.
+    pub(crate) fn results<V: LaneArray<W>, const W: usize>(
+        a: [f64; W],
+        b: [f64; W],
+        c: [f64; W],
+    ) -> Vec<[u64; W]> {
         let (x, y, z) = (V::from_array(a), V::from_array(b), V::from_array(c));
         let bits = |v: V| v.to_array().map(f64::to_bits);
         let mask = |m: V::Mask| {
             let m = V::mask_bits(m);
-            [0, 1, 2, 3].map(|l| u64::from(m >> l & 1))
+            std::array::from_fn(|l| u64::from(m >> l & 1))
         };
         vec![
             bits(x + y),
@@ -226,18 +230,13 @@ mod tests {
         ]
     }
 
-    #[target_feature(enable = "avx2,fma")]
-    fn register_results(a: [f64; 4], b: [f64; 4], c: [f64; 4]) -> Vec<[u64; 4]> {
-        results::<F64x4>(a, b, c)
-    }
-
-    #[test]
-    fn every_operation_gives_the_bits_of_the_array_lanes() {
-        if !crate::fastmath::has_avx2_fma() {
-            return;
-        }
+    /// Checks that `registers` (a register lane type's [`results`] on random and special inputs)
+    /// gives the bits of [`Lanes<W>`], over 20,000 draws.
+    pub(crate) fn assert_same_bits_as_arrays<const W: usize>(
+        registers: impl Fn([f64; W], [f64; W], [f64; W]) -> Vec<[u64; W]>,
+    ) {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
-        let pick = |rng: &mut rand_chacha::ChaCha8Rng| -> [f64; 4] {
+        let pick = |rng: &mut rand_chacha::ChaCha8Rng| -> [f64; W] {
             std::array::from_fn(|_| {
                 if rng.random_range(0..4) == 0 {
                     SPECIAL[rng.random_range(0..SPECIAL.len())]
@@ -248,12 +247,11 @@ mod tests {
         };
         for _ in 0..20_000 {
             let (a, b, c) = (pick(&mut rng), pick(&mut rng), pick(&mut rng));
-            // SAFETY: the CPU has AVX2 and FMA, checked above.
-            let registers = unsafe { register_results(a, b, c) };
-            let arrays = results::<Lanes<4>>(a, b, c);
-            for (k, (r, w)) in registers.iter().zip(&arrays).enumerate() {
+            let from_registers = registers(a, b, c);
+            let arrays = results::<Lanes<W>, W>(a, b, c);
+            for (k, (r, w)) in from_registers.iter().zip(&arrays).enumerate() {
                 // NaN payloads may differ between the two; a NaN must stay a NaN.
-                for l in 0..4 {
+                for l in 0..W {
                     let (r, w) = (f64::from_bits(r[l]), f64::from_bits(w[l]));
                     assert!(
                         r.to_bits() == w.to_bits() || (r.is_nan() && w.is_nan()),
@@ -262,5 +260,19 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[target_feature(enable = "avx2,fma")]
+    fn register_results(a: [f64; 4], b: [f64; 4], c: [f64; 4]) -> Vec<[u64; 4]> {
+        results::<F64x4, 4>(a, b, c)
+    }
+
+    #[test]
+    fn every_operation_gives_the_bits_of_the_array_lanes() {
+        if !crate::fastmath::has_avx2_fma() {
+            return;
+        }
+        // SAFETY: the CPU has AVX2 and FMA, checked above.
+        assert_same_bits_as_arrays(|a, b, c| unsafe { register_results(a, b, c) });
     }
 }
