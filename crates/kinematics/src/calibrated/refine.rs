@@ -119,23 +119,35 @@ fn analytic_slot(
     seed_target: &FlangeFrame,
     slot: usize,
 ) -> (Joints, SlotStatus) {
-    let core = kernel::solve_one(k, &Target::of(seed_target));
-    seed_of(model, &core, slot)
+    let one = kernel::solve_slot(k, &Target::of(seed_target), slot);
+    let status = seed_status(one.reachable, one.wrist_singular, one.out_of_reach);
+    let q = std::array::from_fn(|j| model.controller_angle(j, one.joints[j]));
+    (q, status)
 }
 
 fn seed_of<S: SlotSource>(model: &RobotModel, core: &S, slot: usize) -> (Joints, SlotStatus) {
     let g = slot >> 1;
-    let status = if !core.reachable() {
+    let status = seed_status(
+        core.reachable(),
+        core.wrist_singular(g >> 1),
+        core.out_of_reach(g),
+    );
+    let q = std::array::from_fn(|j| model.controller_angle(j, core.joint(slot, j)));
+    (q, status)
+}
+
+/// A seed's status from the kernel's flags for its slot, in the analytic solver's order.
+#[inline(always)]
+fn seed_status(reachable: bool, wrist_singular: bool, out_of_reach: bool) -> SlotStatus {
+    if !reachable {
         SlotStatus::Unreachable
-    } else if core.wrist_singular(g >> 1) {
+    } else if wrist_singular {
         SlotStatus::WristSingular
-    } else if core.out_of_reach(g) {
+    } else if out_of_reach {
         SlotStatus::OutOfReach
     } else {
         SlotStatus::Valid
-    };
-    let q = std::array::from_fn(|j| model.controller_angle(j, core.joint(slot, j)));
-    (q, status)
+    }
 }
 
 /// Adds `step` to `q`, shortened so that no joint moves more than [`MAX_STEP`] (a step near a

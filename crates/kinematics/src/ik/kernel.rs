@@ -327,6 +327,36 @@ fn slot_part<V: Lane>(
     ]
 }
 
+/// What [`solve_slot`] gives for its slot.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct OneSlot {
+    /// q1 has real solutions.
+    pub reachable: bool,
+    /// The slot's q1 root is wrist-singular.
+    pub wrist_singular: bool,
+    /// The slot's group is out of reach.
+    pub out_of_reach: bool,
+    /// The canonical angles (meaningful where the flags determine them).
+    pub joints: [f64; 6],
+}
+
+/// One slot of one pose, the steps of its branch alone: what the calibrated IK's seed
+/// corrections need (one slot of a moved target). The same IEEE operations as that slot's lane of
+/// [`solve_one`], so the same bits, at about a quarter of its work.
+#[inline(always)]
+pub(crate) fn solve_slot(k: &Consts, t: &Target<f64>, slot: usize) -> OneSlot {
+    let sign = |bit: usize| if slot & bit == 0 { 1.0 } else { -1.0 };
+    let shoulder = shoulder_terms(k, t);
+    let root = root_part(k, t, &shoulder, sign(4));
+    let group = group_part(k, t, &root, sign(2), [1.0, -1.0]);
+    OneSlot {
+        reachable: shoulder.reachable,
+        wrist_singular: root.wrist.singular,
+        out_of_reach: group.elbow.out_of_reach,
+        joints: slot_part(k, &root, &group, (sign(2), sign(1)), slot & 1),
+    }
+}
+
 /// Written out branch by branch (no loops over branches, no closures) so that after inlining it
 /// is one straight block whose values stay in registers, in the caller's instruction set.
 #[inline(always)]
@@ -557,5 +587,67 @@ pub(crate) fn map_to_controller_angles(
         if slot.status == SlotStatus::Valid && policy.place_all(q, q, model.limits()).is_none() {
             slot.status = SlotStatus::OutsideLimits;
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fk::flange_closed_form;
+    use crate::settings::SolverSettings;
+    use nalgebra::{Rotation3, Vector3};
+    use rand::{RngExt, SeedableRng};
+
+    /// Each slot alone gives the bits and flags of its lane of the whole pose's solve: on poses
+    /// of every preset, at random reachable and unreachable targets, with and without snapping.
+    #[test]
+    fn one_slot_alone_gives_the_bits_of_its_lane_of_the_whole_solve() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(17);
+        let mut compared = [0usize; 3];
+        for name in crate::presets::preset_names() {
+            let model = RobotModel::preset(name).unwrap();
+            for settings in [SolverSettings::DEFAULT, SolverSettings::PAPER] {
+                let k = Consts::new(&model, &settings);
+                for trial in 0..2_000 {
+                    let q: [f64; 6] = std::array::from_fn(|_| rng.random_range(-3.2..3.2));
+                    let mut target = flange_closed_form(model.dh(), &model.dh_angles(&q));
+                    if trial % 4 == 1 {
+                        // Anywhere in a cube twice the arm's size, turned at random.
+                        let size = 2.0 * model.dh().characteristic_length();
+                        target.position = Vector3::from_fn(|_, _| rng.random_range(-size..size));
+                        target.rotation =
+                            *Rotation3::new(Vector3::from_fn(|_, _| rng.random_range(-3.0..3.0)))
+                                .matrix();
+                    } else if trial % 4 == 2 {
+                        // Next to the wrist singularity.
+                        let mut near = q;
+                        near[4] = rng.random_range(-1e-6..1e-6);
+                        target = flange_closed_form(model.dh(), &model.dh_angles(&near));
+                    }
+                    let t = Target::of(&target);
+                    let whole = solve_one(&k, &t);
+                    for slot in 0..SLOT_COUNT {
+                        let g = slot >> 1;
+                        let one = solve_slot(&k, &t, slot);
+                        assert_eq!(one.reachable, whole.reachable(), "{name} trial {trial}");
+                        assert_eq!(one.wrist_singular, whole.wrist_singular(g >> 1));
+                        assert_eq!(one.out_of_reach, whole.out_of_reach(g));
+                        for j in 0..6 {
+                            let (a, b) = (one.joints[j], whole.joint(slot, j));
+                            assert!(
+                                a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan()),
+                                "{name} trial {trial} slot {slot} joint {j}: {a} vs {b}"
+                            );
+                        }
+                        compared[usize::from(one.out_of_reach) + usize::from(!one.reachable)] += 1;
+                    }
+                }
+            }
+        }
+        // Valid or out of reach, and (rarer: within d4 of the base axis) unreachable.
+        assert!(
+            compared[0] > 100_000 && compared[1] > 10_000 && compared[2] > 100,
+            "compared {compared:?}"
+        );
     }
 }
