@@ -15,7 +15,7 @@ use crate::calibrated::Calibration;
 use crate::calibrated::chain::{JointChain, pose_error};
 use crate::calibrated::lanes;
 use crate::fk::{FlangeFrame, Joints, flange_closed_form};
-use crate::ik::kernel::{self, SlotSource};
+use crate::ik::kernel::{self, OneSlot, SlotSource};
 use crate::ik::steps::{Consts, Target};
 use crate::ik::{
     Branch, DUPLICATE_TOLERANCE, IkSolutions, SLOT_COUNT, SlotStatus, mark_duplicates,
@@ -119,35 +119,38 @@ fn analytic_slot(
     seed_target: &FlangeFrame,
     slot: usize,
 ) -> (Joints, SlotStatus) {
-    let one = kernel::solve_slot(k, &Target::of(seed_target), slot);
-    let status = seed_status(one.reachable, one.wrist_singular, one.out_of_reach);
-    let q = std::array::from_fn(|j| model.controller_angle(j, one.joints[j]));
-    (q, status)
+    seed_from(
+        model,
+        &kernel::solve_slot(k, &Target::of(seed_target), slot),
+    )
 }
 
 fn seed_of<S: SlotSource>(model: &RobotModel, core: &S, slot: usize) -> (Joints, SlotStatus) {
     let g = slot >> 1;
-    let status = seed_status(
-        core.reachable(),
-        core.wrist_singular(g >> 1),
-        core.out_of_reach(g),
-    );
-    let q = std::array::from_fn(|j| model.controller_angle(j, core.joint(slot, j)));
-    (q, status)
+    let one = OneSlot {
+        reachable: core.reachable(),
+        wrist_singular: core.wrist_singular(g >> 1),
+        out_of_reach: core.out_of_reach(g),
+        joints: std::array::from_fn(|j| core.joint(slot, j)),
+    };
+    seed_from(model, &one)
 }
 
-/// A seed's status from the kernel's flags for its slot, in the analytic solver's order.
+/// A seed from the kernel's answer for its slot: the controller's angles, and the status in the
+/// analytic solver's order.
 #[inline(always)]
-fn seed_status(reachable: bool, wrist_singular: bool, out_of_reach: bool) -> SlotStatus {
-    if !reachable {
+fn seed_from(model: &RobotModel, one: &OneSlot) -> (Joints, SlotStatus) {
+    let status = if !one.reachable {
         SlotStatus::Unreachable
-    } else if wrist_singular {
+    } else if one.wrist_singular {
         SlotStatus::WristSingular
-    } else if out_of_reach {
+    } else if one.out_of_reach {
         SlotStatus::OutOfReach
     } else {
         SlotStatus::Valid
-    }
+    };
+    let q = std::array::from_fn(|j| model.controller_angle(j, one.joints[j]));
+    (q, status)
 }
 
 /// Adds `step` to `q`, shortened so that no joint moves more than [`MAX_STEP`] (a step near a

@@ -639,12 +639,17 @@ mod tests {
                                 "{name} trial {trial} slot {slot} joint {j}: {a} vs {b}"
                             );
                         }
-                        compared[usize::from(one.out_of_reach) + usize::from(!one.reachable)] += 1;
+                        let kind = if !one.reachable {
+                            2
+                        } else {
+                            usize::from(one.out_of_reach)
+                        };
+                        compared[kind] += 1;
                     }
                 }
             }
         }
-        // Valid or out of reach, and (rarer: within d4 of the base axis) unreachable.
+        // In reach, out of reach, and (rarer: within d4 of the base axis) unreachable.
         assert!(
             compared[0] > 100_000 && compared[1] > 10_000 && compared[2] > 100,
             "compared {compared:?}"
