@@ -308,39 +308,48 @@ impl<const W: usize> LaneFactors<W> {
 }
 
 /// The solution of the 6 x 6 system whose augmented rows are `rows`, in every lane: Gaussian
-/// elimination with partial pivoting; the mask marks the lanes with a zero pivot or a solution
-/// that is not finite.
+/// elimination with partial pivoting, then back substitution; the mask marks the lanes with a
+/// zero pivot or a solution that is not finite. Its divisions are the pivots' reciprocals, each
+/// taken beside the elimination rather than in its sequence of dependent operations: an
+/// iteration waits on this solve, so its length in sequence is much of an evaluation's time.
 #[inline(always)]
 fn solve<V: Lane>(mut rows: [[V; 7]; 6]) -> ([V; 6], V::Mask) {
     let zero = V::splat(0.0);
     let mut failed = V::mask_splat(false);
     // One call per column, so that every loop below has constant bounds and unrolls into
     // straight-line vector code.
-    eliminate::<V, 0>(&mut rows, &mut failed);
-    eliminate::<V, 1>(&mut rows, &mut failed);
-    eliminate::<V, 2>(&mut rows, &mut failed);
-    eliminate::<V, 3>(&mut rows, &mut failed);
-    eliminate::<V, 4>(&mut rows, &mut failed);
-    eliminate::<V, 5>(&mut rows, &mut failed);
+    let mut inverses = [zero; 6];
+    inverses[0] = eliminate::<V, 0>(&mut rows, &mut failed);
+    inverses[1] = eliminate::<V, 1>(&mut rows, &mut failed);
+    inverses[2] = eliminate::<V, 2>(&mut rows, &mut failed);
+    inverses[3] = eliminate::<V, 3>(&mut rows, &mut failed);
+    inverses[4] = eliminate::<V, 4>(&mut rows, &mut failed);
+    inverses[5] = eliminate::<V, 5>(&mut rows, &mut failed);
     let mut step = [zero; 6];
-    substitute::<V, 5>(&rows, &mut step);
-    substitute::<V, 4>(&rows, &mut step);
-    substitute::<V, 3>(&rows, &mut step);
-    substitute::<V, 2>(&rows, &mut step);
-    substitute::<V, 1>(&rows, &mut step);
-    substitute::<V, 0>(&rows, &mut step);
+    substitute::<V, 5>(&rows, &inverses, &mut step);
+    substitute::<V, 4>(&rows, &inverses, &mut step);
+    substitute::<V, 3>(&rows, &inverses, &mut step);
+    substitute::<V, 2>(&rows, &inverses, &mut step);
+    substitute::<V, 1>(&rows, &inverses, &mut step);
+    substitute::<V, 0>(&rows, &inverses, &mut step);
     for s in &step {
         failed = failed | !s.abs().lt(V::splat(f64::INFINITY));
     }
     (step, failed)
 }
 
-/// Column `C` of the elimination of [`solve`]: partial pivoting lane by lane
-/// (each larger candidate swapped up in turn), then the rows below cleared; `failed` gains the
-/// lanes whose pivot is zero.
+/// Column `C` of the elimination of [`solve`]: partial pivoting lane by lane (each larger
+/// candidate swapped up in turn), then the rows below cleared; `failed` gains the lanes whose
+/// pivot is zero. Returns the pivot's reciprocal, for the back substitution.
+///
+/// A row below is cleared as `pivot * row - entry * head` rather than `row - (entry / pivot) *
+/// head`: the same row scaled by the pivot, so the solution is the same, without a division
+/// before the next column can start. The scale of the rows grows with the product of the
+/// pivots so far: for a chain's Jacobian (entries at most 7 x [`JointChain::MAX_OFFSET`]) or its
+/// damped normal matrix it stays many orders of magnitude inside the range of `f64`.
 #[allow(clippy::needless_range_loop)]
 #[inline(always)]
-fn eliminate<V: Lane, const C: usize>(rows: &mut [[V; 7]; 6], failed: &mut V::Mask) {
+fn eliminate<V: Lane, const C: usize>(rows: &mut [[V; 7]; 6], failed: &mut V::Mask) -> V {
     for candidate in C + 1..6 {
         let larger = rows[candidate][C].abs().gt(rows[C][C].abs());
         for k in C..7 {
@@ -350,25 +359,27 @@ fn eliminate<V: Lane, const C: usize>(rows: &mut [[V; 7]; 6], failed: &mut V::Ma
         }
     }
     let head = rows[C];
-    *failed = *failed | head[C].eq(V::splat(0.0));
-    let inverse = V::splat(1.0) / head[C];
+    let pivot = head[C];
+    *failed = *failed | pivot.eq(V::splat(0.0));
     for row in C + 1..6 {
-        let factor = -(rows[row][C] * inverse);
-        for k in C..7 {
-            rows[row][k] = factor.mul_add(head[k], rows[row][k]);
+        let below = -rows[row][C];
+        for k in C + 1..7 {
+            rows[row][k] = below.mul_add(head[k], pivot * rows[row][k]);
         }
     }
+    V::splat(1.0) / pivot
 }
 
-/// Unknown `C` of the back substitution of [`Frames::newton_step`], the later ones known.
+/// Unknown `C` of the back substitution of [`solve`], the later ones known: their terms summed
+/// from the first one found, so that the one found last is added last (the shortest wait).
 #[inline(always)]
-fn substitute<V: Lane, const C: usize>(rows: &[[V; 7]; 6], step: &mut [V; 6]) {
+fn substitute<V: Lane, const C: usize>(rows: &[[V; 7]; 6], inverses: &[V; 6], step: &mut [V; 6]) {
     let row = &rows[C];
     let mut known = V::splat(0.0);
-    for k in C + 1..6 {
+    for k in (C + 1..6).rev() {
         known = row[k].mul_add(step[k], known);
     }
-    step[C] = (row[6] - known) / row[C];
+    step[C] = (row[6] - known) * inverses[C];
 }
 
 /// Newton's method from each start, in groups of lanes; each result is what
@@ -631,17 +642,26 @@ fn iterate_generic<V: LaneArray<W>, const W: usize, const STEPS: usize, const DA
             failed = failed | deflate(&q, known, &mut step);
         }
         running &= !V::mask_bits(failed);
-        let mut longest = step[0].abs();
-        for s in &step[1..] {
-            let a = s.abs();
-            longest = V::select(a.gt(longest), a, longest);
-        }
         let max_step = V::splat(MAX_STEP);
-        let scale = V::select(longest.gt(max_step), max_step / longest, V::splat(1.0));
+        let mut long = V::mask_splat(false);
+        for s in &step {
+            long = long | s.abs().gt(max_step);
+        }
+        // Steps to shorten are rare (far from a root); the others skip the division.
+        if V::mask_bits(long) & running != 0 {
+            let mut longest = step[0].abs();
+            for s in &step[1..] {
+                let a = s.abs();
+                longest = V::select(a.gt(longest), a, longest);
+            }
+            let scale = V::select(longest.gt(max_step), max_step / longest, V::splat(1.0));
+            for s in step.iter_mut() {
+                *s = V::select(longest.gt(max_step), *s * scale, *s);
+            }
+        }
         let moving = V::mask_from_bits(running);
         let mut length = V::splat(0.0);
-        for (v, s) in q.iter_mut().zip(step.iter_mut()) {
-            *s = V::select(longest.gt(max_step), *s * scale, *s);
+        for (v, s) in q.iter_mut().zip(&step) {
             *v = V::select(moving, *v + *s, *v);
             length = length + s.abs();
         }
