@@ -647,16 +647,17 @@ fn iterate_generic<V: LaneArray<W>, const W: usize, const STEPS: usize, const DA
         for s in &step {
             long = long | s.abs().gt(max_step);
         }
-        // Steps to shorten are rare (far from a root); the others skip the division.
+        // Steps to shorten are rare (far from a root); the others skip the division. A running
+        // lane's step is finite, so its `long` is its longest component's test.
         if V::mask_bits(long) & running != 0 {
             let mut longest = step[0].abs();
             for s in &step[1..] {
                 let a = s.abs();
                 longest = V::select(a.gt(longest), a, longest);
             }
-            let scale = V::select(longest.gt(max_step), max_step / longest, V::splat(1.0));
+            let scale = max_step / longest;
             for s in step.iter_mut() {
-                *s = V::select(longest.gt(max_step), *s * scale, *s);
+                *s = V::select(long, *s * scale, *s);
             }
         }
         let moving = V::mask_from_bits(running);
