@@ -6,6 +6,7 @@ use crate::fastmath::ROUNDING_SHIFT;
 use crate::model::JointLimits;
 
 /// Wraps an angle into `(-pi, pi]`. Angles already there are returned unchanged (bit for bit).
+#[inline]
 pub fn wrap_to_pi(angle: f64) -> f64 {
     if angle > -PI && angle <= PI {
         return angle;
@@ -42,6 +43,7 @@ impl AnglePolicy {
     };
 
     /// The canonical representative in `(-pi, pi]` (snapped, for the paper's policy).
+    #[inline]
     pub fn canonical(&self, angle: f64) -> f64 {
         let wrapped = wrap_to_pi(angle);
         match *self {
@@ -60,6 +62,7 @@ impl AnglePolicy {
 
     /// The value joint `joint` takes for angle `angle` given its previous value, or `None` when no
     /// admissible value lies inside the joint's position limits.
+    #[inline]
     pub fn place(
         &self,
         joint: usize,
@@ -80,6 +83,7 @@ impl AnglePolicy {
     }
 
     /// Places every joint of `q` (see [`AnglePolicy::place`]).
+    #[inline]
     pub fn place_all(
         &self,
         q: &[f64; 6],
@@ -131,8 +135,10 @@ pub fn windings(angle: f64, lower: f64, upper: f64) -> impl Iterator<Item = f64>
 const WINDING_MARGIN: f64 = 1e-9;
 
 /// The value `angle + 2 pi k` inside `[lower, upper]` nearest `previous` (the lower one on a tie):
-/// the nearest of [`windings`], scanned in a plain loop, which the compiler inlines into the
-/// placement of every joint (3 to 4 % off Algorithm 1 against the iterator chain).
+/// the nearest of [`windings`]. The common case is decided inline; the scan of the windings, for
+/// an angle near a limit or half a turn from `previous`, is a call of its own, so that the
+/// placement of a joint stays small enough to inline into Algorithm 1's loop over the slots.
+#[inline]
 pub fn nearest_winding(angle: f64, previous: f64, lower: f64, upper: f64) -> Option<f64> {
     // The winding nearest `previous` with no limits, `angle + 2 pi k` for the k the scan would
     // compute it with (so -0 comes out as +0, as there): inside the limits and within half a
@@ -147,6 +153,12 @@ pub fn nearest_winding(angle: f64, previous: f64, lower: f64, upper: f64) -> Opt
     {
         return Some(nearest);
     }
+    nearest_winding_scan(angle, previous, lower, upper)
+}
+
+/// [`nearest_winding`] by scanning every winding inside the limits, in a plain loop.
+#[inline(never)]
+fn nearest_winding_scan(angle: f64, previous: f64, lower: f64, upper: f64) -> Option<f64> {
     let (k_low, k_high) = winding_turns(angle, lower, upper);
     let mut best: Option<(f64, f64)> = None;
     let mut k = k_low;

@@ -33,6 +33,7 @@ impl Default for WeightedDistance {
 }
 
 impl JointCost for WeightedDistance {
+    #[inline]
     fn cost(&self, previous: &Joints, candidate: &Joints) -> f64 {
         (0..6)
             .map(|i| self.weights[i] * (previous[i] - candidate[i]).powi(2))
@@ -50,12 +51,12 @@ impl<F: Fn(&Joints, &Joints) -> f64> JointCost for F {
 /// Runs Algorithm 1 on a flange pose in the robot base frame: solves all eight slots, then
 /// [`least_motion`] picks one. The slots come back with the choice, so a caller that also
 /// needs them solves once.
-pub fn algorithm1(
+pub fn algorithm1<C: JointCost + ?Sized>(
     model: &RobotModel,
     target: &FlangeFrame,
     previous: &Joints,
     settings: &SolverSettings,
-    cost: &dyn JointCost,
+    cost: &C,
 ) -> Selection {
     let solutions = solve_flange(model, target, settings);
     Selection {
@@ -68,12 +69,12 @@ pub fn algorithm1(
 ///
 /// Each valid slot is first placed by the angle policy relative to `previous`; a slot with a
 /// joint that cannot be placed inside its limits is skipped.
-pub fn least_motion(
+pub fn least_motion<C: JointCost + ?Sized>(
     model: &RobotModel,
     solutions: &IkSolutions,
     previous: &Joints,
     settings: &SolverSettings,
-    cost: &dyn JointCost,
+    cost: &C,
 ) -> Option<Selected> {
     let mut best: Option<(Selected, f64)> = None;
     for (slot, q) in solutions.valid() {
@@ -113,12 +114,12 @@ impl RobotModel {
     /// let unit = robot.select_algorithm1_by(&pose, &q, &settings, &WeightedDistance::UNIT).unwrap();
     /// assert_eq!(unit, robot.select_algorithm1(&pose, &q, &settings).unwrap());
     /// ```
-    pub fn select_algorithm1_by(
+    pub fn select_algorithm1_by<C: JointCost + ?Sized>(
         &self,
         tcp_in_world: &nalgebra::Isometry3<f64>,
         previous: &Joints,
         settings: &SolverSettings,
-        cost: &dyn JointCost,
+        cost: &C,
     ) -> Result<Selection> {
         settings.validate()?;
         validate_previous(previous)?;
