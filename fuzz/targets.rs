@@ -7,7 +7,7 @@
 use std::f64::consts::PI;
 
 use nalgebra::{Isometry3, Vector3};
-use urkin_kinematics::{RobotModel, SLOT_COUNT, SolverSettings, pose_distance};
+use urkin_kinematics::{JointChain, RobotModel, SLOT_COUNT, SolverSettings, pose_distance};
 use urkin_planner::{PathDefinition, PlanSettings, PtpTarget, Segment, SegmentKind, Strategy};
 
 /// Presets the numeric targets pick from: a UR, a Techman and an AUBO arm (three joint maps).
@@ -86,6 +86,11 @@ impl Numbers<'_> {
         if code < SPECIAL.len() as u8 {
             return SPECIAL[code as usize];
         }
+        self.bounded(scale)
+    }
+
+    /// A value in about [-scale, scale], never a special one.
+    fn bounded(&mut self, scale: f64) -> f64 {
         let raw = i16::from_le_bytes([self.byte(), self.byte()]);
         f64::from(raw) / 32768.0 * scale
     }
@@ -100,6 +105,16 @@ impl Numbers<'_> {
         let r = Vector3::new(self.next(PI), self.next(PI), self.next(PI));
         Isometry3::new(t, r)
     }
+
+    /// An IK target: a reachable pose (FK of arbitrary joints; `None` where those are refused)
+    /// or a pose with no checks.
+    fn target(&mut self, robot: &RobotModel) -> Option<Isometry3<f64>> {
+        if self.byte().is_multiple_of(2) {
+            robot.forward(&self.joints()).ok()
+        } else {
+            Some(self.pose())
+        }
+    }
 }
 
 /// IK on a pose near or beyond the workspace: no panic, and every valid slot's FK lands on the
@@ -107,31 +122,101 @@ impl Numbers<'_> {
 pub fn ik(data: &[u8]) {
     let mut n = Numbers(data);
     let robot = RobotModel::preset(ROBOTS[n.byte() as usize % ROBOTS.len()]).expect("preset");
-    let target = if n.byte().is_multiple_of(2) {
-        // A reachable pose: FK of arbitrary joints.
-        match robot.forward(&n.joints()) {
-            Ok(pose) => pose,
-            Err(_) => return,
-        }
-    } else {
-        n.pose()
+    let Some(target) = n.target(&robot) else {
+        return;
     };
     let Ok(solutions) = robot.inverse(&target, &SolverSettings::DEFAULT) else {
         return;
     };
     assert_eq!(solutions.slots.len(), SLOT_COUNT);
     for (slot, q) in solutions.valid() {
-        let reached = robot.forward(&q).expect("a valid slot's joints are finite");
-        let (dp, dr) = pose_distance(&reached, &target);
-        assert!(
-            dp <= 1e-12 && dr <= 1e-12,
-            "slot {slot}: {dp:e} m, {dr:e} rad"
-        );
+        assert_reaches(&robot, &q, &target, &format!("slot {slot}"));
     }
 }
 
-/// Planning one to three segments of any kind from arbitrary numbers: no panic; a plan that
-/// succeeds holds finite joints within the limits.
+/// Asserts that `q` reaches `target` on `robot` within 1e-12 m and 1e-12 rad.
+fn assert_reaches(robot: &RobotModel, q: &[f64; 6], target: &Isometry3<f64>, what: &str) {
+    let reached = robot
+        .forward(q)
+        .expect("a valid answer's joints are finite");
+    let (dp, dr) = pose_distance(&reached, target);
+    assert!(dp <= 1e-12 && dr <= 1e-12, "{what}: {dp:e} m, {dr:e} rad");
+}
+
+/// `nominal` calibrated: its exact chain with every joint origin and the flange moved and turned
+/// by amounts the bytes choose, from a tenth of a millimetre to beyond what the seeds converge
+/// from; `None` where the chain is refused (too far from UR-type), as it must be with an error.
+fn calibrated(n: &mut Numbers, nominal: RobotModel) -> Option<RobotModel> {
+    // Up to 0.1 mm and 0.2 mrad per origin, 1 mm and 2 mrad, 5 mm and 10 mrad (the size the
+    // tests promise completeness for), 20 mm and 40 mrad (often refused).
+    let (metres, radians) =
+        [(1e-4, 2e-4), (1e-3, 2e-3), (5e-3, 1e-2), (2e-2, 4e-2)][n.byte() as usize % 4];
+    let moved = |n: &mut Numbers, origin: &Isometry3<f64>| {
+        let shift = Vector3::new(n.bounded(metres), n.bounded(metres), n.bounded(metres));
+        let turn = Vector3::new(n.bounded(radians), n.bounded(radians), n.bounded(radians));
+        origin * Isometry3::new(shift, turn)
+    };
+    let exact = JointChain::of_dh(nominal.dh(), nominal.joint_map());
+    let mut origins = *exact.origins();
+    for origin in &mut origins {
+        *origin = moved(n, origin);
+    }
+    let flange = moved(n, exact.flange_offset());
+    let chain = JointChain::new(origins, flange, *exact.signs()).ok()?;
+    nominal.with_calibration(chain, None).ok()
+}
+
+/// A calibrated arm ([`calibrated`]), then IK, Algorithm 1 and Algorithm 2 on poses near or
+/// beyond its workspace: no panic; every valid slot and every pick lands on the target within
+/// 1e-12 m and 1e-12 rad; the singularity report of arbitrary joints has ordered, finite
+/// singular values.
+pub fn calibrated_ik(data: &[u8]) {
+    let mut n = Numbers(data);
+    let nominal = RobotModel::preset(ROBOTS[n.byte() as usize % ROBOTS.len()]).expect("preset");
+    let Some(robot) = calibrated(&mut n, nominal) else {
+        return;
+    };
+    let settings = SolverSettings::DEFAULT;
+    // Several poses per arm: building one runs its IK check on 256 configurations.
+    for _ in 0..4 {
+        let Some(target) = n.target(&robot) else {
+            continue;
+        };
+        let previous = n.joints();
+        if let Ok(report) = robot.singularity_report(&previous) {
+            // The chain's Jacobian, numerically: its singular values are ordered and finite.
+            let (low, high) = (report.sigma_min, report.sigma_max);
+            assert!(
+                0.0 <= low && low <= high && high.is_finite(),
+                "sigma {low} .. {high}"
+            );
+        }
+        if let Ok(solutions) = robot.inverse(&target, &settings) {
+            for (slot, q) in solutions.valid() {
+                assert_reaches(&robot, &q, &target, &format!("slot {slot}"));
+            }
+        }
+        let picks = [
+            (
+                "Algorithm 1",
+                robot.select_algorithm1(&target, &previous, &settings),
+            ),
+            (
+                "Algorithm 2",
+                robot.select_algorithm2(&target, &previous, &settings),
+            ),
+        ];
+        for (what, pick) in picks {
+            if let Ok(Some(selected)) = pick.map(|s| s.selected) {
+                assert_reaches(&robot, &selected.joints, &target, what);
+            }
+        }
+    }
+}
+
+/// Planning one to three segments of any kind from arbitrary numbers, on a preset or a
+/// calibrated arm ([`calibrated`]): no panic; a plan that succeeds holds finite joints within
+/// the limits.
 pub fn plan(data: &[u8]) {
     let mut n = Numbers(data);
     let model = RobotModel::preset(ROBOTS[n.byte() as usize % ROBOTS.len()]).expect("preset");
@@ -158,6 +243,15 @@ pub fn plan(data: &[u8]) {
             }
         })
         .collect();
+    // The bytes left, if any, may calibrate the arm (short inputs plan on the preset itself).
+    let model = if n.byte() % 2 == 1 {
+        let Some(calibrated) = calibrated(&mut n, model) else {
+            return;
+        };
+        calibrated
+    } else {
+        model
+    };
     let def = PathDefinition {
         model,
         start,

@@ -60,6 +60,11 @@ fn ik_corpus() {
 }
 
 #[test]
+fn calibrated_ik_corpus() {
+    replay("calibrated_ik", targets::calibrated_ik);
+}
+
+#[test]
 fn plan_corpus() {
     replay("plan", targets::plan);
 }
