@@ -50,3 +50,54 @@ pub fn yardstick(input: &([f64; 40], [f64; 10])) -> f64 {
     }
     sum
 }
+
+/// The peak-memory measurements (`sweep_memory`, `plan_memory`): each size runs in a child
+/// process of the benchmark itself (peak resident memory is a property of a whole process), which
+/// prints its figures on one line.
+pub mod memory {
+    use std::process::Command;
+
+    /// Set in a child process to the size it measures.
+    pub const CHILD: &str = "URKIN_MEMORY_CHILD";
+
+    /// This process's peak resident memory (`VmHWM`, KiB); Linux only.
+    pub fn peak_rss_kib() -> Option<u64> {
+        let status = std::fs::read_to_string("/proc/self/status").ok()?;
+        let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+        line.split_whitespace().nth(1)?.parse().ok()
+    }
+
+    /// The sizes to measure: `URKIN_MEMORY_SIZES` (comma-separated) or `default`.
+    pub fn sizes(default: &str) -> Vec<u64> {
+        std::env::var("URKIN_MEMORY_SIZES")
+            .unwrap_or_else(|_| default.into())
+            .split(',')
+            .map(|s| s.trim().parse().expect("sizes: comma-separated integers"))
+            .collect()
+    }
+
+    /// Runs this benchmark again as the child for size `n` (with the further environment
+    /// `extra`) and returns the `count` numbers it printed; exits with the child's error output
+    /// when it fails.
+    pub fn child_figures(n: u64, extra: &[(&str, &str)], count: usize) -> Vec<f64> {
+        let me = std::env::current_exe().expect("own path");
+        let out = Command::new(me)
+            .env(CHILD, n.to_string())
+            .envs(extra.iter().copied())
+            .output()
+            .expect("child runs");
+        let text = String::from_utf8_lossy(&out.stdout);
+        let figures: Vec<f64> = text
+            .split_whitespace()
+            .filter_map(|f| f.parse().ok())
+            .collect();
+        if !out.status.success() || figures.len() != count {
+            eprintln!(
+                "the run of size {n} failed: {}",
+                String::from_utf8_lossy(&out.stderr)
+            );
+            std::process::exit(1);
+        }
+        figures
+    }
+}

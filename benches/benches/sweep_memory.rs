@@ -6,21 +6,13 @@
 //! Set `URKIN_MEMORY_SIZES=1000000,10000000` to choose the sizes and `URKIN_MEMORY_THREADS`
 //! for the worker threads (default 2).
 
-use std::process::Command;
 use std::time::Instant;
 
 use urkin_analysis::sweep::{SweepContext, run_sweep};
 use urkin_analysis::{Shard, SweepOptions};
+use urkin_benches::memory::{CHILD, child_figures, peak_rss_kib, sizes};
 use urkin_formats::parse_experiment;
 use urkin_kinematics::RobotModel;
-
-const CHILD: &str = "URKIN_MEMORY_CHILD";
-
-fn peak_rss_kib() -> Option<u64> {
-    let status = std::fs::read_to_string("/proc/self/status").ok()?;
-    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
-    line.split_whitespace().nth(1)?.parse().ok()
-}
 
 fn run_child(samples: u64, threads: usize) {
     let text = format!(
@@ -65,31 +57,10 @@ fn main() {
         run_child(n.parse().expect("sample count"), threads);
         return;
     }
-    let sizes: Vec<u64> = std::env::var("URKIN_MEMORY_SIZES")
-        .unwrap_or_else(|_| "1000000,10000000".into())
-        .split(',')
-        .map(|s| s.trim().parse().expect("sizes: comma-separated integers"))
-        .collect();
-    let me = std::env::current_exe().expect("own path");
     println!("| samples | peak RSS (MiB) | wall time (s) | samples/s | Parquet size (MiB) |");
     println!("|---:|---:|---:|---:|---:|");
-    for n in sizes {
-        let out = Command::new(&me)
-            .env(CHILD, n.to_string())
-            .output()
-            .expect("child runs");
-        let text = String::from_utf8_lossy(&out.stdout);
-        let fields: Vec<f64> = text
-            .split_whitespace()
-            .filter_map(|f| f.parse().ok())
-            .collect();
-        if !out.status.success() || fields.len() != 4 {
-            eprintln!(
-                "sweep of {n} failed: {}",
-                String::from_utf8_lossy(&out.stderr)
-            );
-            std::process::exit(1);
-        }
+    for n in sizes("1000000,10000000") {
+        let fields = child_figures(n, &[], 4);
         println!(
             "| {n} | {:.1} | {:.1} | {:.0} | {:.1} |",
             fields[1] / 1024.0,

@@ -95,21 +95,25 @@ impl TableRow {
     }
 }
 
+/// The table of `trajectory`, filled column by column in one pass over the samples, so that a
+/// long trajectory is held once more (as columns), not in intermediate rows as well.
 fn frame(trajectory: &Trajectory) -> Result<DataFrame, ExportError> {
-    let rows: Vec<TableRow> = trajectory
-        .samples
-        .iter()
-        .map(TableRow::from_sample)
-        .collect();
-    let floats: Vec<[f64; 26]> = rows.iter().map(TableRow::floats).collect();
+    let n = trajectory.samples.len();
+    let mut floats: [Vec<f64>; SLOT_COLUMN] = std::array::from_fn(|_| Vec::with_capacity(n));
+    let mut slots: Vec<u32> = Vec::with_capacity(n);
+    for sample in &trajectory.samples {
+        let row = TableRow::from_sample(sample);
+        for (column, value) in floats.iter_mut().zip(row.floats()) {
+            column.push(value);
+        }
+        slots.push(row.slot);
+    }
     let mut columns: Vec<Column> = Vec::with_capacity(COLUMNS.len());
-    for (c, name) in COLUMNS[..SLOT_COLUMN].iter().enumerate() {
-        let values: Vec<f64> = floats.iter().map(|v| v[c]).collect();
+    for (name, values) in COLUMNS[..SLOT_COLUMN].iter().zip(floats) {
         columns.push(Column::new((*name).into(), values));
     }
-    let slots: Vec<u32> = rows.iter().map(|r| r.slot).collect();
     columns.push(Column::new(COLUMNS[SLOT_COLUMN].into(), slots));
-    Ok(DataFrame::new(rows.len(), columns)?)
+    Ok(DataFrame::new(n, columns)?)
 }
 
 pub(crate) fn write_csv(file: &mut File, trajectory: &Trajectory) -> Result<(), ExportError> {

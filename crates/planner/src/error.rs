@@ -107,6 +107,12 @@ pub enum PlanError {
     Timing(String),
 }
 
+impl From<crate::timing::TimingError> for PlanError {
+    fn from(e: crate::timing::TimingError) -> Self {
+        PlanError::Timing(e.to_string())
+    }
+}
+
 fn jump_summary(report: &PlanReport) -> String {
     let first = &report.jumps[0];
     format!(

@@ -44,17 +44,25 @@ impl Trajectory {
 /// `n + 2` values) spans samples `k - 2 ..= k + 1` and belongs to time `(k - 1/2) period`;
 /// every other window of four is at rest. Empty for no samples.
 pub fn finite_difference_jerk(samples: &[TimedSample], period: f64) -> Vec<Joints> {
-    let Some(last) = samples.len().checked_sub(1) else {
-        return Vec::new();
-    };
-    let at = |i: isize| samples[i.clamp(0, last as isize) as usize].q;
+    jerk_values(samples, period).collect()
+}
+
+/// The values of [`finite_difference_jerk`], one at a time.
+fn jerk_values(samples: &[TimedSample], period: f64) -> impl Iterator<Item = Joints> + '_ {
+    let last = samples.len().checked_sub(1);
+    let at = move |i: isize, last: usize| samples[i.clamp(0, last as isize) as usize].q;
     let scale = 1.0 / (period * period * period);
-    (0..=last as isize + 1)
-        .map(|k| {
-            let (a, b, c, d) = (at(k + 1), at(k), at(k - 1), at(k - 2));
+    last.into_iter().flat_map(move |last| {
+        (0..=last as isize + 1).map(move |k| {
+            let (a, b, c, d) = (
+                at(k + 1, last),
+                at(k, last),
+                at(k - 1, last),
+                at(k - 2, last),
+            );
             std::array::from_fn(|j| (a[j] - 3.0 * b[j] + 3.0 * c[j] - d[j]) * scale)
         })
-        .collect()
+    })
 }
 
 impl Trajectory {
@@ -65,7 +73,7 @@ impl Trajectory {
 
     /// The largest finite-difference jerk of each joint ([`Self::jerk`]) in rad/s^3.
     pub fn peak_jerk(&self) -> Joints {
-        self.jerk().iter().fold([0.0; 6], |peak, j| {
+        jerk_values(&self.samples, self.period).fold([0.0; 6], |peak, j| {
             std::array::from_fn(|i| f64::max(peak[i], j[i].abs()))
         })
     }

@@ -21,15 +21,15 @@ pub(super) fn assemble(
 ) -> Result<Plan, PlanError> {
     let (model, settings) = (ctx.solver.model, ctx.settings);
     let Timed {
-        states,
-        poses,
+        ticks,
         cap_scales,
         deviation,
         ..
     } = timed;
+    let mut samples = ticks.samples;
     report.max_path_deviation_m = deviation.largest.1;
     report.max_orientation_deviation_rad = deviation.largest_angle.1;
-    let inside = deviation.inside_jumps(&path, &poses, settings.midpoint_tolerance);
+    let inside = deviation.inside_jumps(&path, &samples, settings.midpoint_tolerance);
     for (jump, (distance, angle)) in report.jumps.iter_mut().zip(inside) {
         jump.path_deviation_m = distance;
         jump.orientation_deviation_rad = angle;
@@ -37,29 +37,16 @@ pub(super) fn assemble(
     report.cap_scale = cap_scales.iter().copied().fold(1.0, f64::min);
     // The path step (between path samples `i` and `i + 1`) each exported sample lies in.
     let intervals = deviation.steps;
-    let samples: Vec<TimedSample> = states
-        .into_iter()
-        .zip(poses)
-        .zip(&intervals)
-        .map(|((state, tcp), &step)| {
-            // On a Cartesian step the branch is the IK choice at its samples; a joint move (PTP,
-            // or a jump played as one) may pass from one branch to another between two samples,
-            // so each of its ticks is labelled by its own joints.
-            let slot = if path.steps.get(step).is_some_and(|s| s.follows_path()) {
-                path.points[step].slot
-            } else {
-                model.branch_of(&state.q).slot()
-            };
-            TimedSample {
-                t: state.t,
-                q: state.q,
-                qd: state.qd,
-                qdd: state.qdd,
-                tcp,
-                slot,
-            }
-        })
-        .collect();
+    for (sample, &step) in samples.iter_mut().zip(&intervals) {
+        // On a Cartesian step the branch is the IK choice at its samples; a joint move (PTP, or
+        // a jump played as one) may pass from one branch to another between two samples, so
+        // each of its ticks is labelled by its own joints.
+        sample.slot = if path.steps.get(step).is_some_and(|s| s.follows_path()) {
+            path.points[step].slot
+        } else {
+            model.branch_of(&sample.q).slot()
+        };
+    }
     peak_fractions(&mut report, &samples);
     check_position_limits(model, &samples)?;
     trajectory_margins(ctx, &path, &samples, &intervals, &mut report)?;

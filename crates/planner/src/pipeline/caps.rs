@@ -6,10 +6,20 @@ use urkin_kinematics::{Joints, RobotModel};
 
 use crate::error::PlanError;
 use crate::settings::PlanSettings;
-use crate::timing::{CartesianCaps, ResampledState, TimingProblem, jerk_window, parameterize};
+use crate::timing::{CartesianCaps, TimingProblem, jerk_window, parameterize};
+use crate::trajectory::TimedSample;
 
-/// Resampled states, the TCP pose (FK) of each, and the cap scale used on each path step.
-pub(super) type TimedStates = (Vec<ResampledState>, Vec<Isometry3<f64>>, Vec<f64>);
+/// The resampled motion in the form it is exported: one sample per controller tick with its TCP
+/// pose (FK), held once however long the trajectory (their slots are set when the plan is
+/// assembled, [`super::assemble`]); and per tick the timing's input interval it lies in (the
+/// path step, up to the last one).
+pub(super) struct Ticks {
+    pub samples: Vec<TimedSample>,
+    pub intervals: Vec<usize>,
+}
+
+/// The ticks, and the cap scale used on each path step.
+pub(super) type TimedStates = (Ticks, Vec<f64>);
 
 /// How many times the timing is redone with tighter caps when the resampled TCP speed (measured
 /// by finite differences of FK, as a user would) exceeds a cap between the timing's grid points.
@@ -22,8 +32,7 @@ const CAP_ITERATIONS: usize = 8;
 /// other steps keep their caps: one global scale would slow the whole path for one fast tick.
 /// `slow` holds further caps per step that are applied but not checked: the slowdowns that keep
 /// a jerk-limited motion on the path ([`super::time`]).
-/// Returns the states, their TCP poses (kept for the output) and each path step's cap scale (1
-/// where no tightening was needed).
+/// Returns the ticks and each path step's cap scale (1 where no tightening was needed).
 pub(super) fn time_within_caps(
     model: &RobotModel,
     settings: &PlanSettings,
@@ -62,26 +71,33 @@ pub(super) fn time_within_caps(
             max_acceleration: settings.max_acceleration,
             max_jerk: settings.max_jerk,
         };
-        let timed = parameterize(&problem).map_err(|e| PlanError::Timing(e.to_string()))?;
-        let states = timed
-            .resample(settings.controller_period)
-            .map_err(|e| PlanError::Timing(e.to_string()))?;
-        let poses = states
-            .iter()
-            .map(|s| model.forward(&s.q))
-            .collect::<Result<Vec<_>, _>>()?;
-        let (excess, fast) = excess(&states, &poses, caps);
+        let timed = parameterize(&problem)?;
+        let mut intervals = Vec::new();
+        let samples = timed.resample_with(settings.controller_period, |state| {
+            intervals.push(state.interval);
+            Ok::<_, PlanError>(TimedSample {
+                t: state.t,
+                q: state.q,
+                qd: state.qd,
+                qdd: state.qdd,
+                tcp: model.forward(&state.q)?,
+                slot: 0,
+            })
+        })?;
+        intervals.shrink_to_fit();
+        let ticks = Ticks { samples, intervals };
+        let (excess, fast) = excess(&ticks, caps);
         if excess.iter().all(|&e| e <= 1.0) {
-            return Ok((states, poses, scales));
+            return Ok((ticks, scales));
         }
         // With a jerk limit a tick is also too fast where the window reaches into a faster
         // neighbour: the neighbours get the step's cap, and the step's own cap is only
         // tightened where its neighbours already had it.
         let last = caps.len().saturating_sub(1);
-        let states = &states;
+        let intervals = &ticks.intervals;
         let window = |k: usize, reach: usize| {
-            (k.saturating_sub(reach)..(k + reach + 2).min(states.len()))
-                .map(move |tick| states[tick].interval.min(last))
+            (k.saturating_sub(reach)..(k + reach + 2).min(intervals.len()))
+                .map(move |tick| intervals[tick].min(last))
         };
         let scaled = |i: usize, scales: &[f64]| CartesianCaps {
             linear: caps[i].linear.map(|v| v * scales[i]),
@@ -119,30 +135,25 @@ pub(super) fn time_within_caps(
     )))
 }
 
-/// Per path step, the largest ratio of a tick's speed (by finite differences of the TCP poses
-/// `poses` of `states`) to the step's own caps, 1 where no cap is exceeded; and every tick step
-/// `k` (from `states[k]` to `states[k + 1]`) that exceeds the caps of a path step `i`, as
-/// `(k, i)`.
-fn excess(
-    states: &[ResampledState],
-    poses: &[Isometry3<f64>],
-    caps: &[CartesianCaps],
-) -> (Vec<f64>, Vec<(usize, usize)>) {
+/// Per path step, the largest ratio of a tick's speed (by finite differences of the ticks' TCP
+/// poses) to the step's own caps, 1 where no cap is exceeded; and every tick step `k` (from tick
+/// `k` to tick `k + 1`) that exceeds the caps of a path step `i`, as `(k, i)`.
+fn excess(ticks: &Ticks, caps: &[CartesianCaps]) -> (Vec<f64>, Vec<(usize, usize)>) {
     let last = caps.len().saturating_sub(1);
     let mut excess = vec![1.0_f64; caps.len()];
     let mut fast = Vec::new();
-    for (k, pair) in states.windows(2).enumerate() {
+    for (k, pair) in ticks.samples.windows(2).enumerate() {
         let dt = pair[1].t - pair[0].t;
         if dt <= 0.0 {
             continue;
         }
-        let (a, b) = (&poses[k], &poses[k + 1]);
+        let (a, b) = (&pair[0].tcp, &pair[1].tcp);
         let v = (b.translation.vector - a.translation.vector).norm() / dt;
         let w = urkin_kinematics::pose_distance(a, b).1 / dt;
         // A tick step that leaves a capped step for an uncapped one (a LIN into a PTP) is
         // still partly on the capped one, so the caps of every step it touches hold on it.
-        let from = pair[0].interval.min(last);
-        let to = pair[1].interval.min(last);
+        let from = ticks.intervals[k].min(last);
+        let to = ticks.intervals[k + 1].min(last);
         for step in from.min(to)..=from.max(to) {
             let cap = &caps[step];
             for (speed, limit) in [(v, cap.linear), (w, cap.angular)] {

@@ -1,10 +1,9 @@
 //! How far the timed trajectory's TCP leaves the commanded path of the Cartesian segments, in
 //! position and in orientation.
 
-use nalgebra::Isometry3;
-
 use super::PathSamples;
-use crate::timing::ResampledState;
+use super::caps::Ticks;
+use crate::trajectory::TimedSample;
 
 /// The distance and the angle of every exported sample's TCP from the path it is meant to follow.
 pub(crate) struct PathDeviation {
@@ -21,22 +20,18 @@ pub(crate) struct PathDeviation {
 }
 
 impl PathDeviation {
-    /// Measures the exported samples `states` (TCP poses `poses`) against the steps of `path`
-    /// that follow a Cartesian path. Orientations are compared with the commanded poses within
-    /// `tolerance` (m) of each sample ([`crate::geometry::CartesianPath::deviation_over`]).
-    pub fn of(
-        path: &PathSamples,
-        states: &[ResampledState],
-        poses: &[Isometry3<f64>],
-        tolerance: f64,
-    ) -> PathDeviation {
+    /// Measures the exported samples of `ticks` against the steps of `path` that follow a
+    /// Cartesian path. Orientations are compared with the commanded poses within `tolerance` (m)
+    /// of each sample ([`crate::geometry::CartesianPath::deviation_over`]).
+    pub fn of(path: &PathSamples, ticks: &Ticks, tolerance: f64) -> PathDeviation {
         let points = &path.points;
         let last_step = points.len().saturating_sub(2);
-        let steps: Vec<usize> = states.iter().map(|s| s.interval.min(last_step)).collect();
+        let steps: Vec<usize> = ticks.intervals.iter().map(|&i| i.min(last_step)).collect();
         let deviations: Vec<(f64, f64)> = steps
             .iter()
-            .zip(poses)
-            .map(|(&i, pose)| {
+            .zip(&ticks.samples)
+            .map(|(&i, sample)| {
+                let pose = &sample.tcp;
                 let (Some(a), Some(b)) = (points.get(i), points.get(i + 1)) else {
                     return (0.0, 0.0);
                 };
@@ -67,12 +62,12 @@ impl PathDeviation {
     }
 
     /// Per jump of `path` played as a joint move: the largest distance and angle of the exported
-    /// samples inside it (`poses`, in the steps `self.steps`) from the path between the jump's
+    /// samples inside it (`samples`, in the steps `self.steps`) from the path between the jump's
     /// two ends. A singular crossing follows the path and is measured with it, not here.
     pub fn inside_jumps(
         &self,
         path: &PathSamples,
-        poses: &[Isometry3<f64>],
+        samples: &[TimedSample],
         tolerance: f64,
     ) -> Vec<(f64, f64)> {
         path.jumps
@@ -88,9 +83,9 @@ impl PathDeviation {
                 let (u0, u1) = (a.u_before(b), b.u);
                 self.steps
                     .iter()
-                    .zip(poses)
+                    .zip(samples)
                     .filter(|(i, _)| (jump.sample..jump.end_sample).contains(i))
-                    .map(|(_, pose)| geometry.deviation_over(u0, u1, pose, tolerance))
+                    .map(|(_, sample)| geometry.deviation_over(u0, u1, &sample.tcp, tolerance))
                     .fold((0.0, 0.0), |m, d| (f64::max(m.0, d.0), f64::max(m.1, d.1)))
             })
             .collect()

@@ -6,22 +6,21 @@
 //! the speed there rather than with the steps, so those steps, and the steps the averaging
 //! window reaches from them, are slowed down as well.
 
-use nalgebra::Isometry3;
 use urkin_kinematics::Joints;
 
-use super::caps::time_within_caps;
+use super::caps::{Ticks, time_within_caps};
 use super::deviation::PathDeviation;
 use super::subdivide::CartesianStep;
 use super::{Context, PathSamples, StepKind};
 use crate::error::PlanError;
 use crate::plan::{DEVIATION_ROUNDS, PathPoint};
-use crate::timing::{CartesianCaps, ResampledState};
+use crate::timing::CartesianCaps;
+use crate::trajectory::TimedSample;
 
-/// The timed path: states at the controller period, their TCP poses, each path step's cap
-/// scale, how far the states leave the path, and how many halving rounds it took.
+/// The timed path: its ticks at the controller period (TCP poses included), each path step's cap
+/// scale, how far the ticks leave the path, and how many halving rounds it took.
 pub(super) struct Timed {
-    pub states: Vec<ResampledState>,
-    pub poses: Vec<Isometry3<f64>>,
+    pub ticks: Ticks,
     pub cap_scales: Vec<f64>,
     pub deviation: PathDeviation,
     pub rounds: usize,
@@ -45,22 +44,19 @@ pub(super) fn time(ctx: &Context, path: &mut PathSamples) -> Result<Timed, PlanE
             .iter()
             .map(|p| path.segments[p.segment].caps)
             .collect();
-        let (states, poses, cap_scales) =
-            time_within_caps(model, settings, &q, &tcp, &caps, &slow)?;
+        let (ticks, cap_scales) = time_within_caps(model, settings, &q, &tcp, &caps, &slow)?;
         let tolerance = settings.midpoint_tolerance;
-        let deviation = PathDeviation::of(path, &states, &poses, tolerance);
+        let deviation = PathDeviation::of(path, &ticks, tolerance);
         let over = deviation.steps_beyond(tolerance, settings.orientation_tolerance);
         if over.is_empty() {
             return Ok(Timed {
-                states,
-                poses,
+                ticks,
                 cap_scales,
                 deviation,
                 rounds,
             });
         }
-        let slowed =
-            rounds < DEVIATION_ROUNDS && slow_down(ctx, &states, &poses, &deviation, &mut slow);
+        let slowed = rounds < DEVIATION_ROUNDS && slow_down(ctx, &ticks, &deviation, &mut slow);
         let added = if rounds < DEVIATION_ROUNDS {
             halve(ctx, &over, path, &mut slow)
         } else {
@@ -71,7 +67,7 @@ pub(super) fn time(ctx: &Context, path: &mut PathSamples) -> Result<Timed, PlanE
             continue;
         }
         if added == 0 {
-            return Err(refusal(ctx, path, &states, &deviation, rounds));
+            return Err(refusal(ctx, path, &ticks.samples, &deviation, rounds));
         }
         path.inserted += added;
         rounds += 1;
@@ -82,7 +78,7 @@ pub(super) fn time(ctx: &Context, path: &mut PathSamples) -> Result<Timed, PlanE
 fn refusal(
     ctx: &Context,
     path: &PathSamples,
-    states: &[ResampledState],
+    samples: &[TimedSample],
     deviation: &PathDeviation,
     rounds: usize,
 ) -> PlanError {
@@ -92,7 +88,7 @@ fn refusal(
     if deviation_m > settings.midpoint_tolerance {
         return PlanError::PathDeviation {
             sample: k,
-            t: states[k].t,
+            t: samples[k].t,
             segment: segment_of(k),
             deviation_m,
             tolerance_m: settings.midpoint_tolerance,
@@ -102,7 +98,7 @@ fn refusal(
     let (k, deviation_rad) = deviation.largest_angle;
     PlanError::OrientationDeviation {
         sample: k,
-        t: states[k].t,
+        t: samples[k].t,
         segment: segment_of(k),
         deviation_rad,
         tolerance_rad: settings.orientation_tolerance,
@@ -168,8 +164,7 @@ fn halve(
 /// (nothing without a jerk limit).
 fn slow_down(
     ctx: &Context,
-    states: &[ResampledState],
-    poses: &[Isometry3<f64>],
+    ticks: &Ticks,
     deviation: &PathDeviation,
     slow: &mut [CartesianCaps],
 ) -> bool {
@@ -182,12 +177,13 @@ fn slow_down(
         .ceil() as usize
         + 1;
     let last = slow.len().saturating_sub(1);
-    let step = |k: usize| states[k].interval.min(last);
+    let samples = &ticks.samples;
+    let step = |k: usize| ticks.intervals[k].min(last);
     // The fastest tick pair touching each step.
     let mut speeds = vec![(0.0_f64, 0.0_f64); slow.len()];
-    for k in 0..states.len().saturating_sub(1) {
-        let dt = states[k + 1].t - states[k].t;
-        let (a, b) = (&poses[k], &poses[k + 1]);
+    for k in 0..samples.len().saturating_sub(1) {
+        let dt = samples[k + 1].t - samples[k].t;
+        let (a, b) = (&samples[k].tcp, &samples[k + 1].tcp);
         let v = (b.translation.vector - a.translation.vector).norm() / dt;
         let w = urkin_kinematics::pose_distance(a, b).1 / dt;
         let (from, to) = (step(k), step(k + 1));
@@ -202,7 +198,7 @@ fn slow_down(
         if ratio <= 1.0 {
             continue;
         }
-        let window = k.saturating_sub(reach)..(k + reach + 1).min(states.len());
+        let window = k.saturating_sub(reach)..(k + reach + 1).min(samples.len());
         for i in window {
             let e = &mut excess[step(i)];
             *e = e.max(ratio);

@@ -272,12 +272,22 @@ impl TimedPath {
     /// one period apart and finite differences need no special case. A zero-length path gives a
     /// single sample.
     pub fn resample(&self, period: f64) -> Result<Vec<ResampledState>, TimingError> {
+        self.resample_with(period, Ok)
+    }
+
+    /// [`TimedPath::resample`] with each state turned into a `T` as it is computed, so that a
+    /// long trajectory is held once, in the caller's form. Stops at the first error of `each`.
+    pub fn resample_with<T, E: From<TimingError>>(
+        &self,
+        period: f64,
+        mut each: impl FnMut(ResampledState) -> Result<T, E>,
+    ) -> Result<Vec<T>, E> {
         if !(period.is_finite() && period > 0.0) {
-            return Err(TimingError::InvalidPeriod { period });
+            return Err(TimingError::InvalidPeriod { period }.into());
         }
         match &self.motion {
-            Some(m) => m.resample(period),
-            None => Ok(vec![self.rest(0.0)]),
+            Some(m) => m.resample(period, each),
+            None => Ok(vec![each(self.rest(0.0))?]),
         }
     }
 

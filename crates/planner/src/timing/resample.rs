@@ -85,31 +85,37 @@ impl Motion {
     /// Samples at `k * period` for `k = 0 ..= K`, `K = ceil(duration / period)`; the last one is
     /// the end state (a hold of less than one period if the duration is not a whole number of
     /// periods).
-    pub(crate) fn resample(&self, period: f64) -> Result<Vec<ResampledState>, TimingError> {
+    pub(crate) fn resample<T, E: From<TimingError>>(
+        &self,
+        period: f64,
+        mut each: impl FnMut(ResampledState) -> Result<T, E>,
+    ) -> Result<Vec<T>, E> {
         let ticks = (self.total_duration() / period - END_SNAP).ceil().max(1.0);
         if ticks.is_nan() || ticks >= MAX_TICKS as f64 {
             return Err(TimingError::TooManySamples {
                 ticks: ticks + 1.0,
                 limit: MAX_TICKS,
-            });
+            }
+            .into());
         }
         let last = ticks as usize;
         let n = self.grid.intervals();
         let mut out = Vec::with_capacity(last + 1);
         if let Some(smooth) = &self.smooth {
-            out.extend((0..last).map(|k| self.smoothed_at(smooth, k as f64 * period)));
-            out.push(self.end_state(last as f64 * period));
-            return Ok(out);
-        }
-        let mut i = 0;
-        for k in 0..last {
-            let t = k as f64 * period;
-            while i + 1 < n && t >= self.t[i + 1] {
-                i += 1;
+            for k in 0..last {
+                out.push(each(self.smoothed_at(smooth, k as f64 * period))?);
             }
-            out.push(self.state_in(i, t));
+        } else {
+            let mut i = 0;
+            for k in 0..last {
+                let t = k as f64 * period;
+                while i + 1 < n && t >= self.t[i + 1] {
+                    i += 1;
+                }
+                out.push(each(self.state_in(i, t))?);
+            }
         }
-        out.push(self.end_state(last as f64 * period));
+        out.push(each(self.end_state(last as f64 * period))?);
         Ok(out)
     }
 }

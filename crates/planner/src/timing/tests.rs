@@ -297,6 +297,41 @@ fn resampling_at_other_periods_respects_limits() {
     }
 }
 
+#[test]
+fn resample_with_maps_each_state_in_order_and_stops_at_the_first_error() {
+    #[derive(Debug, PartialEq)]
+    enum Stop {
+        At(usize),
+        Timing,
+    }
+    impl From<TimingError> for Stop {
+        fn from(_: TimingError) -> Self {
+            Stop::Timing
+        }
+    }
+    let path = sinusoid_case(120).solve();
+    let states = path.resample(PERIOD).unwrap();
+    assert!(states.len() > 20);
+    let mapped = path
+        .resample_with(PERIOD, |s| Ok::<_, Stop>((s.t, s.q)))
+        .unwrap();
+    let expected: Vec<_> = states.iter().map(|s| (s.t, s.q)).collect();
+    assert_eq!(mapped, expected);
+    let mut calls = 0;
+    let stopped = path.resample_with(PERIOD, |_| {
+        calls += 1;
+        if calls == 10 {
+            Err(Stop::At(calls))
+        } else {
+            Ok(())
+        }
+    });
+    assert_eq!(stopped, Err(Stop::At(10)));
+    assert_eq!(calls, 10);
+    let refused = path.resample_with(0.0, |s| Ok::<_, Stop>(s.t));
+    assert_eq!(refused, Err(Stop::Timing));
+}
+
 /// TCP position and rotation at path parameter `s`, along the chords between the sample poses
 /// (the model the caps are defined on).
 fn tcp_at(tcp: &[Isometry3<f64>], knots: &[f64], s: f64) -> (Vector3<f64>, UnitQuaternion<f64>) {
