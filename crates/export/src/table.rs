@@ -95,13 +95,16 @@ impl TableRow {
     }
 }
 
-/// The table of `trajectory`, filled column by column in one pass over the samples, so that a
-/// long trajectory is held once more (as columns), not in intermediate rows as well.
-fn frame(trajectory: &Trajectory) -> Result<DataFrame, ExportError> {
-    let n = trajectory.samples.len();
+/// Rows per batch of a CSV export: the table is built and written a batch at a time, so that a
+/// long trajectory is not held a second time as a whole table.
+const CSV_BATCH_ROWS: usize = 65_536;
+
+/// The table of `samples`, filled column by column in one pass.
+fn frame(samples: &[TimedSample]) -> Result<DataFrame, ExportError> {
+    let n = samples.len();
     let mut floats: [Vec<f64>; SLOT_COLUMN] = std::array::from_fn(|_| Vec::with_capacity(n));
     let mut slots: Vec<u32> = Vec::with_capacity(n);
-    for sample in &trajectory.samples {
+    for sample in samples {
         let row = TableRow::from_sample(sample);
         for (column, value) in floats.iter_mut().zip(row.floats()) {
             column.push(value);
@@ -117,15 +120,21 @@ fn frame(trajectory: &Trajectory) -> Result<DataFrame, ExportError> {
 }
 
 pub(crate) fn write_csv(file: &mut File, trajectory: &Trajectory) -> Result<(), ExportError> {
-    let mut df = frame(trajectory)?;
+    let schema = frame(&[])?.schema().clone();
     // The default float format is the shortest string that parses back to the same f64, so the
     // table round-trips exactly; a fixed precision would lose bits.
-    CsvWriter::new(file).include_header(true).finish(&mut df)?;
+    let mut writer = CsvWriter::new(file).include_header(true).batched(&schema)?;
+    for batch in trajectory.samples.chunks(CSV_BATCH_ROWS) {
+        writer.write_batch(&frame(batch)?)?;
+    }
+    writer.finish()?;
     Ok(())
 }
 
 pub(crate) fn write_parquet(file: &mut File, trajectory: &Trajectory) -> Result<(), ExportError> {
-    let mut df = frame(trajectory)?;
+    // One table: polars splits it into row groups by its whole height, so batches would give
+    // other row groups (and other bytes).
+    let mut df = frame(&trajectory.samples)?;
     ParquetWriter::new(file)
         .with_compression(ParquetCompression::Zstd(None))
         .finish(&mut df)?;

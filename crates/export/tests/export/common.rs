@@ -31,11 +31,16 @@ pub fn model() -> RobotModel {
 
 /// `q(t) = q0 + dq (1 - cos(pi t / T)) / 2`: at rest at both ends, analytic derivatives.
 pub fn trajectory(model: &RobotModel) -> Trajectory {
+    trajectory_of(model, SAMPLES)
+}
+
+/// [`trajectory`] with `n` samples.
+pub fn trajectory_of(model: &RobotModel, n: usize) -> Trajectory {
     let q0 = [0.3, -1.4, 1.6, -1.7, -1.5, 0.2];
     let dq = [0.8, 0.5, -0.6, 0.9, 0.4, -1.3];
-    let duration = (SAMPLES - 1) as f64 * PERIOD;
+    let duration = (n - 1) as f64 * PERIOD;
     let w = PI / duration;
-    let samples = (0..SAMPLES)
+    let samples = (0..n)
         .map(|k| {
             let t = k as f64 * PERIOD;
             let (s, c) = (w * t).sin_cos();
@@ -81,6 +86,21 @@ pub fn input<'a>(
         acceleration_limits: ACCEL,
         report,
     }
+}
+
+/// `trajectory` of `model` written as `format` to a file `name` in a new temporary directory
+/// (kept alive by the returned handle), with [`report`].
+pub fn write_in_temp_dir(
+    model: &RobotModel,
+    trajectory: &Trajectory,
+    format: urkin_export::Format,
+    name: &str,
+) -> (tempfile::TempDir, std::path::PathBuf) {
+    let report = report();
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join(name);
+    urkin_export::write_trajectory(&path, format, &input(model, trajectory, &report)).unwrap();
+    (dir, path)
 }
 
 /// Names of the entries in `dir`, sorted.

@@ -5,7 +5,6 @@ use serde_json::Value;
 use urkin_export::{
     FRAME_TRANSFORMS_SCHEMA, FRAME_TRANSFORMS_SCHEMA_NAME, Format, JOINT_STATES_SCHEMA,
     JOINT_STATES_SCHEMA_NAME, JOINT_STATES_TOPIC, METADATA_NAME, TF_FRAMES, TF_TOPIC,
-    write_trajectory,
 };
 
 use crate::common;
@@ -23,15 +22,7 @@ fn written() -> Written {
 
 fn written_for(model: urkin_kinematics::RobotModel) -> Written {
     let trajectory = common::trajectory(&model);
-    let report = common::report();
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("traj.mcap");
-    write_trajectory(
-        &path,
-        Format::Mcap,
-        &common::input(&model, &trajectory, &report),
-    )
-    .unwrap();
+    let (_dir, path) = common::write_in_temp_dir(&model, &trajectory, Format::Mcap, "traj.mcap");
     (std::fs::read(&path).unwrap(), model, trajectory)
 }
 

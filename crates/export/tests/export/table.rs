@@ -1,7 +1,7 @@
 use std::fs::File;
 
 use polars::prelude::*;
-use urkin_export::{COLUMNS, ExportError, Format, TableRow, read_table, write_trajectory};
+use urkin_export::{COLUMNS, ExportError, Format, TableRow, read_table};
 
 use crate::common;
 
@@ -29,12 +29,7 @@ fn expected_rows() -> (Vec<TableRow>, urkin_planner::trajectory::Trajectory) {
 
 fn write(format: Format, name: &str) -> (tempfile::TempDir, std::path::PathBuf) {
     let model = common::model();
-    let trajectory = common::trajectory(&model);
-    let report = common::report();
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join(name);
-    write_trajectory(&path, format, &common::input(&model, &trajectory, &report)).unwrap();
-    (dir, path)
+    common::write_in_temp_dir(&model, &common::trajectory(&model), format, name)
 }
 
 #[test]
@@ -73,6 +68,25 @@ fn csv_reads_back_bit_exact() {
         };
         assert_eq!(c.dtype(), &want, "{}", c.name());
     }
+}
+
+#[test]
+fn csv_longer_than_a_write_batch_reads_back_bit_exact_with_one_header() {
+    // The CSV is written in batches of 65,536 rows: this one spans three.
+    let n = 2 * 65_536 + 7;
+    let model = common::model();
+    let trajectory = common::trajectory_of(&model, n);
+    let (_dir, path) = common::write_in_temp_dir(&model, &trajectory, Format::Csv, "long.csv");
+    let rows = read_table(&path).unwrap();
+    assert_eq!(rows.len(), n);
+    for (k, (got, sample)) in rows.iter().zip(&trajectory.samples).enumerate() {
+        assert_eq!(bits(got), bits(&TableRow::from_sample(sample)), "row {k}");
+        assert_eq!(got.slot as usize, sample.slot, "row {k}");
+    }
+    let text = std::fs::read_to_string(&path).unwrap();
+    let header = COLUMNS.join(",");
+    assert_eq!(text.lines().filter(|l| *l == header).count(), 1);
+    assert_eq!(text.lines().count(), n + 1);
 }
 
 #[test]
