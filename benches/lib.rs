@@ -5,7 +5,8 @@ use std::f64::consts::PI;
 use nalgebra::Isometry3;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use urkin_kinematics::{Joints, RobotModel};
+use urkin_kinematics::{Joints, RobotModel, pose_from_rotation_vector};
+use urkin_planner::{PathDefinition, Segment, SegmentKind};
 
 /// `n` seeded random joint vectors in `[-pi, pi)^6`.
 pub fn random_joints(n: usize, seed: u64) -> Vec<Joints> {
@@ -49,6 +50,33 @@ pub fn yardstick(input: &([f64; 40], [f64; 10])) -> f64 {
         sum += s + c;
     }
     sum
+}
+
+/// The planner benchmarks' move: a diagonal LIN of about 0.335 m in front of `model` (a UR5e)
+/// from its home-like start, at most `max_linear_speed` (m/s); with its exact length (m).
+pub fn diagonal_lin(model: &RobotModel, max_linear_speed: f64) -> (PathDefinition, f64) {
+    let start = [
+        0.0,
+        -1.9,
+        1.9,
+        -std::f64::consts::FRAC_PI_2,
+        -std::f64::consts::FRAC_PI_2,
+        0.0,
+    ];
+    let p = model.forward(&start).expect("finite").translation.vector;
+    let end = pose_from_rotation_vector(&[p.x - 0.2, p.y + 0.25, p.z - 0.1, 2.2214, 2.2214, 0.0])
+        .expect("pose");
+    let length = (0.2f64 * 0.2 + 0.25 * 0.25 + 0.1 * 0.1).sqrt();
+    let definition = PathDefinition {
+        model: model.clone(),
+        start,
+        segments: vec![Segment {
+            kind: SegmentKind::Lin(end),
+            max_linear_speed: Some(max_linear_speed),
+            max_angular_speed: None,
+        }],
+    };
+    (definition, length)
 }
 
 /// The peak-memory measurements (`sweep_memory`, `plan_memory`): each size runs in a child

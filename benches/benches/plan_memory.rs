@@ -6,35 +6,24 @@
 //! `cargo bench -p urkin-benches --bench plan_memory` (Linux: reads `/proc/self/status`). Set
 //! `URKIN_MEMORY_SIZES=100000,1000000` to choose the approximate sample counts.
 
-use std::f64::consts::FRAC_PI_2;
 use std::time::Instant;
 
+use urkin_benches::diagonal_lin;
 use urkin_benches::memory::{CHILD, child_figures, peak_rss_kib, sizes};
 use urkin_export::{Format, write_plan};
-use urkin_kinematics::{RobotModel, pose_from_rotation_vector};
-use urkin_planner::{PathDefinition, PlanSettings, Segment, SegmentKind, plan};
+use urkin_kinematics::RobotModel;
+use urkin_planner::{PlanSettings, plan};
 
-/// Length of the move (m): the planner benchmark's diagonal LIN.
+/// The length (m) the speed is set from: the diagonal LIN's, rounded (the sample counts in
+/// benches/README follow from it).
 const LENGTH: f64 = 0.335;
 
 /// Plans the move at the speed that gives about `samples` ticks; with `export`, writes it as CSV.
 fn run_child(samples: u64, export: bool) {
     let model = RobotModel::preset("ur5e").expect("preset");
-    let start = [0.0, -1.9, 1.9, -FRAC_PI_2, -FRAC_PI_2, 0.0];
-    let p = model.forward(&start).expect("finite").translation.vector;
-    let end = pose_from_rotation_vector(&[p.x - 0.2, p.y + 0.25, p.z - 0.1, 2.2214, 2.2214, 0.0])
-        .expect("pose");
     let settings = PlanSettings::defaults_for(&model);
     let speed = LENGTH / (samples as f64 * settings.controller_period);
-    let definition = PathDefinition {
-        model: model.clone(),
-        start,
-        segments: vec![Segment {
-            kind: SegmentKind::Lin(end),
-            max_linear_speed: Some(speed),
-            max_angular_speed: None,
-        }],
-    };
+    let (definition, _) = diagonal_lin(&model, speed);
     let started = Instant::now();
     let planned = plan(&definition, &settings).expect("plan");
     let dir = tempfile::tempdir().expect("temp dir");

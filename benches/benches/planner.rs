@@ -1,33 +1,18 @@
 //! Criterion benchmark of the planner on a 1000-sample LIN path, per strategy, with the default
 //! jerk limit and without one.
 
-use std::f64::consts::FRAC_PI_2;
 use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use urkin_benches::diagonal_lin;
 use urkin_kinematics::RobotModel;
-use urkin_kinematics::pose_from_rotation_vector;
-use urkin_planner::{PathDefinition, PlanSettings, Segment, SegmentKind, Strategy, plan};
+use urkin_planner::{PlanSettings, Strategy, plan};
 
 fn benches(c: &mut Criterion) {
     let model = RobotModel::preset("ur5e").expect("preset");
-    let start = [0.0, -1.9, 1.9, -FRAC_PI_2, -FRAC_PI_2, 0.0];
-    let from = model.forward(&start).expect("finite");
-    let p = from.translation.vector;
-    // A 0.335 m diagonal move in front of the robot, sampled every 0.335 mm: 1000 samples.
-    let end = pose_from_rotation_vector(&[p.x - 0.2, p.y + 0.25, p.z - 0.1, 2.2214, 2.2214, 0.0])
-        .expect("pose");
-    let length = (0.2f64 * 0.2 + 0.25 * 0.25 + 0.1 * 0.1).sqrt();
-    let definition = PathDefinition {
-        model: model.clone(),
-        start,
-        segments: vec![Segment {
-            kind: SegmentKind::Lin(end),
-            max_linear_speed: Some(0.25),
-            max_angular_speed: None,
-        }],
-    };
+    // Sampled every 0.335 mm: 1000 samples.
+    let (definition, length) = diagonal_lin(&model, 0.25);
     let mut group = c.benchmark_group("planner");
     group
         .sample_size(10)
