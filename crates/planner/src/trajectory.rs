@@ -49,19 +49,17 @@ pub fn finite_difference_jerk(samples: &[TimedSample], period: f64) -> Vec<Joint
 
 /// The values of [`finite_difference_jerk`], one at a time.
 fn jerk_values(samples: &[TimedSample], period: f64) -> impl Iterator<Item = Joints> + '_ {
-    let last = samples.len().checked_sub(1);
-    let at = move |i: isize, last: usize| samples[i.clamp(0, last as isize) as usize].q;
+    let last = samples.len() as isize - 1;
+    let values = if samples.is_empty() {
+        0..0
+    } else {
+        0..last + 2
+    };
+    let at = move |i: isize| samples[i.clamp(0, last) as usize].q;
     let scale = 1.0 / (period * period * period);
-    last.into_iter().flat_map(move |last| {
-        (0..=last as isize + 1).map(move |k| {
-            let (a, b, c, d) = (
-                at(k + 1, last),
-                at(k, last),
-                at(k - 1, last),
-                at(k - 2, last),
-            );
-            std::array::from_fn(|j| (a[j] - 3.0 * b[j] + 3.0 * c[j] - d[j]) * scale)
-        })
+    values.map(move |k| {
+        let (a, b, c, d) = (at(k + 1), at(k), at(k - 1), at(k - 2));
+        std::array::from_fn(|j| (a[j] - 3.0 * b[j] + 3.0 * c[j] - d[j]) * scale)
     })
 }
 
